@@ -7,7 +7,9 @@ import enum
 __all__ = ["Layout"]
 
 
-class Layout(str, enum.Enum):
+# Not enum.StrEnum (ruff UP042): it would change str() and format() of the
+# members, which callers may print; the (str, Enum) mix-in keeps them.
+class Layout(str, enum.Enum):  # noqa: UP042
     """Where the centre of mass S sits relative to the drive axle.
 
     ``DRAGGING``: S (and the caster) behind the axle, wheel 1 on the right.
@@ -19,7 +21,7 @@ class Layout(str, enum.Enum):
     PROPELLING = "propelling"
 
     @classmethod
-    def parse(cls, value: "Layout | str") -> "Layout":
+    def parse(cls, value: Layout | str) -> Layout:
         """Accept a Layout or its name; anything else is a ValueError."""
         if isinstance(value, cls):
             return value

@@ -48,11 +48,16 @@ class RobotParams:
     r3: float = _f("m", "caster radius")
     hS: float = _f("m", "height of S above the motion plane")
     g: float = _f("m/s^2", "acceleration due to gravity")
-    m2: float | None = field(default=None, metadata={"unit": "kg", "doc": "wheel 2 mass (default m1)"})
-    Ix2: float | None = field(default=None, metadata={"unit": "kg m^2", "doc": "wheel 2 steer inertia (default Ix1)"})
-    Iz2: float | None = field(default=None, metadata={"unit": "kg m^2", "doc": "wheel 2 spin inertia (default Iz1)"})
-    f2: float | None = field(default=None, metadata={"unit": "m", "doc": "wheel 2 rolling-resistance arm (default f1)"})
-    n0_derived: bool = field(default=False, metadata={"unit": "", "doc": "True if N0 was derived from the masses and g"})
+    m2: float | None = field(default=None, metadata={
+        "unit": "kg", "doc": "wheel 2 mass (default m1)"})
+    Ix2: float | None = field(default=None, metadata={
+        "unit": "kg m^2", "doc": "wheel 2 steer inertia (default Ix1)"})
+    Iz2: float | None = field(default=None, metadata={
+        "unit": "kg m^2", "doc": "wheel 2 spin inertia (default Iz1)"})
+    f2: float | None = field(default=None, metadata={
+        "unit": "m", "doc": "wheel 2 rolling-resistance arm (default f1)"})
+    n0_derived: bool = field(default=False, metadata={
+        "unit": "", "doc": "True if N0 was derived from the masses and g"})
 
     def __post_init__(self):
         for name, twin in (("m2", "m1"), ("Ix2", "Ix1"), ("Iz2", "Iz1"), ("f2", "f1")):
@@ -77,7 +82,7 @@ class RobotParams:
 
     # ------------------------------------------------------------------ constructors
     @classmethod
-    def paper(cls, n0: str = "table", **overrides) -> "RobotParams":
+    def paper(cls, n0: str = "table", **overrides) -> RobotParams:
         """The paper's table.
 
         Parameters
@@ -95,7 +100,7 @@ class RobotParams:
         return cls.from_mapping(values | overrides, n0=n0)
 
     @classmethod
-    def from_mapping(cls, values: dict, n0: str = "table") -> "RobotParams":
+    def from_mapping(cls, values: dict, n0: str = "table") -> RobotParams:
         """Build from a mapping of field names; unknown keys are a ValueError."""
         if n0 not in ("table", "derived"):
             raise ValueError(f"n0 must be 'table' or 'derived', got {n0!r}")
@@ -106,11 +111,17 @@ class RobotParams:
         values = dict(values)
         if n0 == "derived":
             values.pop("N0", None)
-            try:
-                m1, m4, g = (float(values[k]) for k in ("m1", "m4", "g"))
-                m2 = float(values.get("m2") or m1)
-            except KeyError as exc:
-                raise ValueError(f"parameter {exc.args[0]!r} is missing") from None
+
+            def number(key):
+                try:
+                    return float(values[key])
+                except KeyError:
+                    raise ValueError(f"parameter {key!r} is missing") from None
+                except (TypeError, ValueError):
+                    raise ValueError(f"parameter {key!r} must be a number, got {values[key]!r}") from None
+
+            m1, m4, g = number("m1"), number("m4"), number("g")
+            m2 = number("m2") if values.get("m2") is not None else m1
             values["N0"] = 0.5 * (m1 + m2 + m4) * g
         missing = [f.name for f in dataclasses.fields(cls)
                    if f.default is dataclasses.MISSING and f.name not in values]
@@ -119,7 +130,7 @@ class RobotParams:
         return cls(**values, n0_derived=(n0 == "derived"))
 
     @classmethod
-    def from_toml(cls, path: str | Path) -> "RobotParams":
+    def from_toml(cls, path: str | Path) -> RobotParams:
         """Load a TOML file of field overrides on the paper's table.
 
         The optional key ``n0 = "table" | "derived"`` selects the ``N0`` mode.
@@ -134,9 +145,15 @@ class RobotParams:
         n0 = data.pop("n0", "table")
         return cls.paper(n0=n0, **data)
 
-    def replace(self, **changes) -> "RobotParams":
-        """A copy with some fields changed (validated again)."""
-        return dataclasses.replace(self, **changes)
+    def replace(self, **changes) -> RobotParams:
+        """A copy with some fields changed (validated again).
+
+        A derived ``N0`` is derived again from the new masses and ``g``;
+        giving ``N0`` makes it a set value. Unknown fields are a ValueError.
+        """
+        values = {n: getattr(self, n) for n in PARAM_NAMES} | changes
+        n0 = "derived" if self.n0_derived and "N0" not in changes else "table"
+        return type(self).from_mapping(values, n0=n0)
 
     # ------------------------------------------------------------------ derived
     @property

@@ -9,7 +9,7 @@ one call of a mapped ``casadi.Function``.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cache, lru_cache
 
 import casadi as ca
 import numpy as np
@@ -23,7 +23,7 @@ __all__ = ["Robot", "InverseDynamics", "ForwardDynamics", "model_functions", "ev
            "bind_params", "MappedEvaluator"]
 
 
-@lru_cache(maxsize=None)
+@cache
 def model_functions(layout: Layout) -> dict[str, ca.Function]:
     """All named model functions of a layout, built once per process."""
     layout = Layout.parse(layout)
@@ -82,7 +82,7 @@ class MappedEvaluator:
 
 def _as_samples(names, values) -> tuple[list[np.ndarray], int, bool]:
     arrays = []
-    for name, value in zip(names, values):
+    for name, value in zip(names, values, strict=True):
         a = np.asarray(value, dtype=float)
         if a.ndim > 1:
             raise ValueError(f"{name} must be a float or a 1-D array, got shape {a.shape}")
@@ -200,7 +200,7 @@ class Robot:
     def rates(self, beta, dbeta, v_A, psi) -> dict[str, np.ndarray]:
         """Bracket and wheel rates ``dpsi, dalpha1, dalpha2, dalpha3, dalpha`` (eqs. 4-6, 9-10)."""
         out = self._call("rates", ("beta", "dbeta", "v_A", "psi"), (beta, dbeta, v_A, psi))
-        return dict(zip(("dpsi", "dalpha1", "dalpha2", "dalpha3", "dalpha"), out))
+        return dict(zip(("dpsi", "dalpha1", "dalpha2", "dalpha3", "dalpha"), out, strict=True))
 
     def energy(self, beta, dbeta, dalpha):
         """Kinetic energy on the constrained motion (J), eq. (15)/(21)."""
