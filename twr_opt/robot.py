@@ -14,6 +14,7 @@ from functools import cache, lru_cache
 import casadi as ca
 import numpy as np
 
+from . import native
 from .dynamics import build_dynamics
 from .kinematics import build_kinematics
 from .layout import Layout
@@ -56,14 +57,47 @@ class MappedEvaluator:
     Wraps ``function.map(n)`` with CasADi's buffer interface, so numpy arrays
     are read and written in place (the DM conversions otherwise cost more than
     the evaluation itself). Maps are cached per sample count.
+
+    ``native``: ``"auto"`` compiles the function to a native sample loop
+    (``twr_opt.native``: same results, ~10x faster) once this evaluator has
+    seen ``NATIVE_AFTER`` samples in all, so that the compile time (~0.15 s,
+    once per function and parameter set; cached on disk) is only paid where
+    it is won back; ``True`` compiles at the first call; ``False`` never.
+    Without a C compiler it stays on CasADi's virtual machine
+    (``native_status`` says why).
     """
 
-    def __init__(self, function: ca.Function):
+    NATIVE_AFTER = 100_000
+
+    def __init__(self, function: ca.Function, native: bool | str = "auto"):
+        if native not in (True, False, "auto"):
+            raise ValueError(f"native must be True, False or 'auto', got {native!r}")
         self.function = function
         self._maps: dict[int, ca.Function] = {}
+        self.native = native
+        self.native_status = "not compiled"
+        self._loop = None
+        self._samples = 0
+
+    def _native_loop(self, n: int):
+        if self._loop is None and self.native is not False:
+            self._samples += n
+            if self.native is True or self._samples >= self.NATIVE_AFTER:
+                try:
+                    if not native.native_allowed():
+                        raise native.NativeUnavailable("disabled by TWR_OPT_NATIVE=0")
+                    self._loop = native.compile_loop(self.function)
+                    self.native_status = f"compiled: {self._loop.library}"
+                except native.NativeUnavailable as exc:
+                    self.native, self.native_status = False, f"virtual machine ({exc})"
+        return self._loop
 
     def __call__(self, names, values) -> list[np.ndarray | float]:
         arrays, n, scalar = _as_samples(names, values)
+        loop = self._native_loop(n)
+        if loop is not None:
+            outputs = loop(arrays, n)
+            return [float(o[0]) for o in outputs] if scalar else outputs
         fmap = self._maps.get(n)
         if fmap is None:
             fmap = self._maps[n] = self.function.map(n)

@@ -1,0 +1,89 @@
+"""The optional native sample loop (twr_opt.native) against CasADi's virtual machine."""
+
+import shutil
+
+import numpy as np
+import pytest
+
+from twr_opt import Layout, Robot, RobotParams
+from twr_opt.native import NativeUnavailable, compile_loop, native_allowed
+from twr_opt.robot import MappedEvaluator
+
+needs_cc = pytest.mark.skipif(shutil.which("cc") is None, reason="no C compiler")
+
+
+@pytest.fixture(autouse=True)
+def private_cache(tmp_path, monkeypatch):
+    monkeypatch.setenv("TWR_OPT_CACHE_DIR", str(tmp_path / "cache"))
+    monkeypatch.delenv("TWR_OPT_NATIVE", raising=False)
+
+
+def random_inputs(function, n, seed=0):
+    rng = np.random.default_rng(seed)
+    values = [rng.uniform(-3, 3, n) for _ in range(function.n_in() - 1)]
+    return values + [0.2]  # the last input (gamma or psi) as a broadcast scalar
+
+
+@needs_cc
+@pytest.mark.parametrize("layout", list(Layout))
+@pytest.mark.parametrize("name", ["inverse_dynamics", "forward_dynamics", "rates", "energy"])
+def test_native_equals_virtual_machine(layout, name):
+    f = Robot(RobotParams.paper(), layout).bound(name)
+    values = random_inputs(f, 3001)
+    native = MappedEvaluator(f, native=True)
+    fast = native(f.name_in(), values)
+    assert native.native_status.startswith("compiled")
+    slow = MappedEvaluator(f, native=False)(f.name_in(), values)
+    for a, b in zip(fast, slow, strict=True):
+        np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-12)
+    # Scalars in, floats out, as on the virtual machine.
+    point = [v[0] if np.ndim(v) else v for v in values]
+    assert native(f.name_in(), point) == pytest.approx(
+        MappedEvaluator(f, native=False)(f.name_in(), point), rel=1e-12)
+
+
+@needs_cc
+def test_auto_compiles_only_after_enough_samples():
+    f = Robot(RobotParams.paper(), "dragging").bound("inverse_dynamics")
+    evaluator = MappedEvaluator(f)
+    evaluator.NATIVE_AFTER = 1000
+    evaluator(f.name_in(), random_inputs(f, 600))
+    assert evaluator.native_status == "not compiled"
+    evaluator(f.name_in(), random_inputs(f, 600))
+    assert evaluator.native_status.startswith("compiled")
+
+
+def test_fallback_without_compiler(monkeypatch):
+    monkeypatch.setenv("CC", "/nonexistent/cc")
+    f = Robot(RobotParams.paper(), "dragging").bound("rates")
+    evaluator = MappedEvaluator(f, native=True)
+    out = evaluator(f.name_in(), random_inputs(f, 50))
+    assert evaluator.native_status.startswith("virtual machine (no C compiler")
+    np.testing.assert_array_equal(out, MappedEvaluator(f, native=False)(f.name_in(), random_inputs(f, 50)))
+    with pytest.raises(NativeUnavailable):
+        compile_loop(f)
+
+
+def test_switch_off_by_environment(monkeypatch):
+    monkeypatch.setenv("TWR_OPT_NATIVE", "0")
+    f = Robot(RobotParams.paper(), "dragging").bound("rates")
+    evaluator = MappedEvaluator(f, native=True)
+    evaluator(f.name_in(), random_inputs(f, 10))
+    assert "TWR_OPT_NATIVE=0" in evaluator.native_status
+    monkeypatch.setenv("TWR_OPT_NATIVE", "yes please")
+    with pytest.raises(ValueError, match="TWR_OPT_NATIVE"):
+        native_allowed()
+
+
+def test_native_option_is_checked():
+    f = Robot(RobotParams.paper(), "dragging").bound("rates")
+    with pytest.raises(ValueError, match="native"):
+        MappedEvaluator(f, native="always")
+
+
+@needs_cc
+def test_loop_never_reads_past_its_inputs():
+    f = Robot(RobotParams.paper(), "dragging").bound("rates")
+    loop = compile_loop(f)
+    with pytest.raises(ValueError, match="shape"):
+        loop([np.zeros(3), np.zeros(3), np.zeros(2), 0.0], 3)

@@ -1,0 +1,159 @@
+"""Optional native evaluation of a scalar ``casadi.Function`` over many samples.
+
+CasADi's virtual machine spends most of a mapped call on per-sample overhead
+(about 1.5 us per sample for the inverse dynamics, against ~0.1 us of
+arithmetic). Here the function is generated as C (``casadi.CodeGenerator``),
+a loop over the samples is appended, and the result is compiled once with
+the shell's C compiler into a cache directory, keyed by a hash of the code
+and the flags, and called through ``ctypes`` on numpy buffers in place.
+
+Results equal the virtual machine's: no ``-ffast-math``, no ``-march``,
+floating-point contraction off (``-ffp-contract=off``, no fused multiply-add),
+so every operation rounds as in CasADi. ``-fno-math-errno`` only lets the
+compiler skip setting ``errno``.
+
+Anything that fails (no compiler, a compile error, a read-only cache) raises
+``NativeUnavailable``; callers fall back to the virtual machine.
+Environment: ``TWR_OPT_NATIVE`` = ``auto`` (default) | ``0`` (never compile);
+``TWR_OPT_CACHE_DIR`` overrides the cache directory
+(default ``$XDG_CACHE_HOME/twr_opt/native`` or ``~/.cache/twr_opt/native``).
+"""
+
+from __future__ import annotations
+
+import ctypes
+import hashlib
+import os
+import shutil
+import subprocess
+import tempfile
+import threading
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+
+__all__ = ["NativeLoop", "NativeUnavailable", "compile_loop", "cache_dir", "native_allowed", "FLAGS"]
+
+FLAGS = ("-O3", "-fno-math-errno", "-ffp-contract=off", "-fPIC", "-shared")
+_SYMBOL = "twr_native_f"
+_LOCK = threading.Lock()
+_LOADED: dict[str, NativeLoop] = {}
+_DOUBLE_P = ctypes.POINTER(ctypes.c_double)
+
+
+class NativeUnavailable(RuntimeError):
+    """Native evaluation cannot be set up; use the virtual machine."""
+
+
+def native_allowed() -> bool:
+    """False if ``TWR_OPT_NATIVE=0``; an unknown value is a ValueError."""
+    value = os.environ.get("TWR_OPT_NATIVE", "auto").strip().lower()
+    if value not in ("auto", "0", ""):
+        raise ValueError(f"TWR_OPT_NATIVE must be 'auto' or '0', got {value!r}")
+    return value != "0"
+
+
+def cache_dir() -> Path:
+    """Where compiled libraries are kept."""
+    if os.environ.get("TWR_OPT_CACHE_DIR"):
+        return Path(os.environ["TWR_OPT_CACHE_DIR"])
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return Path(base) / "twr_opt" / "native"
+
+
+class NativeLoop:
+    """A compiled sample loop: ``loop(arrays, n) -> list of (n,) arrays``.
+
+    ``arrays`` are float arrays of shape (n,) or () (broadcast, stride 0).
+    """
+
+    def __init__(self, library: Path, n_in: int, n_out: int):
+        self.library, self.n_in, self.n_out = library, n_in, n_out
+        self._lib = ctypes.CDLL(str(library))
+        fn = getattr(self._lib, f"{_SYMBOL}_loop")
+        fn.restype = ctypes.c_int
+        fn.argtypes = [ctypes.c_longlong, ctypes.POINTER(_DOUBLE_P), ctypes.POINTER(ctypes.c_longlong),
+                       ctypes.POINTER(_DOUBLE_P)]
+        self._fn = fn
+
+    def __call__(self, arrays: list[np.ndarray], n: int) -> list[np.ndarray]:
+        if len(arrays) != self.n_in:
+            raise ValueError(f"expected {self.n_in} inputs, got {len(arrays)}")
+        arrays = [np.asarray(a, dtype=float) for a in arrays]
+        for a in arrays:  # the loop reads n values of every 1-D input: check, never overrun
+            if not (a.ndim == 0 or a.shape == (n,)):
+                raise ValueError(f"inputs must be scalars or of shape ({n},), got {a.shape}")
+        strides = [1 if a.ndim else 0 for a in arrays]
+        inputs = [np.ascontiguousarray(a.reshape(-1)) for a in arrays]  # keeps buffers alive
+        outputs = [np.empty(n) for _ in range(self.n_out)]
+        arg = (_DOUBLE_P * self.n_in)(*[a.ctypes.data_as(_DOUBLE_P) for a in inputs])
+        stride = (ctypes.c_longlong * self.n_in)(*strides)
+        res = (_DOUBLE_P * self.n_out)(*[o.ctypes.data_as(_DOUBLE_P) for o in outputs])
+        if self._fn(n, arg, stride, res) != 0:
+            raise RuntimeError(f"native evaluation failed ({self.library.name})")
+        return outputs
+
+
+def _source(function: ca.Function) -> str:
+    for i in range(function.n_in()):
+        if not function.sparsity_in(i).is_scalar(True):
+            raise NativeUnavailable(f"input {function.name_in(i)} is not a dense scalar")
+    for i in range(function.n_out()):
+        if not function.sparsity_out(i).is_scalar(True):
+            raise NativeUnavailable(f"output {function.name_out(i)} is not a dense scalar")
+    renamed = ca.Function(_SYMBOL, function.sx_in(), function.call(function.sx_in()))
+    cg = ca.CodeGenerator("twr_native.c", {"with_header": False, "casadi_int": "long long int"})
+    cg.add(renamed)
+    n_in, n_out = renamed.n_in(), renamed.n_out()
+    loop = f"""
+CASADI_SYMBOL_EXPORT int {_SYMBOL}_loop(long long n, const casadi_real** in, const long long* stride,
+                                        casadi_real** out) {{
+  const casadi_real* arg[{max(renamed.sz_arg(), 1)}];
+  casadi_real* res[{max(renamed.sz_res(), 1)}];
+  casadi_real w[{max(renamed.sz_w(), 1)}];
+  casadi_int iw[{max(renamed.sz_iw(), 1)}];
+  long long i;
+  int k;
+  for (i = 0; i < n; ++i) {{
+    for (k = 0; k < {n_in}; ++k) arg[k] = in[k] + i * stride[k];
+    for (k = 0; k < {n_out}; ++k) res[k] = out[k] + i;
+    if ({_SYMBOL}(arg, res, iw, w, 0)) return 1;
+  }}
+  return 0;
+}}
+"""
+    return cg.dump() + loop
+
+
+def compile_loop(function: ca.Function) -> NativeLoop:
+    """Compile (or load from the cache) the sample loop of ``function``.
+
+    Raises NativeUnavailable if that is not possible.
+    """
+    compiler = shutil.which(os.environ.get("CC", "cc"))
+    if compiler is None:
+        raise NativeUnavailable("no C compiler found")
+    source = _source(function)
+    key = hashlib.sha256("\0".join([source, compiler, *FLAGS]).encode()).hexdigest()[:32]
+    with _LOCK:
+        if key in _LOADED:
+            return _LOADED[key]
+        directory = cache_dir()
+        library = directory / f"{key}.so"
+        try:
+            if not library.exists():
+                directory.mkdir(parents=True, exist_ok=True)
+                with tempfile.TemporaryDirectory(dir=directory) as tmp:
+                    c_file, so_file = Path(tmp) / f"{key}.c", Path(tmp) / f"{key}.so"
+                    c_file.write_text(source)
+                    run = subprocess.run([compiler, *FLAGS, str(c_file), "-o", str(so_file), "-lm"],
+                                         capture_output=True, text=True, timeout=120)
+                    if run.returncode != 0:
+                        raise NativeUnavailable(f"compiler failed: {run.stderr.strip()[:300]}")
+                    os.replace(so_file, library)  # atomic: parallel processes may race here
+            loop = NativeLoop(library, function.n_in(), function.n_out())
+        except (OSError, subprocess.SubprocessError) as exc:
+            raise NativeUnavailable(f"{type(exc).__name__}: {exc}") from None
+        _LOADED[key] = loop
+        return loop
