@@ -10,11 +10,11 @@ from __future__ import annotations
 import argparse
 import sys
 
-from . import audit, params
+from . import audit, paper, params
 
 __all__ = ["main", "build_parser"]
 
-COMMANDS = [params, audit]
+COMMANDS = [params, audit, paper]
 
 
 def build_parser() -> argparse.ArgumentParser:

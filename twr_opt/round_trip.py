@@ -1,0 +1,188 @@
+"""Round trip: the inverse-dynamics torques fed back to the forward dynamics.
+
+One CVODES integrator carries two systems side by side:
+
+- the *reference* kinematics, the same ODE as ``inverse_kinematics``
+  (``dp/dt = v_A(t)/c(p, beta)``, ``dbeta/dt = dbeta/dp * dp/dt``), which
+  fixes the reference motion at every instant, and from it the torques
+  ``M1, M2`` of the inverse dynamics (eqs. 19/25, derived);
+- the *simulated* robot ``q = (x_A, y_A, beta, alpha)`` with rates
+  ``(dbeta, dalpha)``, driven open loop by those torques through the forward
+  dynamics, A moving along its heading (eq. 1).
+
+If the inverse and the forward dynamics agree, the simulated point
+``H = A + d e(beta)`` stays on the path up to the integration error, which
+the open-loop motion may amplify: on an inclined plane the propelling robot
+heading uphill is unstable in heading (its centre of mass ahead of the axle
+tips it downhill, growth rate ``sqrt(m4 g l2 sin(gamma) cos(beta) / I)``,
+about 1.3/s with the paper's table at ``gamma = pi/24``), so its round trip
+needs a tight tolerance.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from .motion import PhaseProfile
+from .params import RobotParams
+from .path import Path
+from .robot import Robot
+from .tracking import PathTracking
+
+__all__ = ["RoundTrip", "RoundTripResult", "distance_to_path"]
+
+
+@dataclass(frozen=True)
+class RoundTripResult:
+    """Open-loop simulation under the inverse-dynamics torques.
+
+    Arrays of shape (n,) on the time grid ``t`` (s): the simulated
+    ``x_A, y_A`` (m), ``beta`` (rad), ``dbeta`` (rad/s), ``alpha`` and
+    ``dalpha`` (formative wheel, rad, rad/s), the simulated tracked point
+    ``x_H, y_H`` (m) and its ``path_distance`` from the path (m).
+
+    ``max_path_distance`` (m) is the figure of merit; ``max_heading_error``
+    (rad) the largest ``|beta_sim - beta_ref|``; ``reference_mismatch`` the
+    largest difference between the path parameter of the integrated reference
+    and the trajectory the torques were computed for (so the torques fed are
+    those of the trajectory up to it). ``tol`` the CVODES tolerance,
+    ``steps`` its step count, ``solve_time`` (s).
+    """
+
+    gamma: float
+    t: np.ndarray
+    x_A: np.ndarray
+    y_A: np.ndarray
+    beta: np.ndarray
+    dbeta: np.ndarray
+    alpha: np.ndarray
+    dalpha: np.ndarray
+    x_H: np.ndarray
+    y_H: np.ndarray
+    path_distance: np.ndarray
+    max_path_distance: float
+    max_heading_error: float
+    reference_mismatch: float
+    tol: float
+    steps: int
+    solve_time: float
+
+
+class RoundTrip:
+    """The round-trip integrator of one robot on one path and time law.
+
+    Built once; ``gamma`` is a parameter of the integrator, so each
+    inclination is one more call, not one more build.
+
+    Parameters
+    ----------
+    tracking : PathTracking
+        Path, robot parameters, layout and tracked point ``d``.
+    profile : PhaseProfile
+        The time law ``v_A(t)`` of the reference motion.
+    t : array of shape (n,)
+        Output grid (s), starting at 0.
+    tol : float
+        CVODES relative and absolute tolerance.
+    plant : RobotParams, optional
+        Parameters of the simulated robot, if not those the torques were
+        computed for (``tracking.params``): a model-mismatch study, and the
+        proof that the check has teeth.
+    """
+
+    def __init__(self, tracking: PathTracking, profile: PhaseProfile, t: np.ndarray,
+                 tol: float = 1e-13, plant: RobotParams | None = None):
+        t = np.asarray(t, dtype=float)
+        if t.ndim != 1 or t.size < 2 or t[0] != 0.0 or np.any(np.diff(t) <= 0):
+            raise ValueError("the round-trip grid must be increasing, start at 0 and have >= 2 points")
+        if not (np.isfinite(tol) and 0 < tol < 1e-3):
+            raise ValueError(f"round-trip tolerance must be in (0, 1e-3), got {tol!r}")
+        self.tracking, self.profile, self.t, self.tol = tracking, profile, t, float(tol)
+        self.robot = Robot(tracking.params, tracking.layout)
+        self.plant = self.robot if plant is None else Robot(plant, tracking.layout)
+        self.integrator = self._build()
+
+    def _build(self) -> ca.Function:
+        r, r_plant = self.tracking.params.r, self.plant.params.r
+        inverse = self.robot.bound("inverse_dynamics")
+        forward = self.plant.bound("forward_dynamics")
+        geometry = self.tracking.functions["geometry"]
+
+        t, gamma = ca.SX.sym("t"), ca.SX.sym("gamma")
+        x = ca.SX.sym("x", 8)  # p, beta_ref | x_A, y_A, beta, dbeta, alpha, dalpha
+        p, beta_ref = x[0], x[1]
+        beta, dbeta, dalpha = x[4], x[5], x[7]  # x_A, y_A, alpha are cyclic: not in the ODE
+
+        # Reference: the ODE of inverse_kinematics (psi does not enter dbeta_dp, c).
+        v, a = self.profile.expressions(t)
+        dbeta_dp, c, _, _, _, _, ddbeta_dp2, dc_dp = geometry(p, beta_ref, 0)
+        dp = v / c
+        ddp = (a - dc_dp * dp**2) / c
+        dbeta_ref = dbeta_dp * dp
+        ddbeta_ref = ddbeta_dp2 * dp**2 + dbeta_dp * ddp
+        M1, M2, *_ = inverse(beta_ref, dbeta_ref, ddbeta_ref, v / r, a / r, gamma)
+
+        # Simulation: open loop under M1, M2.
+        ddbeta, ddalpha, *_ = forward(beta, dbeta, dalpha, M1, M2, gamma)
+        ode = ca.vertcat(dp, dbeta_ref, r_plant * dalpha * ca.cos(beta), r_plant * dalpha * ca.sin(beta),
+                         dbeta, ddbeta, dalpha, ddalpha)
+        return ca.integrator("round_trip", "cvodes", {"t": t, "x": x, "p": gamma, "ode": ode},
+                             0.0, self.t[1:],
+                             {"abstol": self.tol, "reltol": self.tol, "max_num_steps": 1_000_000})
+
+    def run(self, gamma: float, p_reference: np.ndarray | None = None) -> RoundTripResult:
+        """Simulate at inclination ``gamma`` (rad).
+
+        ``p_reference`` (n,), the path parameter of the trajectory the torques
+        were computed for, only serves to report ``reference_mismatch``.
+        """
+        tracking = self.tracking
+        beta0 = tracking.initial_heading
+        start = tracking.path.start - tracking.d * np.array([np.cos(beta0), np.sin(beta0)])
+        # The same initial state as the reference: at rest, aligned, H at the path start.
+        x0 = np.array([0.0, beta0, start[0], start[1], beta0, 0.0, 0.0, 0.0])
+        clock = time.perf_counter()
+        try:
+            xf = self.integrator(x0=x0, p=float(gamma))["xf"]
+        except RuntimeError as exc:
+            first = str(exc).strip().splitlines()[-1] if str(exc).strip() else type(exc).__name__
+            raise ValueError(f"the round-trip simulation failed at gamma = {gamma:g} ({first})") from None
+        solve_time = time.perf_counter() - clock
+        xs = np.hstack([x0[:, None], np.asarray(xf)])
+        p, beta_ref, x_A, y_A, beta, dbeta, alpha, dalpha = xs
+        d = tracking.d
+        x_H, y_H = x_A + d * np.cos(beta), y_A + d * np.sin(beta)
+        distance, _ = distance_to_path(tracking.path, np.column_stack([x_H, y_H]), p)
+        mismatch = float("nan") if p_reference is None else float(np.max(np.abs(p - p_reference)))
+        return RoundTripResult(
+            gamma=float(gamma), t=self.t, x_A=x_A, y_A=y_A, beta=beta, dbeta=dbeta,
+            alpha=alpha, dalpha=dalpha, x_H=x_H, y_H=y_H, path_distance=distance,
+            max_path_distance=float(np.max(distance)),
+            max_heading_error=float(np.max(np.abs(beta - beta_ref))),
+            reference_mismatch=mismatch, tol=self.tol,
+            steps=int(self.integrator.stats().get("nsteps", -1)), solve_time=solve_time)
+
+
+def distance_to_path(path: Path, points: np.ndarray, p_guess: np.ndarray,
+                     iterations: int = 8) -> tuple[np.ndarray, np.ndarray]:
+    """Distance (m) of ``points`` (n, 2) from ``path`` and the foot parameters (n,).
+
+    Newton steps on ``(X - P(p)) . P'(p) = 0`` from ``p_guess`` (a nearby
+    parameter, e.g. the reference's), kept within ``[0, p_end]`` (the path is
+    finite: beyond an end the distance is to the end point).
+    """
+    points = np.asarray(points, dtype=float)
+    p = np.clip(np.asarray(p_guess, dtype=float).copy(), 0.0, path.p_end)
+    for _ in range(iterations):
+        g = path.sample(p)
+        delta = points - g["P"]
+        f = np.sum(delta * g["dP"], axis=1)
+        df = -np.sum(g["dP"] ** 2, axis=1) + np.sum(delta * g["ddP"], axis=1)
+        # Far from the foot df may lose its sign; fall back to a Gauss-Newton step.
+        df = np.where(df < 0, df, -np.sum(g["dP"] ** 2, axis=1))
+        p = np.clip(p - f / df, 0.0, path.p_end)
+    return np.linalg.norm(points - path.sample(p)["P"], axis=1), p
