@@ -93,25 +93,49 @@ class PathTracking:
         """The path heading at the start: the robot starts aligned, ``psi = 0``."""
         return float(self.path.sample(0.0)["theta"][0])
 
-    def geometry(self, n: int = 4001, tol: float = 1e-12) -> GeometryProfile:
-        """Integrate the configuration over ``p`` on ``n`` uniform points."""
+    def geometry(self, n: int = 4001, tol: float = 1e-12, margin: float = 0.0) -> GeometryProfile:
+        """Integrate the configuration over ``p`` on ``n`` uniform points.
+
+        ``margin`` > 0 extends the grid by that much of ``p`` beyond both ends
+        (the first and last segments continued), so that splines of the
+        result stay valid at small excursions outside ``[0, p_end]``.
+        """
         if n < 2:
             raise ValueError(f"n must be at least 2, got {n}")
-        g = self.functions["geometry"]
-        p = ca.SX.sym("p")
-        x = ca.SX.sym("x", 6)  # beta, psi, alpha1, alpha2, alpha3, s_A
-        dbeta, c, dpsi, da1, da2, da3, _, _ = g(p, x[0], x[1])
-        ode = ca.vertcat(dbeta, dpsi, da1, da2, da3, c)
+        if margin > 0:
+            return self._extended_geometry(n, tol, margin)
         grid = np.linspace(0.0, self.path.p_end, n)
-        integrator = ca.integrator("geometry", "cvodes", {"t": p, "x": x, "ode": ode}, 0.0, grid[1:],
+        return GeometryProfile(*self._integrate(grid, tol))
+
+    def _integrate(self, grid: np.ndarray, tol: float) -> tuple[np.ndarray, ...]:
+        """(p, beta, psi, alpha1, alpha2, alpha3, s_A, c, dbeta_dp) on ``grid``
+        (monotone, starting at 0, either direction)."""
+        g = self.functions["geometry"]
+        u = ca.SX.sym("u")  # u = direction * p, so that the integrator runs forward
+        x = ca.SX.sym("x", 6)  # beta, psi, alpha1, alpha2, alpha3, s_A
+        direction = 1.0 if grid[-1] >= grid[0] else -1.0
+        dbeta, c, dpsi, da1, da2, da3, _, _ = g(direction * u, x[0], x[1])
+        ode = direction * ca.vertcat(dbeta, dpsi, da1, da2, da3, c)
+        integrator = ca.integrator("geometry", "cvodes", {"t": u, "x": x, "ode": ode}, 0.0,
+                                   direction * grid[1:],
                                    {"abstol": tol, "reltol": tol, "max_num_steps": 100000})
         x0 = np.array([self.initial_heading, 0, 0, 0, 0, 0])
         xs = np.hstack([x0[:, None], np.asarray(integrator(x0=x0)["xf"])])
-        out = g.map(n)(grid[None], xs[0][None], xs[1][None])
+        out = g.map(grid.size)(grid[None], xs[0][None], xs[1][None])
         c_vals, dbeta_vals = np.asarray(out[1]).ravel(), np.asarray(out[0]).ravel()
         if np.min(c_vals) <= 0:
             k = int(np.argmin(c_vals))
             raise ValueError(
                 f"the heading turns more than 90 deg from the path direction at p = {grid[k]:.4g}: "
                 f"the tracked point is too far ahead (d = {self.d:g} m) for this path's curvature")
-        return GeometryProfile(grid, *xs, c_vals, dbeta_vals)
+        return (grid, *xs, c_vals, dbeta_vals)
+
+    def _extended_geometry(self, n: int, tol: float, margin: float) -> GeometryProfile:
+        # Beyond p_end: integrate on. Before 0: run the same ODE backwards in p
+        # (a short stretch, on the first segment continued).
+        h = self.path.p_end / (n - 1)
+        k = max(1, int(np.ceil(margin / h)))
+        ahead = self._integrate(np.linspace(0.0, self.path.p_end + k * h, n + k), tol)
+        behind = self._integrate(np.linspace(0.0, -k * h, k + 1), tol)
+        fields_ = [np.concatenate([b[:0:-1], a]) for b, a in zip(behind, ahead)]
+        return GeometryProfile(*fields_)

@@ -1,0 +1,9 @@
+"""Optimal velocity profiles along a path: transcription, problem, results."""
+
+from .collocation import SCHEME_NAMES, Collocation, Scheme
+from .path_dynamics import PathDynamics
+from .problem import OBJECTIVES, VelocityProfileProblem
+from .result import OptimalProfile, Overshoot
+
+__all__ = ["Collocation", "Scheme", "SCHEME_NAMES", "PathDynamics", "VelocityProfileProblem",
+           "OBJECTIVES", "OptimalProfile", "Overshoot"]

@@ -1,0 +1,126 @@
+"""The robot on a fixed path: torques as functions of ``(p, dp/dt, d2p/dt2)``.
+
+With the configuration along the path fixed by the geometry (``tracking.py``),
+every quantity of the inverse dynamics is a function of the path parameter
+and its first two time derivatives; the torques take the form
+``M = a(p) ddp + b(p) dp^2 + c(p)`` (MODEL.md). The heading ``beta(p)`` is
+integrated once at tight tolerance and held as a B-spline; its derivatives
+come from the exact tracking law evaluated on it, not from the spline.
+This module knows nothing of collocation.
+"""
+
+from __future__ import annotations
+
+from functools import cached_property
+
+import casadi as ca
+import numpy as np
+
+from ..params import PARAM_NAMES
+from ..robot import model_functions
+from ..tracking import PathTracking
+
+__all__ = ["PathDynamics", "ALONG_PATH_OUTPUTS"]
+
+ALONG_PATH_OUTPUTS = ("M1", "M2", "lam1", "lam2", "N1", "N2", "dalpha1", "dalpha2",
+                      "dbeta", "ddbeta", "v_A", "dv_A")
+
+
+class PathDynamics:
+    """Inverse dynamics along the path of ``tracking``.
+
+    Parameters
+    ----------
+    tracking : PathTracking
+    samples : int
+        Grid of the geometry integration and of the splines (uniform in p).
+    """
+
+    def __init__(self, tracking: PathTracking, samples: int = 4001):
+        self.tracking = tracking
+        self.layout = tracking.layout
+        self.profile = tracking.geometry(n=samples, margin=0.02 * tracking.path.p_end)
+        grid = [self.profile.p]
+        # Splines of the geometric configuration; beta feeds the dynamics, the
+        # others only the reported histories.
+        self.splines = {name: ca.interpolant(name, "bspline", grid, getattr(self.profile, name))
+                        for name in ("beta", "psi", "alpha1", "alpha2", "alpha3")}
+
+    @property
+    def p_end(self) -> float:
+        return self.tracking.path.p_end
+
+    @cached_property
+    def function(self) -> ca.Function:
+        """``along_path(p, dp, ddp, beta, gamma, params) -> (M1, M2, lam1, lam2, N1, N2,
+        dalpha1, dalpha2, dbeta, ddbeta, v_A, dv_A)`` (N m, N, rad/s, rad/s,
+        rad/s^2, m/s, m/s^2), an SX function.
+
+        ``beta`` is an input so that an optimisation can carry it as a state
+        (``dbeta/dt = dp * dbeta_dp(p, beta)``) and stay free of splines; on the
+        exact geometry it equals ``beta_of(p)``.
+        """
+        p, dp, ddp, beta, gamma = (ca.SX.sym(n) for n in ("p", "dp", "ddp", "beta", "gamma"))
+        params = ca.SX.sym("params", len(PARAM_NAMES))
+        dbeta_dp, c, ddbeta_dp2, dc_dp = self._geometry(p, beta)
+        dbeta = dbeta_dp * dp
+        ddbeta = ddbeta_dp2 * dp**2 + dbeta_dp * ddp
+        v_A = c * dp
+        dv_A = c * ddp + dc_dp * dp**2
+        r, l1 = params[PARAM_NAMES.index("r")], params[PARAM_NAMES.index("l1")]
+        inverse = model_functions(self.layout)["inverse_dynamics_body"]
+        M1, M2, lam1, lam2, N1, N2 = inverse(beta, dbeta, ddbeta, v_A / r, dv_A / r, gamma, params)
+        side = self.layout.wheel1_side
+        dalpha1 = v_A / r - side * dbeta * l1 / r  # eqs. (5)/(10)
+        dalpha2 = v_A / r + side * dbeta * l1 / r
+        outputs = [M1, M2, lam1, lam2, N1, N2, dalpha1, dalpha2, dbeta, ddbeta, v_A, dv_A]
+        return ca.Function("along_path", [p, dp, ddp, beta, gamma, params], outputs,
+                           ["p", "dp", "ddp", "beta", "gamma", "params"], list(ALONG_PATH_OUTPUTS))
+
+    @cached_property
+    def heading_rate(self) -> ca.Function:
+        """``heading_rate(p, beta) -> dbeta_dp``: the tracking law (MODEL.md), SX."""
+        p, beta = ca.SX.sym("p"), ca.SX.sym("beta")
+        return ca.Function("heading_rate", [p, beta], [self._geometry(p, beta)[0]],
+                           ["p", "beta"], ["dbeta_dp"])
+
+    def beta_of(self, p) -> np.ndarray:
+        """The exact heading along the path (rad), from the spline of the geometry."""
+        p = np.atleast_1d(np.asarray(p, dtype=float))
+        return np.asarray(self.splines["beta"].map(p.size)(p[None])).ravel()
+
+    @cached_property
+    def _geometry(self) -> ca.Function:
+        return self._geometry_function()
+
+    def _geometry_function(self) -> ca.Function:
+        # (p, beta) -> (dbeta_dp, c, ddbeta_dp2, dc_dp): the parameter-free part
+        # of PathTracking.functions["geometry"] (psi does not enter these).
+        g = self.tracking.functions["geometry"]
+        p, beta = ca.SX.sym("p"), ca.SX.sym("beta")
+        out = g(p, beta, 0)
+        return ca.Function("path_geometry", [p, beta], [out[0], out[1], out[6], out[7]],
+                           ["p", "beta"], ["dbeta_dp", "c", "ddbeta_dp2", "dc_dp"])
+
+    @cached_property
+    def coefficients(self) -> ca.Function:
+        """``coefficients(p, beta, gamma, params) -> (a, b, c)``, each 2x1: the
+        torques are ``M = a ddp + b dp^2 + c`` (exact structure, by AD)."""
+        p, beta, gamma, dp, ddp = (ca.SX.sym(n) for n in ("p", "beta", "gamma", "dp", "ddp"))
+        params = ca.SX.sym("params", len(PARAM_NAMES))
+        M = ca.vertcat(*self.function(p, dp, ddp, beta, gamma, params)[:2])
+        zero = {dp: 0, ddp: 0}
+        c = ca.substitute(M, ca.vertcat(*zero), ca.DM.zeros(2))
+        a = ca.substitute(ca.jacobian(M, ddp), ca.vertcat(*zero), ca.DM.zeros(2))
+        b = ca.substitute(0.5 * ca.jacobian(ca.jacobian(M, dp), dp), ca.vertcat(*zero), ca.DM.zeros(2))
+        return ca.Function("coefficients", [p, beta, gamma, params], [a, b, c],
+                           ["p", "beta", "gamma", "params"], ["a", "b", "c"])
+
+    def evaluate(self, p, dp, ddp, gamma: float, params: np.ndarray, beta=None) -> dict[str, np.ndarray]:
+        """Every output of ``function`` at 1-D arrays ``p, dp, ddp`` (and ``beta``,
+        by default the exact heading ``beta_of(p)``)."""
+        p, dp, ddp = (np.atleast_1d(np.asarray(x, dtype=float)) for x in (p, dp, ddp))
+        beta = self.beta_of(p) if beta is None else np.atleast_1d(np.asarray(beta, dtype=float))
+        n = p.size
+        out = self.function.map(n)(p[None], dp[None], ddp[None], beta[None], gamma, params)
+        return {"beta": beta} | {k: np.asarray(v).ravel() for k, v in zip(ALONG_PATH_OUTPUTS, out)}

@@ -1,0 +1,399 @@
+"""Optimal velocity profiles along a fixed path: min-torque, min-time, time-energy.
+
+Formulation. The state is ``(p, dp/dt, beta)``, the control ``d2p/dt2``. The
+heading is not free: it follows the tracking law
+``dbeta/dt = dp/dt * dbeta_dp(p, beta)`` from the path's start heading, so
+``beta(p)`` is fixed by the geometry and the torques are
+``a(p) ddp + b(p) dp^2 + c(p)`` (MODEL.md). The interval boundaries sit at
+fixed, evenly spaced values of ``p`` and the interval *durations* are the
+decision variables: the grid follows the path, not the clock. (With a
+uniform time grid the nodes slide along the path as the speed profile
+changes; on a slope the min-torque optimum lingers where holding the robot
+is cheap, and IPOPT then needed hundreds of iterations or failed.)
+Carrying ``beta`` as a collocated state, not a spline, keeps the whole NLP
+in SX, which IPOPT's derivatives evaluate fast; each result reports how far
+the collocated heading is from the exact one.
+
+The structure (objective, scheme, grid, which limits exist) is fixed when the
+problem is built; the numbers sweeps change (``gamma``, ``T``, limit values,
+weight, friction coefficient, robot parameters) are parameters, so one
+problem is solved again and again, warm.
+"""
+
+from __future__ import annotations
+
+import time
+from functools import cached_property
+
+import casadi as ca
+import numpy as np
+
+from ..inverse_kinematics import inverse_kinematics
+from ..params import RobotParams
+from .collocation import Collocation, Scheme
+from .histories import motion_histories
+from .path_dynamics import PathDynamics
+from .result import OptimalProfile, Overshoot
+
+__all__ = ["VelocityProfileProblem", "OBJECTIVES"]
+
+OBJECTIVES = ("min-torque", "min-time", "time-energy")
+
+IPOPT_DEFAULTS = {"print_level": 0, "sb": "yes", "tol": 1e-9, "acceptable_tol": 1e-6,
+                  "max_iter": 300, "mu_strategy": "adaptive"}
+_WARM = {"warm_start_init_point": "yes", "warm_start_bound_push": 1e-9,
+         "warm_start_bound_frac": 1e-9, "warm_start_slack_bound_push": 1e-9,
+         "warm_start_slack_bound_frac": 1e-9, "warm_start_mult_bound_push": 1e-9,
+         "mu_init": 1e-7}
+_H_MIN = 1e-4  # s, shortest interval: keeps the durations away from zero
+import os
+_EXPAND = os.environ.get("TWR_EXPAND", "1") == "1"
+
+
+class VelocityProfileProblem:
+    """A velocity-profile optimisation, built once, solved many times.
+
+    Parameters
+    ----------
+    dynamics : PathDynamics
+        The robot on its path.
+    objective : {"min-torque", "min-time", "time-energy"}
+        ``int (M1^2 + M2^2) dt`` at fixed ``T``; ``T``; or ``T + w int (M1^2 + M2^2) dt``.
+    scheme : str
+        Collocation scheme (``collocation.SCHEME_NAMES``).
+    intervals : int
+        ``N``.
+    torque_limit, wheel_speed_limit, friction : bool
+        Whether the problem has ``|M_i| <= torque_limit``,
+        ``|dalpha_i| <= wheel_speed_limit`` and ``|lambda| <= mu (N1 + N2)``.
+        The time objectives have the first two by default (and need them).
+    """
+
+    def __init__(self, dynamics: PathDynamics, objective: str, scheme: str = "radau-3",
+                 intervals: int = 100, torque_limit: bool | None = None,
+                 wheel_speed_limit: bool | None = None, friction: bool = False):
+        if objective not in OBJECTIVES:
+            raise ValueError(f"unknown objective {objective!r}: choose one of {', '.join(OBJECTIVES)}")
+        if not (isinstance(intervals, (int, np.integer)) and intervals >= 2):
+            raise ValueError(f"intervals must be an integer >= 2, got {intervals!r}")
+        timed = objective != "min-torque"
+        torque_limit = timed if torque_limit is None else bool(torque_limit)
+        wheel_speed_limit = timed if wheel_speed_limit is None else bool(wheel_speed_limit)
+        if timed and not (torque_limit and wheel_speed_limit):
+            raise ValueError(f"{objective} needs a torque limit and a wheel-speed limit")
+        self.dynamics, self.objective = dynamics, objective
+        self.scheme = Scheme.parse(scheme)
+        self.intervals = int(intervals)
+        self.has = {"torque": torque_limit, "wheel_speed": wheel_speed_limit, "friction": bool(friction)}
+        self.params = dynamics.tracking.params
+        t0 = time.perf_counter()
+        self._build()
+        self._solvers: dict[tuple, ca.Function] = {}
+        self._solver(IPOPT_DEFAULTS)
+        self.build_time = time.perf_counter() - t0
+        self._last: dict | None = None
+
+    # ------------------------------------------------------------------ build
+    def _build(self) -> None:
+        opti = self.opti = ca.Opti()
+        dyn, N = self.dynamics, self.intervals
+        # ---- parameters (declaration order = order in opti.p)
+        self.p_gamma = opti.parameter()
+        self.p_params = opti.parameter(dyn.function.size1_in(5))
+        self.p_T = opti.parameter() if self.objective == "min-torque" else None
+        self.p_torque = opti.parameter() if self.has["torque"] else None
+        self.p_speed = opti.parameter() if self.has["wheel_speed"] else None
+        self.p_mu = opti.parameter() if self.has["friction"] else None
+        self.p_weight = opti.parameter() if self.objective == "time-energy" else None
+        self._parameters = [par for par in (self.p_gamma, self.p_params, self.p_T, self.p_torque,
+                                            self.p_speed, self.p_mu, self.p_weight) if par is not None]
+        # ---- variables: interval durations, states and controls
+        h = self.h = opti.variable(1, N)
+        T = self.T = ca.sum2(h)
+        x, u = ca.SX.sym("x", 3), ca.SX.sym("u", 1)
+        ode = ca.Function("path_ode", [x, u],
+                          [ca.vertcat(x[1], u, x[1] * dyn.heading_rate(x[0], x[2]))],
+                          ["x", "u"], ["xdot"])
+        col = self.collocation = Collocation(opti, self.scheme, N, ode, h)
+        out = dyn.function.map(col.n_points)(col.x[0, :], col.x[1, :], col.u[0, :], col.x[2, :],
+                                             self.p_gamma, self.p_params)
+        M1, M2, lam1, lam2, N1, N2, da1, da2 = out[:8]
+        self.effort = col.integral(M1**2 + M2**2)
+        # ---- objective
+        if self.objective == "min-torque":
+            opti.minimize(self.effort)
+        elif self.objective == "min-time":
+            opti.minimize(T)
+        else:
+            opti.minimize(T + self.p_weight * self.effort)
+        # ---- the grid follows the path: nodes at fixed p (this includes p(0) = 0, p(T) = p_end)
+        self.p_nodes = np.linspace(0.0, dyn.p_end, N + 1)
+        opti.subject_to(col.X[0, :] == ca.DM(self.p_nodes).T)
+        # ---- rest to rest, starting aligned with the path
+        opti.subject_to(col.X[1:, 0] == ca.vertcat(0, dyn.tracking.initial_heading))
+        opti.subject_to(col.X[1, -1] == 0)
+        opti.subject_to(ca.vec(h) >= _H_MIN)
+        # never backwards; each time once, the ends excluded (fixed by the conditions above)
+        opti.subject_to(ca.vec(col.interior_states()[1, :]) >= 0)
+        if self.objective == "min-torque":
+            opti.subject_to(T == self.p_T)
+        if self.has["torque"]:
+            opti.subject_to(opti.bounded(-self.p_torque, ca.vec(ca.horzcat(M1, M2)), self.p_torque))
+        if self.has["wheel_speed"]:
+            opti.subject_to(opti.bounded(-self.p_speed, ca.vec(ca.horzcat(da1, da2)), self.p_speed))
+        if self.has["friction"]:
+            opti.subject_to(ca.vec(lam1**2 + lam2**2 - self.p_mu**2 * (N1 + N2) ** 2) <= 0)
+        # ---- the NLP, taken out of Opti so that cold and warm solvers share it
+        self._nlp = {"x": opti.x, "p": opti.p, "f": opti.f, "g": opti.g}
+        self._bounds = ca.Function("bounds", [opti.p], [opti.lbg, opti.ubg])
+        self._pack = ca.Function("pack", self._parameters, [opti.p])
+        extract = {"X": col.X, "U": col.U, "h": h, "T": T, "effort": self.effort, "f": opti.f}
+        if self.scheme.family == "hermite-simpson":
+            extract["Xm"] = col.Xm
+        elif self.scheme.family != "trapezoidal":
+            extract["Xc"] = col.Xc
+        self._extract_names = list(extract)
+        self._extract = ca.Function("extract", [opti.x, opti.p], list(extract.values()))
+
+    def _solver(self, options: dict) -> ca.Function:
+        key = tuple(sorted((k, str(v)) for k, v in options.items()))
+        if key not in self._solvers:
+            self._solvers[key] = ca.nlpsol("velocity_profile", "ipopt", self._nlp,
+                                           {"expand": _EXPAND, "print_time": False, "ipopt": options})
+        return self._solvers[key]
+
+    # ------------------------------------------------------------------ guess
+    @cached_property
+    def paper_guess(self):
+        """The paper's profile (take-off, 0.3 m/s, braking) as (duration, p, dp, ddp, beta) of t."""
+        traj, _ = inverse_kinematics(self.dynamics.tracking, n=2001)
+        return traj.duration, traj
+
+    def _guess_from(self, t, p, dp, ddp, beta, T: float):
+        """Initial primal vector from a profile sampled at times ``t`` (duration ``T``)."""
+        col, opti = self.collocation, self.opti
+        # Node times where the profile passes the fixed p nodes.
+        t_nodes = np.interp(self.p_nodes, p, t)
+        t_nodes[0], t_nodes[-1] = 0.0, T
+        h = np.maximum(np.diff(t_nodes), 10 * _H_MIN)
+        h *= T / h.sum()
+        col.set_initial(opti, lambda tq: np.vstack([np.interp(tq, t, p), np.interp(tq, t, dp),
+                                                    np.interp(tq, t, beta)]),
+                        lambda tq: np.interp(tq, t, ddp)[None, :], h)
+        # The nodes' p are fixed: start them exactly there.
+        opti.set_initial(col.X[0, :], self.p_nodes[None, :])
+        opti.set_initial(self.h, h[None, :])
+        return np.asarray(opti.value(opti.x, opti.initial())).ravel()
+
+    # ------------------------------------------------------------------ solve
+    def solve(self, gamma: float = 0.0, duration: float | None = None,
+              torque_limit: float | None = None, wheel_speed_limit: float | None = None,
+              weight: float | None = None, friction: float | None = None,
+              params: RobotParams | None = None, warm: bool = False,
+              guess: OptimalProfile | None = None, ipopt: dict | None = None) -> OptimalProfile:
+        """Solve for one set of parameter values.
+
+        Parameters
+        ----------
+        gamma : float
+            Inclination (rad).
+        duration : float
+            ``T`` (s), min-torque only.
+        torque_limit, wheel_speed_limit : float
+            N m and rad/s, where the problem has them.
+        weight : float
+            ``w`` of time-energy (1/(N^2 m^2)).
+        friction : float
+            ``mu``, where the problem has the no-slip limit.
+        params : RobotParams, optional
+            Another design on the same path and tracked point.
+        warm : bool
+            Start from the last successful solution (primal and dual).
+        guess : OptimalProfile, optional
+            Start from this solution (another grid or scheme), sampled densely.
+        ipopt : dict, optional
+            IPOPT options on top of the defaults (a new combination builds a new solver).
+        """
+        values = self._check_values(gamma, duration, torque_limit, wheel_speed_limit, weight,
+                                    friction, params)
+        refused = self._precheck(values)
+        if refused is not None:
+            return refused
+        pvec = np.asarray(self._pack(*[values[k] for k in self._parameter_keys()])).ravel()
+        lbg, ubg = (np.asarray(b).ravel() for b in self._bounds(pvec))
+        options = dict(IPOPT_DEFAULTS) | (ipopt or {})
+        args = {"p": pvec, "lbg": lbg, "ubg": ubg}
+        if warm and self._last is not None:
+            solver = self._solver(options | _WARM)
+            args |= {"x0": self._last["x"], "lam_g0": self._last["lam_g"], "lam_x0": self._last["lam_x"]}
+        else:
+            solver = self._solver(options)
+            args["x0"] = self._initial_guess(values, guess)
+        t0 = time.perf_counter()
+        sol = solver(**args)
+        solve_time = time.perf_counter() - t0
+        stats = solver.stats()
+        status = stats.get("return_status", "unknown")
+        iterations = int(stats.get("iter_count", -1))
+        x = np.asarray(sol["x"]).ravel()
+        if not stats.get("success", False):
+            return self._failure(status, self._diagnose(x, pvec, values), values, iterations, solve_time)
+        self._last = {"x": x, "lam_g": np.asarray(sol["lam_g"]).ravel(),
+                      "lam_x": np.asarray(sol["lam_x"]).ravel()}
+        return self._result(x, pvec, status, iterations, solve_time, values)
+
+    def _parameter_keys(self):
+        return [("gamma", "params", "T", "torque", "speed", "mu", "weight")[i]
+                for i, par in enumerate((self.p_gamma, self.p_params, self.p_T, self.p_torque,
+                                         self.p_speed, self.p_mu, self.p_weight)) if par is not None]
+
+    def _check_values(self, gamma, duration, torque_limit, wheel_speed_limit, weight, friction,
+                      params) -> dict:
+        def number(name, value, positive=True):
+            if value is None:
+                raise ValueError(f"{name} is required for this problem")
+            if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)) \
+                    or not np.isfinite(value) or (positive and value <= 0):
+                raise ValueError(f"{name} must be a {'positive ' if positive else ''}finite number, "
+                                 f"got {value!r}")
+            return float(value)
+
+        values = {"gamma": number("gamma", gamma, positive=False)}
+        if abs(values["gamma"]) >= np.pi / 2:
+            raise ValueError(f"gamma must lie in (-pi/2, pi/2), got {gamma!r}")
+        params = params or self.params
+        if not isinstance(params, RobotParams):
+            raise ValueError("params must be a RobotParams")
+        values["params"] = params.vector()
+        if self.objective == "min-torque":
+            values["T"] = number("duration", duration)
+        elif duration is not None:
+            raise ValueError(f"{self.objective} finds the duration; do not give one")
+        for key, name, value in (("torque", "torque_limit", torque_limit),
+                                 ("wheel_speed", "wheel_speed_limit", wheel_speed_limit),
+                                 ("friction", "friction", friction)):
+            if self.has[key]:
+                values["speed" if key == "wheel_speed" else ("mu" if key == "friction" else key)] = \
+                    number(name, value)
+            elif value is not None:
+                raise ValueError(f"this problem was built without a {name.replace('_', ' ')}")
+        if self.objective == "time-energy":
+            values["weight"] = number("weight", weight)
+        elif weight is not None:
+            raise ValueError("weight applies to the time-energy objective only")
+        return values
+
+    def _limits_of(self, values) -> dict:
+        names = {"torque": "torque_limit", "speed": "wheel_speed_limit", "mu": "friction",
+                 "weight": "weight", "T": "duration"}
+        return {names[k]: v for k, v in values.items() if k in names}
+
+    def _precheck(self, values) -> OptimalProfile | None:
+        """Refuse at once what no speed profile can meet: holding the robot at
+        rest somewhere on the path needs more torque than the limit."""
+        if not self.has["torque"]:
+            return None
+        p = np.linspace(0.0, self.dynamics.p_end, 401)
+        out = self.dynamics.evaluate(p, 0 * p, 0 * p, values["gamma"], values["params"])
+        need = np.maximum(np.abs(out["M1"]), np.abs(out["M2"]))
+        k = int(np.argmax(need))
+        if need[k] > values["torque"]:
+            msg = (f"torque limit {values['torque']:g} N m is below the {need[k]:.4g} N m needed "
+                   f"to hold the robot at rest at p = {p[k]:.4g} (gravity and rolling resistance)")
+            return self._failure("infeasible_torque_limit", msg, values, 0, 0.0)
+        return None
+
+    def _initial_guess(self, values, guess: OptimalProfile | None) -> np.ndarray:
+        if guess is not None:
+            if not guess.success:
+                raise ValueError("cannot start from a failed solve")
+            T = guess.duration
+            t = np.linspace(0.0, T, 20 * self.intervals + 1)
+            g = guess.sample(t)
+            return self._guess_from(t, g["p"], g["dp"], g["ddp"], g["beta"], T)
+        T0, traj = self.paper_guess
+        T = values.get("T", T0)
+        s = T0 / T  # the paper's profile stretched to the duration asked for
+        return self._guess_from(traj.t / s, traj.p, s * traj.dp, s**2 * traj.ddp, traj.beta, T)
+
+    def _unpack(self, x, pvec) -> dict:
+        return {k: np.asarray(v) for k, v in zip(self._extract_names, self._extract(x, pvec))}
+
+    def _states(self, parts) -> dict:
+        return {k: parts[k] for k in ("X", "U", "Xm", "Xc") if k in parts}
+
+    def _diagnose(self, x, pvec, values) -> str:
+        """Which limit binds where, at the last iterate of a failed solve."""
+        parts = self._unpack(x, pvec)
+        h = parts["h"].ravel()
+        if not np.all(np.isfinite(h)) or np.any(h <= 0):
+            return "the solver stopped at an unusable iterate"
+        col = self.collocation
+        t = col.point_times(h)
+        xs, us = col.dense(self._states(parts), t, h)
+        out = self.dynamics.evaluate(xs[0], xs[1], us[0], values["gamma"], values["params"], beta=xs[2])
+        worst = []
+        if self.has["torque"]:
+            m = np.maximum(np.abs(out["M1"]), np.abs(out["M2"]))
+            k = int(np.argmax(m))
+            worst.append((m[k] / values["torque"], f"torque {m[k]:.4g} N m (limit {values['torque']:g}) "
+                          f"at t = {t[k]:.4g} s, p = {xs[0, k]:.4g}"))
+        if self.has["wheel_speed"]:
+            w = np.maximum(np.abs(out["dalpha1"]), np.abs(out["dalpha2"]))
+            k = int(np.argmax(w))
+            worst.append((w[k] / values["speed"], f"wheel speed {w[k]:.4g} rad/s "
+                          f"(limit {values['speed']:g}) at t = {t[k]:.4g} s, p = {xs[0, k]:.4g}"))
+        if not worst:
+            return f"the solver did not converge (T = {h.sum():.4g} s)"
+        worst.sort(reverse=True)
+        return "at the last iterate: " + "; ".join(w for _, w in worst)
+
+    def _failure(self, status, message, values, iterations, solve_time) -> OptimalProfile:
+        return OptimalProfile(success=False, status=status, message=message,
+                              objective_name=self.objective, scheme=self.scheme.name,
+                              intervals=self.intervals, iterations=iterations, solve_time=solve_time,
+                              objective=float("nan"), duration=float("nan"),
+                              gamma=values["gamma"], limits=self._limits_of(values))
+
+    def _result(self, x, pvec, status, iterations, solve_time, values) -> OptimalProfile:
+        col = self.collocation
+        parts = self._unpack(x, pvec)
+        h = parts["h"].ravel()
+        T = float(parts["T"].item())
+        states = self._states(parts)
+        gamma, params = values["gamma"], values["params"]
+
+        def sampler(t):
+            xs, us = col.dense(states, t, h)
+            return motion_histories(self.dynamics, t, xs[0], xs[1], us[0], gamma, params, beta=xs[2])
+
+        grid = np.unique(np.r_[0.0, np.cumsum(h), col.point_times(h)])
+        histories = sampler(grid)
+        heading_error = float(np.max(np.abs(histories["beta"] - self.dynamics.beta_of(histories["p"]))))
+        # Dense check between the nodes: the limits where the NLP did not look.
+        fine_t = np.unique(np.concatenate([np.linspace(a, a + hk, 21) for a, hk in
+                                           zip(np.r_[0.0, np.cumsum(h)[:-1]], h)]))
+        fine = sampler(fine_t)
+        friction = 0.0
+        if self.has["friction"]:
+            friction = float(max(0.0, np.max(np.hypot(fine["lam1"], fine["lam2"])
+                                              - values["mu"] * (fine["N1"] + fine["N2"]))))
+        overshoot = Overshoot(torque=_excess(fine, ("M1", "M2"), values.get("torque")),
+                              wheel_speed=_excess(fine, ("dalpha1", "dalpha2"), values.get("speed")),
+                              friction=friction)
+        objective = float(parts["f"].item())
+        message = (f"{self.objective}: objective {objective:.6g}, T = {T:.4g} s, "
+                   f"{iterations} iterations, {solve_time * 1e3:.0f} ms")
+        return OptimalProfile(success=True, status=status, message=message,
+                              objective_name=self.objective, scheme=self.scheme.name,
+                              intervals=self.intervals, iterations=iterations, solve_time=solve_time,
+                              objective=objective, duration=T, gamma=gamma,
+                              limits=self._limits_of(values), histories=histories,
+                              overshoot=overshoot, energy_integral=float(parts["effort"].item()),
+                              heading_error=heading_error, _sampler=sampler)
+
+
+def _excess(h, keys, limit) -> float:
+    if limit is None:
+        return 0.0
+    return float(max(0.0, max(np.max(np.abs(h[k])) for k in keys) - limit))

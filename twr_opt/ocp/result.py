@@ -1,0 +1,92 @@
+"""Result of an optimal velocity profile (STYLE.md #4)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+__all__ = ["OptimalProfile", "Overshoot"]
+
+
+@dataclass(frozen=True)
+class Overshoot:
+    """Largest limit violation found by dense sampling between the nodes.
+
+    ``torque`` (N m) and ``wheel_speed`` (rad/s) beyond their limits,
+    ``friction`` the largest ``|lambda| - mu (N1 + N2)`` (N); 0 where the
+    limit holds everywhere or is not set.
+    """
+
+    torque: float = 0.0
+    wheel_speed: float = 0.0
+    friction: float = 0.0
+
+    def as_dict(self) -> dict[str, float]:
+        return {"torque_Nm": self.torque, "wheel_speed_rad_s": self.wheel_speed,
+                "friction_N": self.friction}
+
+
+@dataclass(frozen=True)
+class OptimalProfile:
+    """An optimal velocity profile along the path, or the reason there is none.
+
+    Attributes
+    ----------
+    success : bool
+        True only when IPOPT converged to a point that meets every limit.
+    status : str
+        IPOPT's return status (or the pre-check that refused the problem).
+    message : str
+        One line for people: what was found, or which limit binds where.
+    objective_name, scheme : str
+    intervals, iterations : int
+    solve_time : float
+        Wall time of the solve (s), the build excluded.
+    objective : float
+        The optimal value (``s``, ``N^2 m^2 s`` or mixed, by objective); NaN on failure.
+    duration : float
+        ``T`` (s); NaN on failure.
+    gamma : float
+        Inclination (rad).
+    histories : dict of ndarray (n,)
+        The paper's CSV columns on the solution grid (nodes and collocation
+        points); empty on failure.
+    overshoot : Overshoot
+    energy_integral : float
+        ``int (M1^2 + M2^2) dt`` (N^2 m^2 s).
+    heading_error : float
+        Largest distance of the collocated heading from the exact ``beta(p)``
+        on the solution grid (rad): the discretisation error of the tracking law.
+    """
+
+    success: bool
+    status: str
+    message: str
+    objective_name: str
+    scheme: str
+    intervals: int
+    iterations: int
+    solve_time: float
+    objective: float
+    duration: float
+    gamma: float
+    limits: dict = field(default_factory=dict)
+    histories: dict = field(default_factory=dict, repr=False)
+    overshoot: Overshoot = field(default_factory=Overshoot)
+    energy_integral: float = float("nan")
+    heading_error: float = float("nan")
+    _sampler: object = field(default=None, repr=False, compare=False)
+
+    def sample(self, t) -> dict[str, np.ndarray]:
+        """Every history column at the times ``t`` (s), from the collocation polynomials."""
+        if not self.success or self._sampler is None:
+            raise ValueError(f"no solution to sample: {self.message}")
+        return self._sampler(np.asarray(t, dtype=float))
+
+    @property
+    def peaks(self) -> dict[str, float]:
+        """Largest absolute value of M1, M2, lam1, lam2 on the solution grid."""
+        if not self.success:
+            return {}
+        return {k: float(np.max(np.abs(self.histories[k]))) for k in ("M1", "M2", "lam1", "lam2")}
