@@ -137,5 +137,5 @@ class PathTracking:
         k = max(1, int(np.ceil(margin / h)))
         ahead = self._integrate(np.linspace(0.0, self.path.p_end + k * h, n + k), tol)
         behind = self._integrate(np.linspace(0.0, -k * h, k + 1), tol)
-        fields_ = [np.concatenate([b[:0:-1], a]) for b, a in zip(behind, ahead)]
+        fields_ = [np.concatenate([b[:0:-1], a]) for b, a in zip(behind, ahead, strict=True)]
         return GeometryProfile(*fields_)

@@ -10,11 +10,11 @@ from __future__ import annotations
 import argparse
 import sys
 
-from . import audit, paper, params
+from . import audit, compare, optimize, paper, params, sweep
 
 __all__ = ["main", "build_parser"]
 
-COMMANDS = [params, audit, paper]
+COMMANDS = [params, audit, paper, optimize, compare, sweep]
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -14,8 +14,11 @@ Schemes (``Scheme.parse``):
 - ``hermite-simpson``: nodes and midpoints (separated form); Simpson quadrature;
   controls piecewise quadratic.
 - ``legendre-D`` / ``radau-D`` (``D`` = 2..5): states at the nodes and at ``D``
-  Gauss-Legendre or Gauss-Radau points per interval, one control value per
-  collocation point (a polynomial of degree ``D-1`` within the interval).
+  Gauss-Legendre or Gauss-Radau points per interval; the control is constant
+  over each interval (CasADi's direct_collocation example). A control
+  polynomial through the collocation points would oscillate between them
+  wherever the optimum switches (min-time profiles are bang-bang), and the
+  torque with it.
 """
 
 from __future__ import annotations
@@ -108,7 +111,8 @@ class Collocation:
         if family == "trapezoidal":
             self.U = opti.variable(self.nu, N + 1)
             f = ode.map(N + 1)(X, self.U)
-            opti.subject_to(ca.vec(X[:, 1:] - X[:, :-1] - 0.5 * _rep(h, self.nx) * (f[:, :-1] + f[:, 1:])) == 0)
+            hh = _rep(h, self.nx)
+            opti.subject_to(ca.vec(X[:, 1:] - X[:, :-1] - 0.5 * hh * (f[:, :-1] + f[:, 1:])) == 0)
             self.x, self.u = X, self.U
             self.interval = np.minimum(np.arange(N + 1), N - 1)
             self.fraction = np.r_[np.zeros(N), 1.0]
@@ -118,7 +122,8 @@ class Collocation:
             f = ode.map(N + 1)(X, self.U[:, 0::2])
             fm = ode.map(N)(self.Xm, self.U[:, 1::2])
             hh = _rep(h, self.nx)
-            opti.subject_to(ca.vec(self.Xm - (X[:, :-1] + X[:, 1:]) / 2 - hh / 8 * (f[:, :-1] - f[:, 1:])) == 0)
+            opti.subject_to(ca.vec(self.Xm - (X[:, :-1] + X[:, 1:]) / 2
+                                   - hh / 8 * (f[:, :-1] - f[:, 1:])) == 0)
             opti.subject_to(ca.vec(X[:, 1:] - X[:, :-1] - hh / 6 * (f[:, :-1] + 4 * fm + f[:, 1:])) == 0)
             self.x = _interleave(X, self.Xm)
             self.u = self.U
@@ -129,8 +134,9 @@ class Collocation:
             taus = self.scheme.local_points()
             self.C, self.D, self.B = _collocation_matrices(taus)
             self.Xc = opti.variable(self.nx, N * d)
-            self.U = opti.variable(self.nu, N * d)
-            f = ode.map(N * d)(self.Xc, self.U)
+            self.U = opti.variable(self.nu, N)
+            U_points = ca.horzcat(*[ca.repmat(self.U[:, k], 1, d) for k in range(N)])
+            f = ode.map(N * d)(self.Xc, U_points)
             hh = _rep(h, self.nx)
             for j in range(d):
                 # Derivative of each interval's polynomial at its point j.
@@ -142,7 +148,7 @@ class Collocation:
             for r in range(d):
                 x_end = x_end + self.D[r + 1] * self.Xc[:, r::d]
             opti.subject_to(ca.vec(X[:, 1:] - x_end) == 0)
-            self.x, self.u = self.Xc, self.U
+            self.x, self.u = self.Xc, U_points
             self.interval = np.repeat(np.arange(N), d)
             self.fraction = np.tile(taus, N)
 
@@ -191,7 +197,10 @@ class Collocation:
         t_pts = self.point_times(h_values)
         fam = self.scheme.family
         opti.set_initial(self.X, x_of_t(t_nodes))
-        opti.set_initial(self.U, u_of_t(t_pts))
+        if fam in ("trapezoidal", "hermite-simpson"):
+            opti.set_initial(self.U, u_of_t(t_pts))
+        else:  # one value per interval: the mean over it
+            opti.set_initial(self.U, u_of_t(t_pts).reshape(self.nu, self.N, -1).mean(axis=2))
         if fam == "hermite-simpson":
             opti.set_initial(self.Xm, x_of_t(t_pts[1::2]))
         elif fam not in ("trapezoidal",):
@@ -235,13 +244,10 @@ class Collocation:
         taus = self.scheme.local_points()
         Xc = values["Xc"]
         Lx = _lagrange_basis(np.r_[0.0, taus], s)  # (d+1, n)
-        Lu = _lagrange_basis(taus, s)              # (d, n)
         x = Lx[0] * X[:, k]
-        u = np.zeros((self.nu, tq.size))
         for r in range(d):
             x = x + Lx[r + 1] * Xc[:, k * d + r]
-            u = u + Lu[r] * U[:, k * d + r]
-        return x, u
+        return x, U[:, k]
 
     def values_of(self, value) -> dict[str, np.ndarray]:
         """Numeric values of the variables; ``value`` maps an expression to

@@ -77,6 +77,16 @@ class PathDynamics:
         return ca.Function("along_path", [p, dp, ddp, beta, gamma, params], outputs,
                            ["p", "dp", "ddp", "beta", "gamma", "params"], list(ALONG_PATH_OUTPUTS))
 
+    def bound_function(self, params: np.ndarray) -> ca.Function:
+        """``function`` with the robot parameters fixed to numbers:
+        ``(p, dp, ddp, beta, gamma) -> ...``; constants fold, common
+        subexpressions merge (about a third of the operations)."""
+        f = self.function
+        inputs = [ca.SX.sym(f.name_in(i)) for i in range(5)]
+        outputs = f(*inputs, ca.DM(np.asarray(params, dtype=float)))
+        return ca.Function("along_path_bound", inputs, list(outputs), f.name_in()[:5], f.name_out(),
+                           {"cse": True})
+
     @cached_property
     def heading_rate(self) -> ca.Function:
         """``heading_rate(p, beta) -> dbeta_dp``: the tracking law (MODEL.md), SX."""
@@ -123,4 +133,5 @@ class PathDynamics:
         beta = self.beta_of(p) if beta is None else np.atleast_1d(np.asarray(beta, dtype=float))
         n = p.size
         out = self.function.map(n)(p[None], dp[None], ddp[None], beta[None], gamma, params)
-        return {"beta": beta} | {k: np.asarray(v).ravel() for k, v in zip(ALONG_PATH_OUTPUTS, out)}
+        named = zip(ALONG_PATH_OUTPUTS, out, strict=True)
+        return {"beta": beta} | {k: np.asarray(v).ravel() for k, v in named}

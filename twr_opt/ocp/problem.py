@@ -46,8 +46,6 @@ _WARM = {"warm_start_init_point": "yes", "warm_start_bound_push": 1e-9,
          "warm_start_slack_bound_frac": 1e-9, "warm_start_mult_bound_push": 1e-9,
          "mu_init": 1e-7}
 _H_MIN = 1e-4  # s, shortest interval: keeps the durations away from zero
-import os
-_EXPAND = os.environ.get("TWR_EXPAND", "1") == "1"
 
 
 class VelocityProfileProblem:
@@ -67,11 +65,17 @@ class VelocityProfileProblem:
         Whether the problem has ``|M_i| <= torque_limit``,
         ``|dalpha_i| <= wheel_speed_limit`` and ``|lambda| <= mu (N1 + N2)``.
         The time objectives have the first two by default (and need them).
+    vary_design : bool
+        Make the robot parameters a parameter of the NLP, so that
+        ``solve(params=...)`` re-solves another design warm (design sweeps).
+        Otherwise they are fixed to ``dynamics.tracking.params`` at build,
+        which makes each iteration about three times cheaper.
     """
 
     def __init__(self, dynamics: PathDynamics, objective: str, scheme: str = "radau-3",
                  intervals: int = 100, torque_limit: bool | None = None,
-                 wheel_speed_limit: bool | None = None, friction: bool = False):
+                 wheel_speed_limit: bool | None = None, friction: bool = False,
+                 vary_design: bool = False):
         if objective not in OBJECTIVES:
             raise ValueError(f"unknown objective {objective!r}: choose one of {', '.join(OBJECTIVES)}")
         if not (isinstance(intervals, (int, np.integer)) and intervals >= 2):
@@ -86,6 +90,7 @@ class VelocityProfileProblem:
         self.intervals = int(intervals)
         self.has = {"torque": torque_limit, "wheel_speed": wheel_speed_limit, "friction": bool(friction)}
         self.params = dynamics.tracking.params
+        self.vary_design = bool(vary_design)
         t0 = time.perf_counter()
         self._build()
         self._solvers: dict[tuple, ca.Function] = {}
@@ -99,7 +104,7 @@ class VelocityProfileProblem:
         dyn, N = self.dynamics, self.intervals
         # ---- parameters (declaration order = order in opti.p)
         self.p_gamma = opti.parameter()
-        self.p_params = opti.parameter(dyn.function.size1_in(5))
+        self.p_params = opti.parameter(dyn.function.size1_in(5)) if self.vary_design else None
         self.p_T = opti.parameter() if self.objective == "min-torque" else None
         self.p_torque = opti.parameter() if self.has["torque"] else None
         self.p_speed = opti.parameter() if self.has["wheel_speed"] else None
@@ -115,8 +120,13 @@ class VelocityProfileProblem:
                           [ca.vertcat(x[1], u, x[1] * dyn.heading_rate(x[0], x[2]))],
                           ["x", "u"], ["xdot"])
         col = self.collocation = Collocation(opti, self.scheme, N, ode, h)
-        out = dyn.function.map(col.n_points)(col.x[0, :], col.x[1, :], col.u[0, :], col.x[2, :],
-                                             self.p_gamma, self.p_params)
+        if self.vary_design:
+            along = dyn.function.map(col.n_points)
+            design = [self.p_params]
+        else:
+            along = dyn.bound_function(self.params.vector()).map(col.n_points)
+            design = []
+        out = along(col.x[0, :], col.x[1, :], col.u[0, :], col.x[2, :], self.p_gamma, *design)
         M1, M2, lam1, lam2, N1, N2, da1, da2 = out[:8]
         self.effort = col.integral(M1**2 + M2**2)
         # ---- objective
@@ -159,7 +169,7 @@ class VelocityProfileProblem:
         key = tuple(sorted((k, str(v)) for k, v in options.items()))
         if key not in self._solvers:
             self._solvers[key] = ca.nlpsol("velocity_profile", "ipopt", self._nlp,
-                                           {"expand": _EXPAND, "print_time": False, "ipopt": options})
+                                           {"expand": True, "print_time": False, "ipopt": options})
         return self._solvers[key]
 
     # ------------------------------------------------------------------ guess
@@ -219,7 +229,7 @@ class VelocityProfileProblem:
         refused = self._precheck(values)
         if refused is not None:
             return refused
-        pvec = np.asarray(self._pack(*[values[k] for k in self._parameter_keys()])).ravel()
+        pvec = np.asarray(self._pack(*[values[k] for k in self._parameter_keys()]), dtype=float).ravel()
         lbg, ubg = (np.asarray(b).ravel() for b in self._bounds(pvec))
         options = dict(IPOPT_DEFAULTS) | (ipopt or {})
         args = {"p": pvec, "lbg": lbg, "ubg": ubg}
@@ -261,6 +271,9 @@ class VelocityProfileProblem:
         values = {"gamma": number("gamma", gamma, positive=False)}
         if abs(values["gamma"]) >= np.pi / 2:
             raise ValueError(f"gamma must lie in (-pi/2, pi/2), got {gamma!r}")
+        if params is not None and not self.vary_design:
+            raise ValueError("this problem fixes the design at build; build it with vary_design=True "
+                             "to solve other RobotParams")
         params = params or self.params
         if not isinstance(params, RobotParams):
             raise ValueError("params must be a RobotParams")
@@ -317,7 +330,7 @@ class VelocityProfileProblem:
         return self._guess_from(traj.t / s, traj.p, s * traj.dp, s**2 * traj.ddp, traj.beta, T)
 
     def _unpack(self, x, pvec) -> dict:
-        return {k: np.asarray(v) for k, v in zip(self._extract_names, self._extract(x, pvec))}
+        return {k: np.asarray(v) for k, v in zip(self._extract_names, self._extract(x, pvec), strict=True)}
 
     def _states(self, parts) -> dict:
         return {k: parts[k] for k in ("X", "U", "Xm", "Xc") if k in parts}
@@ -372,7 +385,7 @@ class VelocityProfileProblem:
         heading_error = float(np.max(np.abs(histories["beta"] - self.dynamics.beta_of(histories["p"]))))
         # Dense check between the nodes: the limits where the NLP did not look.
         fine_t = np.unique(np.concatenate([np.linspace(a, a + hk, 21) for a, hk in
-                                           zip(np.r_[0.0, np.cumsum(h)[:-1]], h)]))
+                                           zip(np.r_[0.0, np.cumsum(h)[:-1]], h, strict=True)]))
         fine = sampler(fine_t)
         friction = 0.0
         if self.has["friction"]:

@@ -1,0 +1,12 @@
+"""``twr-opt sweep``: placeholder until its issue lands (being written now)."""
+
+from __future__ import annotations
+
+
+def register(sub) -> None:
+    parser = sub.add_parser("sweep", help="(in progress)")
+    parser.set_defaults(run=run)
+
+
+def run(args) -> int:
+    raise ValueError("'sweep' is not available yet")
