@@ -27,7 +27,8 @@ from .paper_case import CSV_COLUMNS, CaseResult, PaperResults
 from .params import PARAM_NAMES
 from .plots import figure_set, gamma_label, save_figure
 
-__all__ = ["case_csv_name", "summary_dict", "write_case_csv", "write_results", "check_out_dir"]
+__all__ = ["case_csv_name", "summary_dict", "write_case_csv", "write_results", "check_out_dir",
+           "write_files"]
 
 
 def case_csv_name(case: CaseResult) -> str:
@@ -133,6 +134,28 @@ def write_results(results: PaperResults, out_dir: str | Path, figures: bool = Tr
     finally:
         shutil.rmtree(staging, ignore_errors=True)
     return [out_dir / n for n in names]
+
+
+def write_files(out_dir: str | Path, writers: dict[str, Callable[[Path], None]]) -> list[Path]:
+    """Write a set of files into ``out_dir``, all or nothing (module notes).
+
+    ``writers`` maps each file name to a callable that writes that file at
+    the path it is given (a temporary one). Returns the paths in ``out_dir``.
+    """
+    out_dir = check_out_dir(out_dir)
+    for name in writers:
+        if not name or Path(name).name != name:
+            raise ValueError(f"file names must be plain names inside the output directory, got {name!r}")
+    parent = out_dir.resolve().parent
+    parent.mkdir(parents=True, exist_ok=True)
+    staging = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", suffix=".partial", dir=parent))
+    try:
+        for name, write in writers.items():
+            write(staging / name)
+        _move_all(staging, out_dir, list(writers))
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
+    return [out_dir / n for n in writers]
 
 
 def _move_all(staging: Path, out_dir: Path, names: list[str]) -> None:
