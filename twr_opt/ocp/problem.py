@@ -142,7 +142,6 @@ class VelocityProfileProblem:
         # ---- rest to rest, starting aligned with the path
         opti.subject_to(col.X[1:, 0] == ca.vertcat(0, dyn.tracking.initial_heading))
         opti.subject_to(col.X[1, -1] == 0)
-        opti.subject_to(ca.vec(h) >= _H_MIN)
         # never backwards; each time once, the ends excluded (fixed by the conditions above)
         opti.subject_to(ca.vec(col.interior_states()[1, :]) >= 0)
         if self.objective == "min-torque":
@@ -156,6 +155,11 @@ class VelocityProfileProblem:
         # ---- the NLP, taken out of Opti so that cold and warm solvers share it
         self._nlp = {"x": opti.x, "p": opti.p, "f": opti.f, "g": opti.g}
         self._bounds = ca.Function("bounds", [opti.p], [opti.lbg, opti.ubg])
+        # h >= _H_MIN as simple bounds, not constraints: IPOPT keeps every iterate inside
+        # them, so a failed solve still ends at positive durations that _diagnose can read.
+        h_index = np.asarray(ca.Function("h_index", [opti.x], [ca.vec(h)])(np.arange(opti.nx)))
+        self._lbx = np.full(opti.nx, -np.inf)
+        self._lbx[h_index.ravel().astype(int)] = _H_MIN
         self._pack = ca.Function("pack", self._parameters, [opti.p])
         extract = {"X": col.X, "U": col.U, "h": h, "T": T, "effort": self.effort, "f": opti.f}
         if self.scheme.family == "hermite-simpson":
@@ -232,7 +236,7 @@ class VelocityProfileProblem:
         pvec = np.asarray(self._pack(*[values[k] for k in self._parameter_keys()]), dtype=float).ravel()
         lbg, ubg = (np.asarray(b).ravel() for b in self._bounds(pvec))
         options = dict(IPOPT_DEFAULTS) | (ipopt or {})
-        args = {"p": pvec, "lbg": lbg, "ubg": ubg}
+        args = {"p": pvec, "lbg": lbg, "ubg": ubg, "lbx": self._lbx, "ubx": np.inf}
         if warm and self._last is not None:
             solver = self._solver(options | _WARM)
             args |= {"x0": self._last["x"], "lam_g0": self._last["lam_g"], "lam_x0": self._last["lam_x"]}
