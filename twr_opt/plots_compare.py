@@ -147,8 +147,10 @@ def pareto_figure(fronts: dict) -> Figure:
         ok = front.success
         a.plot(front.duration[ok], front.effort[ok], "o-", color=colour, ms=4, label=label)
         b.plot(front.duration[ok], front.energy[ok], "o-", color=colour, ms=4, label=label)
-        for t, e, w in zip(front.duration[ok], front.effort[ok], front.weights[ok], strict=True):
-            a.annotate(f"w={w:.2g}", (t, e), fontsize=6, textcoords="offset points", xytext=(3, 3))
+        idx = np.flatnonzero(ok)
+        for i in idx[[0, -1]] if idx.size else []:  # the ends of the range of weights
+            a.annotate(f"w = {front.weights[i]:.3g}", (front.duration[i], front.effort[i]), fontsize=7,
+                       textcoords="offset points", xytext=(4, 4))
     a.set_xlabel("T [s]")
     a.set_ylabel(r"$\int (M_1^2+M_2^2)\,dt$ [N² m² s]")
     a.set_title("(a) the trade-off the time-energy objective makes", fontsize=10)
