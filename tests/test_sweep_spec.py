@@ -1,0 +1,317 @@
+"""Sweeps without solving: ``--vary`` parsing, the grid, block dispatch, the store, CLI refusals."""
+
+import contextlib
+import io
+import json
+import math
+import sys
+
+import numpy as np
+import pytest
+
+from twr_opt.cli import main
+from twr_opt.layout import Layout
+from twr_opt.params import RobotParams
+from twr_opt.sweep import SweepDefinition, SweepStore, parse_vary, read_rows
+from twr_opt.sweep.blocks import BlockDispatcher
+from twr_opt.sweep.spec import check_specs
+
+
+def define(objective="min-torque", *specs, **kwargs):
+    return SweepDefinition.create(objective, [parse_vary(s) for s in specs], **kwargs)
+
+
+# ---------------------------------------------------------------- --vary
+def test_range_is_evenly_spaced_with_both_ends():
+    spec = parse_vary("l2=0.0:0.14:15")
+    assert spec.field == "l2" and spec.is_param
+    assert len(spec.values) == 15 and spec.values[0] == 0.0 and spec.values[-1] == 0.14
+    np.testing.assert_allclose(np.diff(spec.values), 0.01, rtol=1e-12)
+    assert parse_vary("l2=0.07:0.07:1").values == (0.07,)
+
+
+def test_list_aliases_and_angles():
+    assert parse_vary("gamma=0,0.1309").values == (0.0, 0.1309)
+    assert parse_vary("gamma=0,pi/24").values == (0.0, math.pi / 24)
+    assert parse_vary("gamma=-pi/24:pi/24:3").values == (-math.pi / 24, 0.0, math.pi / 24)
+    assert parse_vary("T=18,20").field == "duration"
+    assert parse_vary("torque-limit=1,2").field == "torque_limit"
+    assert parse_vary(" lead_in = 0 , 0.5 ").values == (0.0, 0.5)
+
+
+@pytest.mark.parametrize("text, words", [
+    ("foo=1,2", "unknown field 'foo'"),
+    ("layout=1,2", "--layout both"),
+    ("l2", "expected FIELD="),
+    ("=1,2", "no field name"),
+    ("l2=", "no values"),
+    ("l2=0:0.1", "START:STOP:COUNT"),
+    ("l2=0:0.1:", "START:STOP:COUNT"),
+    ("l2=0:0.1:0", "an empty range"),
+    ("l2=0:0.1:-3", "at least 1"),
+    ("l2=0.1:0.1:5", "an empty range"),
+    ("l2=0:0.1:1", "START == STOP"),
+    ("l2=0:0.1:2.5", "COUNT must be an integer"),
+    ("l2=a,b", "'a' is not a number"),
+    ("l2=0:x:3", "'x' is not a number"),
+    ("l2=nan,1", "not finite"),
+    ("l2=0.1,,0.2", "an empty value"),
+    ("l2=0.1,0.1", "listed twice"),
+    ("gamma=0,2", "(-pi/2, pi/2)"),
+    ("period=0,1", "must be positive"),
+    ("lead_in=-1,0", "must be >= 0"),
+    ("track_offset=0.1,-0.2", "must be positive"),
+])
+def test_invalid_specs_name_the_problem(text, words):
+    with pytest.raises(ValueError) as info:
+        parse_vary(text)
+    message = str(info.value)
+    assert words in message and f"--vary {text!r}" in message
+    assert "\n" not in message
+
+
+@pytest.mark.parametrize("objective, specs, words", [
+    ("min-torque", ["l2=0,0.1", "l2=0.05,0.06"], "already varied"),
+    ("min-torque", ["T=18,19", "duration=20,21"], "already varied"),
+    ("min-time", ["T=18,19"], "min-torque only"),
+    ("min-torque", ["weight=1,2"], "time-energy objective only"),
+    ("min-torque", ["l3=0.1,0.2"], "vary track_offset instead"),
+    ("min-torque", ["l5=0.2,0.3", "track_offset=0.2,0.25"], "vary one of them"),
+])
+def test_specs_that_do_not_fit_together(objective, specs, words):
+    with pytest.raises(ValueError, match=words):
+        check_specs([parse_vary(s) for s in specs], objective)
+
+
+# ---------------------------------------------------------------- the grid
+def test_defaults_follow_optimize():
+    d = define("min-torque", "l2=0,0.1")
+    assert d.fixed["gamma"] == math.pi / 24
+    assert d.fixed["duration"] is None  # the paper profile's, resolved by the worker
+    assert d.fixed["torque_limit"] is None and d.fixed["wheel_speed_limit"] is None
+    assert d.has == {"torque_limit": False, "wheel_speed_limit": False, "friction": False}
+    t = define("min-time", "gamma=0,pi/24")
+    assert (t.fixed["torque_limit"], t.fixed["wheel_speed_limit"]) == (2.0, 15.0)
+    assert t.has["torque_limit"] and t.has["wheel_speed_limit"]
+    assert define("time-energy", "l2=0,0.1", weight=0.1).fixed["weight"] == 0.1
+    with pytest.raises(ValueError, match="needs a weight"):
+        define("time-energy", "l2=0,0.1")
+    with pytest.raises(ValueError, match="fixed value .* and varied"):
+        define("min-torque", "duration=18,20", duration=19.0)
+    with pytest.raises(ValueError, match="l5 only sets the default track offset"):
+        define("min-torque", "l5=0.2,0.3", track_offset=0.27)
+    with pytest.raises(ValueError, match="unknown collocation scheme"):
+        define("min-torque", "l2=0,0.1", scheme="euler")
+
+
+def test_full_grid_with_stable_unique_ids():
+    d = define("min-torque", "l2=0.0:0.14:15", "gamma=0,0.1309")
+    points = d.points()
+    assert d.size == len(points) == 2 * 15 * 2
+    assert [p.index for p in points] == list(range(60))
+    assert len({p.id for p in points}) == 60
+    # Same definition, same ids; the id depends on the point, not on the grid around it.
+    again = define("min-torque", "gamma=0,0.1309", "l2=0.0:0.14:15")
+    assert {p.id for p in again.points()} == {p.id for p in points}
+    first = points[0]
+    assert first.layout is Layout.DRAGGING and first.varied == (("l2", 0.0), ("gamma", 0.0))
+    assert points[1].varied == (("l2", 0.0), ("gamma", 0.1309))  # the last spec fastest
+
+
+def test_an_impossible_design_fails_before_any_work():
+    with pytest.raises(ValueError, match="l2=0.25 is invalid.*smaller than 'l'"):
+        define("min-torque", "l2=0.1,0.25")
+    with pytest.raises(ValueError, match="l2=0.2, l=0.15 is invalid"):
+        define("min-torque", "l2=0.1,0.2", "l=0.15,0.3")
+
+
+def test_resolution_track_offset_and_twins():
+    d = define("min-torque", "l5=0.2,0.3", "m1=1.5,2.0")
+    rows = [d.inputs(p) for p in d.points() if p.layout is Layout.DRAGGING]
+    assert [r.track_offset for r in rows] == [0.2, 0.2, 0.3, 0.3]  # d follows l5
+    assert [(r.params.m1, r.params.m2) for r in rows[:2]] == [(1.5, 1.5), (2.0, 2.0)]  # m2 = m1
+    # With the twin varied too the wheels may differ.
+    a = define("min-torque", "m1=1.5,2.0", "m2=1.0,3.0")
+    assert {(x.params.m1, x.params.m2) for x in map(a.inputs, a.points())} == \
+        {(1.5, 1.0), (1.5, 3.0), (2.0, 1.0), (2.0, 3.0)}
+    fixed_d = define("min-torque", "l2=0,0.1", track_offset=0.133)
+    assert {fixed_d.inputs(p).track_offset for p in fixed_d.points()} == {0.133}
+    base = define("min-torque", "gamma=0,0.1", params=RobotParams.paper(l5=0.3))
+    assert {base.inputs(p).track_offset for p in base.points()} == {0.3}
+
+
+def test_one_problem_per_layout_and_geometry():
+    def structures(d):
+        return {d.structure_key(d.inputs(p)) for p in d.points()}
+
+    # Design, gamma, limits: one problem per layout serves every point.
+    assert len(structures(define("min-time", "l2=0:0.14:5", "gamma=0,0.1", "torque_limit=1,2"))) == 2
+    assert define("min-time", "l2=0:0.14:5").vary_design
+    assert not define("min-time", "gamma=0,0.1").vary_design
+    # Geometry: one per distinct path or track offset (l5 moves the tracked point).
+    assert len(structures(define("min-torque", "amplitude=0.5,1", "gamma=0,0.1", layouts=["dragging"]))) == 2
+    assert len(structures(define("min-torque", "l5=0.2,0.3", layouts=["dragging"]))) == 2
+    assert len(structures(define("min-torque", "track_offset=0.2,0.3,0.4", layouts=["dragging"]))) == 3
+
+
+def test_submission_order_steps_one_field_at_a_time():
+    d = define("min-torque", "l2=0:0.14:5", "gamma=0,0.1", "amplitude=0.8,1")
+    order = d.submission_order(d.points())
+    assert sorted(p.index for p in order) == list(range(d.size))
+    position = {s.field: {v: k for k, v in enumerate(s.values)} for s in d.specs}
+
+    def coords(p):
+        return [list(Layout).index(p.layout)] + [position[f][v] for f, v in p.varied]
+
+    steps = [np.abs(np.subtract(coords(a), coords(b))) for a, b in zip(order, order[1:], strict=False)]
+    assert all(s.sum() == 1 for s in steps)
+    # Geometry outermost: each (layout, amplitude) is one run.
+    runs = [(p.layout, dict(p.varied)["amplitude"]) for p in order]
+    assert len([k for k in range(1, len(runs)) if runs[k] != runs[k - 1]]) == 3
+    # Of the other fields, gamma (2 values) changes less often than l2 (5 values).
+    changes = {f: sum(dict(a.varied)[f] != dict(b.varied)[f] for a, b in zip(order, order[1:], strict=False))
+               for f in ("gamma", "l2")}
+    assert changes["gamma"] < changes["l2"]
+
+
+# ---------------------------------------------------------------- block dispatch
+def test_blocks_hand_out_each_point_once_and_balance():
+    dispatcher = BlockDispatcher(10, ["a", "b"])
+    assert [dispatcher.take("a") for _ in range(3)] == [0, 1, 2]
+    assert dispatcher.take("b") == 5  # the second half is b's
+    taken = {0, 1, 2, 5}
+    # b runs fast: it finishes its block, then steals the back half of a's.
+    taken |= {dispatcher.take("b") for _ in range(4)}
+    assert taken == {0, 1, 2, 5, 6, 7, 8, 9}
+    stolen = dispatcher.take("b")
+    assert stolen == 4  # a keeps 3, b takes 4 (a's block [3, 5) split)
+    assert dispatcher.take("a") == 3
+    assert dispatcher.take("a") is None and dispatcher.take("b") is None
+    assert dispatcher.remaining == 0
+
+
+def test_blocks_steal_for_an_unbuilt_problem_only_when_worth_it():
+    groups = ["drag"] * 6 + ["prop"] * 6
+    dispatcher = BlockDispatcher(12, ["a", "b"], groups)
+    dispatcher.foreign_min = 5
+    assert [dispatcher.take("a") for _ in range(6)] == list(range(6))
+    assert dispatcher.take("b") == 6
+    # b's 5 left are 'prop', a problem a has not built: 5 >= foreign_min, a takes the back half.
+    assert dispatcher.take("a") == 10  # [7, 12) split at 10
+    dispatcher = BlockDispatcher(12, ["a", "b"], groups)
+    dispatcher.foreign_min = 6
+    assert [dispatcher.take("a") for _ in range(6)] == list(range(6))
+    assert dispatcher.take("b") == 6
+    assert dispatcher.take("a") is None  # 5 < 6: b finishes them, warm, without a second build
+    assert [dispatcher.take("b") for _ in range(5)] == [7, 8, 9, 10, 11]
+    # Within a problem a worker already has, it steals whatever the size.
+    same = BlockDispatcher(8, ["a", "b"], ["g"] * 8)
+    same.foreign_min = 100
+    assert [same.take("a") for _ in range(4)] == [0, 1, 2, 3]
+    assert same.take("a") == 6
+
+
+def test_blocks_of_a_worker_that_left_go_to_others():
+    dispatcher = BlockDispatcher(6, ["a", "b"])
+    assert dispatcher.take("a") == 0
+    dispatcher.release("a")
+    got = []
+    while (k := dispatcher.take("c")) is not None:
+        got.append(k)
+    while (k := dispatcher.take("b")) is not None:
+        got.append(k)
+    assert sorted(got) == [1, 2, 3, 4, 5]
+
+
+# ---------------------------------------------------------------- the store
+def fake_row(point, success=True, status="Solve_Succeeded", attempt=1):
+    return {"id": point.id, "index": point.index, "layout": point.layout.value, **dict(point.varied),
+            "success": success, "status": status, "objective": 1.0 if success else math.nan,
+            "attempt": attempt, "message": "a, \"quoted\" message", "finished_at": "now"}
+
+
+def test_store_resumes_and_repairs_a_cut_row(tmp_path):
+    d = define("min-torque", "l2=0,0.05,0.1", layouts=["dragging"])
+    points = d.points()
+    with SweepStore(tmp_path / "s", d) as store:
+        assert store.pending(points) == points
+        store.append(fake_row(points[0]))
+        store.append(fake_row(points[1], success=False, status="Infeasible_Problem_Detected"))
+        store.append(fake_row(points[2], success=False, status="error"))
+    csv_path = tmp_path / "s" / "points.csv"
+    with open(csv_path, "a") as f:
+        f.write(points[0].id + ",0,dragg")  # a kill in the middle of a row
+    with SweepStore(tmp_path / "s", d) as store:
+        assert set(store.rows) == {p.id for p in points}
+        # Failed points are done (a deterministic verdict); only 'error' is retried.
+        assert store.pending(points) == [points[2]]
+        assert store.pending(points, retry_failed=True) == points[1:]
+        assert store.next_attempt(points[2].id) == 2 and store.next_attempt("new") == 1
+        store.append(fake_row(points[2], attempt=2))
+        counts = store.finish(points)
+    assert counts == {"points": 3, "done": 3, "succeeded": 2, "failed": 1}
+    rows = read_rows(csv_path)
+    assert [r["id"] for r in rows] == [p.id for p in points]  # grid order, one row per id
+    assert rows[2]["attempt"] == 2 and rows[0]["message"] == "a, \"quoted\" message"
+    manifest = json.loads((tmp_path / "s" / "sweep.json").read_text())
+    assert manifest["state"] == "complete" and manifest["definition"]["vary"][0]["field"] == "l2"
+
+
+def test_store_refuses_another_sweep_and_a_second_writer(tmp_path):
+    d = define("min-torque", "l2=0,0.1")
+    with SweepStore(tmp_path, d):
+        with pytest.raises(ValueError, match="another sweep is writing"):
+            SweepStore(tmp_path, d).open()
+    with pytest.raises(ValueError, match="holds a different sweep"):
+        SweepStore(tmp_path, define("min-torque", "l2=0,0.12")).check()
+    (tmp_path / "f").write_text("x")
+    with pytest.raises(ValueError, match="not a directory"):
+        SweepStore(tmp_path / "f", d).check()
+
+
+# ---------------------------------------------------------------- the command
+def run_cli(argv):
+    stdout, stderr = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(stdout), contextlib.redirect_stderr(stderr):
+        code = main(argv)
+    return code, stdout.getvalue(), stderr.getvalue()
+
+
+@pytest.mark.parametrize("vary", ["foo=1,2", "l2=0:0.1:0", "l2=a,b", "l2=", "l2=0.1,0.1", "l3=0.1,0.2"])
+def test_cli_invalid_vary_is_one_line_before_any_work(vary, tmp_path, monkeypatch):
+    def no_work(*args, **kwargs):
+        raise AssertionError("work started")
+
+    monkeypatch.setattr("twr_opt.cli.sweep.run_sweep", no_work)
+    out = tmp_path / "out"
+    code, stdout, stderr = run_cli(["sweep", "--objective", "min-torque", "--vary", "gamma=0,0.1",
+                                    "--vary", vary, "--out", str(out)])
+    assert code == 2 and stdout == ""
+    assert stderr.count("\n") == 1 and stderr.startswith("twr-opt sweep: error: ")
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("extra, words", [
+    (["--objective", "fastest"], "--objective must be one of"),
+    (["--layout", "sideways"], "--layout must be"),
+    (["--intervals", "1"], "--intervals must be at least 2"),
+    (["--torque-limit", "-1"], "--torque-limit must be a positive number"),
+    (["--workers", "0"], "--workers must be at least 1"),
+    (["--workers", "2", "--scheduler", "tcp://127.0.0.1:1"], "--workers applies to the embedded"),
+    (["--scheme", "euler"], "unknown collocation scheme"),
+])
+def test_cli_invalid_options(extra, words, tmp_path, monkeypatch):
+    monkeypatch.setattr("twr_opt.cli.sweep.run_sweep", lambda *a, **k: pytest.fail("work started"))
+    argv = ["sweep", "--objective", "min-torque", "--vary", "l2=0,0.1", "--out", str(tmp_path / "o")]
+    code, _, stderr = run_cli(argv + extra)
+    assert code == 2 and words in stderr and stderr.count("\n") == 1
+
+
+def test_cli_without_dask_says_how_to_install(tmp_path, monkeypatch):
+    # An import of a module mapped to None in sys.modules raises ImportError.
+    monkeypatch.setitem(sys.modules, "distributed", None)
+    code, stdout, stderr = run_cli(["sweep", "--objective", "min-torque", "--vary", "l2=0,0.1",
+                                    "--out", str(tmp_path / "o")])
+    assert code == 2 and stdout == ""
+    assert stderr.count("\n") == 1 and "pip install 'twr-opt[sweep]'" in stderr
+    assert not (tmp_path / "o").exists()

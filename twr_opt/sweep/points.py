@@ -1,0 +1,311 @@
+"""The grid of a sweep: its definition, its points, what each point solves.
+
+A ``SweepDefinition`` holds everything the results depend on: objective,
+layouts, the ``--vary`` specifications, the base design, the fixed values
+and the transcription. Its points are the full grid, layout-major, the
+specifications in the order given, the last one fastest (``index``). Each
+point has a stable ``id``: a hash of its layout and varied values, so the
+same point of the same definition has the same id in every run (resume
+relies on it), whatever the grid order or the order of the ``--vary`` options.
+
+Resolution of a point (``SweepDefinition.inputs``):
+
+- A fixed value the user did not give takes the default ``twr-opt
+  optimize`` uses: ``gamma = pi/24``; for min-torque ``T`` = the duration of
+  the paper's profile on the point's path (resolved by the worker that
+  builds the problem, and recorded); torque limit 2 N m and wheel-speed
+  limit 15 rad/s for the time objectives (none for min-torque unless given);
+  the paper's path (A0 = 1 m, L = 2.45 m, 0.5 m lines).
+- The track offset ``d`` is explicit in every point: ``--track-offset`` or
+  a varied ``track_offset``, else the ``l5`` of the point's design. Varying
+  ``l5`` therefore moves the tracked point (a new geometry per value), which
+  is the only thing ``l5`` means in the model.
+- Varying a wheel-1 field (``m1``, ``Ix1``, ``Iz1``, ``f1``) moves its wheel-2
+  twin along when the base design has them equal and the twin is not varied
+  itself (the paper's ``m1 = m2``): vary the twin too for an asymmetric design.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import itertools
+import json
+import math
+from dataclasses import dataclass, field
+
+from ..layout import Layout
+from ..ocp.collocation import Scheme
+from ..ocp.problem import OBJECTIVES
+from ..params import PARAM_NAMES, RobotParams
+from ..path import paper_path
+from .spec import PATH_FIELDS, SWEEP_FIELDS, VarySpec, check_specs
+
+__all__ = ["SweepDefinition", "SweepPoint", "PointInputs", "FIXED_DEFAULTS", "INPUT_FIELDS",
+           "MAX_POINTS"]
+
+FIXED_DEFAULTS = {"gamma": math.pi / 24, "amplitude": 1.0, "period": 2.45, "lead_in": 0.5,
+                  "lead_out": 0.5}
+TIMED_LIMITS = {"torque_limit": 2.0, "wheel_speed_limit": 15.0}
+# Every point records these (empty where they do not apply), then its varied design fields.
+INPUT_FIELDS = SWEEP_FIELDS
+MAX_POINTS = 100_000
+_TWINS = {"m1": "m2", "Ix1": "Ix2", "Iz1": "Iz2", "f1": "f2"}
+
+
+@dataclass(frozen=True)
+class SweepPoint:
+    """One point of the grid.
+
+    ``varied`` pairs each varied field (in the order of the specifications)
+    with its value here; ``index`` is the position in the grid.
+    """
+
+    id: str
+    index: int
+    layout: Layout
+    varied: tuple[tuple[str, float], ...]
+
+    @staticmethod
+    def make_id(layout: Layout, varied) -> str:
+        # Sorted by field: the same point whatever the order of the --vary options.
+        key = json.dumps([layout.value, sorted([k, repr(float(v))] for k, v in varied)],
+                         separators=(",", ":"))
+        return hashlib.sha1(key.encode()).hexdigest()[:12]
+
+
+@dataclass(frozen=True)
+class PointInputs:
+    """Everything one point solves, resolved (module notes).
+
+    ``duration`` is None when the worker takes the paper profile's duration;
+    ``torque_limit``, ``wheel_speed_limit``, ``weight``, ``friction`` are None
+    where the problem has no such value.
+    """
+
+    layout: Layout
+    params: RobotParams
+    gamma: float
+    duration: float | None
+    torque_limit: float | None
+    wheel_speed_limit: float | None
+    weight: float | None
+    friction: float | None
+    amplitude: float
+    period: float
+    lead_in: float
+    lead_out: float
+    track_offset: float
+
+    def values(self) -> dict[str, float | None]:
+        """The ``INPUT_FIELDS`` of this point."""
+        return {name: getattr(self, name) for name in INPUT_FIELDS}
+
+
+@dataclass(frozen=True)
+class SweepDefinition:
+    """What a sweep computes (module notes). Build it with ``create``.
+
+    Attributes
+    ----------
+    objective : str
+    layouts : tuple of Layout
+    specs : tuple of VarySpec
+    params : RobotParams
+        The base design.
+    fixed : dict
+        The fixed values of the ``INPUT_FIELDS`` (None: default or absent).
+    scheme : str
+    intervals : int
+    """
+
+    objective: str
+    layouts: tuple[Layout, ...]
+    specs: tuple[VarySpec, ...]
+    params: RobotParams
+    fixed: dict = field(default_factory=dict)
+    scheme: str = "radau-3"
+    intervals: int = 100
+
+    @classmethod
+    def create(cls, objective: str, specs, layouts=tuple(Layout), params: RobotParams | None = None,
+               scheme: str = "radau-3", intervals: int = 100, **fixed) -> SweepDefinition:
+        """Check everything and fill in the defaults; ValueError on any fault.
+
+        ``fixed`` takes the ``INPUT_FIELDS`` as keywords (None or absent:
+        default). Every design and path of the grid is built here once, so
+        an impossible combination (``l2 >= l``) fails now, not on a worker.
+        """
+        if objective not in OBJECTIVES:
+            raise ValueError(f"unknown objective {objective!r}: choose one of {', '.join(OBJECTIVES)}")
+        specs = tuple(specs)
+        if not specs:
+            raise ValueError("a sweep needs at least one --vary")
+        check_specs(list(specs), objective)
+        layouts = tuple(dict.fromkeys(Layout.parse(x) for x in layouts))
+        if not layouts:
+            raise ValueError("a sweep needs at least one layout")
+        scheme = Scheme.parse(scheme).name
+        if isinstance(intervals, bool) or not isinstance(intervals, int) or intervals < 2:
+            raise ValueError(f"intervals must be an integer >= 2, got {intervals!r}")
+        params = RobotParams.paper() if params is None else params
+        unknown = sorted(set(fixed) - set(INPUT_FIELDS))
+        if unknown:
+            raise ValueError(f"unknown fixed value(s): {', '.join(unknown)}")
+        varied = {s.field: s for s in specs}
+        values = {name: fixed.get(name) for name in INPUT_FIELDS}
+        for name, value in values.items():
+            if value is not None and name in varied:
+                raise ValueError(f"{name} is given as a fixed value ({value:g}) and varied by "
+                                 f"--vary {varied[name].text!r}: choose one")
+        timed = objective != "min-torque"
+        if values["duration"] is not None and timed:
+            raise ValueError(f"{objective} finds the duration itself; a duration applies to min-torque only")
+        if values["weight"] is not None and objective != "time-energy":
+            raise ValueError("a weight applies to the time-energy objective only")
+        if objective == "time-energy" and values["weight"] is None and "weight" not in varied:
+            raise ValueError("time-energy needs a weight (--weight W or --vary weight=...)")
+        if "l5" in varied and values["track_offset"] is not None:
+            raise ValueError(f"--vary {varied['l5'].text!r}: l5 only sets the default track offset d, "
+                             f"which --track-offset {values['track_offset']:g} fixes; vary one of them")
+        for name, default in FIXED_DEFAULTS.items():
+            if values[name] is None and name not in varied:
+                values[name] = default
+        if timed:
+            for name, default in TIMED_LIMITS.items():
+                if values[name] is None and name not in varied:
+                    values[name] = default
+        for name, value in values.items():
+            if value is None:
+                continue
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+                raise ValueError(f"{name} must be a finite number, got {value!r}")
+            if name == "gamma":
+                if not abs(value) < math.pi / 2:
+                    raise ValueError(f"gamma must lie in (-pi/2, pi/2) rad, got {value!r}")
+            elif name in ("lead_in", "lead_out"):
+                if value < 0:
+                    raise ValueError(f"{name} must be >= 0, got {value!r}")
+            elif value <= 0:
+                raise ValueError(f"{name} must be positive, got {value!r}")
+            values[name] = float(value)
+        definition = cls(objective=objective, layouts=layouts, specs=specs, params=params,
+                         fixed=values, scheme=scheme, intervals=int(intervals))
+        definition._check_grid()
+        return definition
+
+    # ------------------------------------------------------------------ the grid
+    @property
+    def varied_fields(self) -> tuple[str, ...]:
+        return tuple(s.field for s in self.specs)
+
+    @property
+    def size(self) -> int:
+        return len(self.layouts) * math.prod(len(s.values) for s in self.specs)
+
+    @property
+    def vary_design(self) -> bool:
+        """Whether the robot parameters differ between points of one geometry
+        (``l5`` only moves the tracked point, a new geometry)."""
+        return any(s.is_param and s.field != "l5" for s in self.specs)
+
+    @property
+    def has(self) -> dict[str, bool]:
+        """Which limits the problems have (fixed per sweep: one structure for all points)."""
+        varied = self.varied_fields
+        return {name: self.fixed[name] is not None or name in varied
+                for name in ("torque_limit", "wheel_speed_limit", "friction")}
+
+    def points(self) -> list[SweepPoint]:
+        """Every point, in grid order (module notes)."""
+        out = []
+        combos = itertools.product(*(s.values for s in self.specs))
+        for index, (layout, combo) in enumerate(itertools.product(self.layouts, list(combos))):
+            varied = tuple(zip(self.varied_fields, combo, strict=True))
+            out.append(SweepPoint(SweepPoint.make_id(layout, varied), index, layout, varied))
+        return out
+
+    def inputs(self, point: SweepPoint) -> PointInputs:
+        """What ``point`` solves, every value resolved (module notes)."""
+        varied = dict(point.varied)
+        design = {k: v for k, v in varied.items() if k in PARAM_NAMES}
+        params = self._design(design)
+        values = {name: varied.get(name, self.fixed[name]) for name in INPUT_FIELDS}
+        if values["track_offset"] is None:
+            values["track_offset"] = params.l5
+        return PointInputs(layout=point.layout, params=params, **values)
+
+    def _design(self, design: dict[str, float]) -> RobotParams:
+        base = self.params
+        changes = dict(design)
+        for one, two in _TWINS.items():
+            if one in design and two not in design and getattr(base, one) == getattr(base, two):
+                changes[two] = design[one]
+        return base.replace(**changes) if changes else base
+
+    def _check_grid(self) -> None:
+        if self.size > MAX_POINTS:
+            raise ValueError(f"the grid has {self.size} points, more than {MAX_POINTS}")
+        design_specs = [s for s in self.specs if s.is_param]
+        for combo in itertools.product(*(s.values for s in design_specs)):
+            design = dict(zip((s.field for s in design_specs), combo, strict=True))
+            try:
+                self._design(design)
+            except ValueError as exc:
+                shown = ", ".join(f"{k}={v:g}" for k, v in design.items())
+                raise ValueError(f"the design {shown} is invalid: {exc}") from None
+        path_specs = [s for s in self.specs if s.field in PATH_FIELDS]
+        for combo in itertools.product(*(s.values for s in path_specs)):
+            geometry = {name: self.fixed[name] for name in PATH_FIELDS}
+            geometry |= dict(zip((s.field for s in path_specs), combo, strict=True))
+            paper_path(**geometry)  # ValueError names the field
+
+    # ------------------------------------------------------------------ solving
+    def structure_key(self, inputs: PointInputs) -> tuple:
+        """What one built problem serves: layout, geometry and structure.
+
+        Points with equal keys share a problem on a worker and re-solve it
+        warm; the design is part of the key only when it is fixed at build.
+        """
+        design = (self.params if self.vary_design else inputs.params).vector()
+        return (inputs.layout.value, inputs.amplitude, inputs.period, inputs.lead_in, inputs.lead_out,
+                inputs.track_offset, self.objective, self.scheme, self.intervals,
+                tuple(sorted(self.has.items())), self.vary_design, tuple(design.tolist()))
+
+    def submission_order(self, points: list[SweepPoint]) -> list[SweepPoint]:
+        """The points in the order to solve them, for warm starts: a
+        boustrophedon, so that each point's predecessor differs from it by one
+        step of one field; layout and geometry outermost (one problem per
+        run), then the other fields by number of values, fewest outermost.
+        (A field of few values, such as ``gamma=0,pi/24``, tends to take big
+        steps, which a warm start crosses least well; outermost, it steps
+        least often.)"""
+        geometric = {"track_offset", "l5", *PATH_FIELDS}
+        dims = sorted(range(len(self.specs)), key=lambda k: (self.specs[k].field not in geometric,
+                                                             len(self.specs[k].values)))
+        sizes = [len(self.layouts)] + [len(self.specs[k].values) for k in dims]
+        strides = [1] * (len(self.specs) + 1)
+        for k in range(len(self.specs) - 1, -1, -1):
+            strides[k] = strides[k + 1] * len(self.specs[k].values)
+        strides = [strides[0]] + [strides[k + 1] for k in dims]  # grid-index stride of each dim
+
+        def snake(level: int) -> list[int]:
+            if level == len(sizes):
+                return [0]
+            inner = snake(level + 1)
+            out = []
+            for i in range(sizes[level]):
+                block = inner if i % 2 == 0 else inner[::-1]
+                out.extend(i * strides[level] + j for j in block)
+            return out
+
+        by_index = {p.index: p for p in points}
+        return [by_index[i] for i in snake(0) if i in by_index]
+
+    def describe(self) -> dict:
+        """A JSON-ready record of the definition (the manifest's identity)."""
+        return {"objective": self.objective, "layouts": [x.value for x in self.layouts],
+                "vary": [s.describe() for s in self.specs],
+                "params": {name: getattr(self.params, name) for name in PARAM_NAMES},
+                "n0": "derived" if self.params.n0_derived else "table",
+                "fixed": dict(self.fixed), "scheme": self.scheme, "intervals": self.intervals,
+                "vary_design": self.vary_design, "limits": self.has, "size": self.size}

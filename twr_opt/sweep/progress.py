@@ -1,0 +1,67 @@
+"""Progress of a sweep: points done, failures, rate, time left (one line at a time)."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+
+__all__ = ["SweepProgress", "format_duration"]
+
+
+def format_duration(seconds: float) -> str:
+    """``42 s``, ``3 min 05 s``, ``2 h 07 min``."""
+    if seconds != seconds or seconds == float("inf"):
+        return "?"
+    seconds = int(round(seconds))
+    if seconds < 60:
+        return f"{seconds} s"
+    if seconds < 3600:
+        return f"{seconds // 60} min {seconds % 60:02d} s"
+    return f"{seconds // 3600} h {seconds // 60 % 60:02d} min"
+
+
+class SweepProgress:
+    """Counts finished points and reports at most every ``every`` seconds.
+
+    Parameters
+    ----------
+    total : int
+        Points of the whole grid.
+    done : int
+        Points already done when this run started (a resume).
+    failed : int
+        Failures among those.
+    report : callable
+        Takes one line (no newline).
+    every : float
+        Seconds between reports; the last point is always reported.
+    """
+
+    def __init__(self, total: int, done: int, failed: int, report: Callable[[str], None],
+                 every: float = 1.0):
+        self.total, self.done, self.failed = total, done, failed
+        self.report, self.every = report, every
+        self.solved_here = 0
+        self._start = time.perf_counter()
+        self._last = -float("inf")
+
+    @property
+    def rate(self) -> float:
+        """Points per second in this run, from its start (cluster start-up and builds included)."""
+        elapsed = time.perf_counter() - self._start
+        return self.solved_here / elapsed if elapsed > 0 else float("nan")
+
+    def line(self) -> str:
+        rate = self.rate
+        left = (self.total - self.done) / rate if rate > 0 else float("inf")
+        return (f"{self.done}/{self.total} points ({self.failed} failed), {rate:.3g} points/s, "
+                f"~{format_duration(left)} left")
+
+    def update(self, success: bool) -> None:
+        self.done += 1
+        self.solved_here += 1
+        self.failed += not success
+        now = time.perf_counter()
+        if now - self._last >= self.every or self.done >= self.total:
+            self._last = now
+            self.report(self.line())

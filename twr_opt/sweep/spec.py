@@ -1,0 +1,191 @@
+"""``--vary`` specifications: which field of a sweep takes which values.
+
+A specification is ``FIELD=START:STOP:COUNT`` (``COUNT`` evenly spaced
+values, both ends included) or ``FIELD=V1,V2,...`` (the values as listed).
+``FIELD`` is a ``RobotParams`` field (``l2``, ``m4``, ...) or one of
+``SWEEP_FIELDS``: ``gamma`` (rad; ``pi/24`` style values accepted),
+``duration`` (alias ``T``, s), ``torque_limit`` (N m), ``wheel_speed_limit``
+(rad/s), ``weight``, ``friction`` (mu), the path's ``amplitude``,
+``period``, ``lead_in``, ``lead_out`` (m) and ``track_offset`` (d, m).
+Dashes are read as underscores in the sweep fields (``torque-limit``).
+
+Everything a specification can get wrong is a ``ValueError`` naming the
+specification, raised by ``parse_vary`` before any work starts: an unknown
+field, a missing ``=``, a non-numeric or non-finite value, ``COUNT`` < 1 or
+not an integer, an empty range (no values, or a range whose values
+coincide), a value listed twice, a value out of its field's domain. Whether a
+field fits the objective, and whether two specifications name the same
+field, is checked by ``check_specs``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..params import PARAM_NAMES
+
+__all__ = ["VarySpec", "parse_vary", "check_specs", "SWEEP_FIELDS", "PATH_FIELDS", "FIELD_UNITS",
+           "canonical_field"]
+
+PATH_FIELDS = ("amplitude", "period", "lead_in", "lead_out")
+# Fields of a sweep point that are not robot parameters, with their units.
+SWEEP_FIELDS = ("gamma", "duration", "torque_limit", "wheel_speed_limit", "weight", "friction",
+                *PATH_FIELDS, "track_offset")
+FIELD_UNITS = {"gamma": "rad", "duration": "s", "torque_limit": "N m", "wheel_speed_limit": "rad/s",
+               "weight": "1/(N^2 m^2)", "friction": "", "amplitude": "m", "period": "m",
+               "lead_in": "m", "lead_out": "m", "track_offset": "m"}
+_ALIASES = {"T": "duration"}
+# Zero is allowed for these (a path without its line; a level plane).
+_NON_NEGATIVE = {"lead_in", "lead_out"}
+_MAX_COUNT = 100_000
+
+
+@dataclass(frozen=True)
+class VarySpec:
+    """One varied field and its values, in the order given.
+
+    Attributes
+    ----------
+    field : str
+        Canonical name (``T`` is stored as ``duration``).
+    values : tuple of float
+        At least one, no two equal.
+    text : str
+        The specification as the user wrote it (for messages and the manifest).
+    """
+
+    field: str
+    values: tuple[float, ...]
+    text: str
+
+    @property
+    def is_param(self) -> bool:
+        """True for a ``RobotParams`` field."""
+        return self.field in PARAM_NAMES
+
+    def describe(self) -> dict:
+        return {"field": self.field, "values": list(self.values), "text": self.text}
+
+
+def canonical_field(name: str) -> str:
+    """The canonical name of a sweep field, or a ValueError listing the known ones."""
+    name = name.strip()
+    if name in PARAM_NAMES:
+        return name
+    if name in _ALIASES:
+        return _ALIASES[name]
+    normal = name.replace("-", "_").lower()
+    if normal in SWEEP_FIELDS:
+        return normal
+    if normal == "layout":
+        raise ValueError("layout is not a --vary field: use --layout both")
+    raise ValueError(f"unknown field {name!r}: choose a robot parameter ({', '.join(PARAM_NAMES)}) "
+                     f"or one of {', '.join(SWEEP_FIELDS)} (T = duration)")
+
+
+def _number(text: str, field: str, spec: str) -> float:
+    text = text.strip()
+    if field == "gamma":
+        from ..cli.paper import parse_angle  # lazy: the CLI package imports this one
+
+        try:
+            return parse_angle(text, flag="gamma")
+        except ValueError as exc:
+            raise ValueError(f"--vary {spec!r}: {exc}") from None
+    try:
+        value = float(text)
+    except ValueError:
+        raise ValueError(f"--vary {spec!r}: {text!r} is not a number") from None
+    if not math.isfinite(value):
+        raise ValueError(f"--vary {spec!r}: {text!r} is not finite")
+    return value
+
+
+def _check_domain(field: str, value: float, spec: str) -> None:
+    if field in PARAM_NAMES:
+        return  # checked on the whole design (RobotParams), see points.py
+    if field == "gamma":
+        return  # parse_angle checked |gamma| < pi/2
+    if field in _NON_NEGATIVE:
+        if value < 0:
+            raise ValueError(f"--vary {spec!r}: {field} must be >= 0, got {value:g}")
+    elif value <= 0:
+        raise ValueError(f"--vary {spec!r}: {field} must be positive, got {value:g}")
+
+
+def parse_vary(text: str) -> VarySpec:
+    """Parse one ``--vary`` specification (module notes); ValueError on any fault."""
+    if "=" not in text:
+        raise ValueError(f"--vary {text!r}: expected FIELD=START:STOP:COUNT or FIELD=V1,V2,...")
+    name, _, body = text.partition("=")
+    if not name.strip():
+        raise ValueError(f"--vary {text!r}: no field name before '='")
+    try:
+        field = canonical_field(name)
+    except ValueError as exc:
+        raise ValueError(f"--vary {text!r}: {exc}") from None
+    body = body.strip()
+    if not body:
+        raise ValueError(f"--vary {text!r}: no values after '='")
+    if ":" in body:
+        parts = body.split(":")
+        if len(parts) != 3 or not all(p.strip() for p in parts):
+            raise ValueError(f"--vary {text!r}: a range is START:STOP:COUNT")
+        start, stop = (_number(p, field, text) for p in parts[:2])
+        try:
+            count = int(parts[2].strip())
+        except ValueError:
+            raise ValueError(f"--vary {text!r}: COUNT must be an integer, got {parts[2].strip()!r}") from None
+        if count < 1:
+            raise ValueError(f"--vary {text!r}: COUNT must be at least 1, got {count} (an empty range)")
+        if count > _MAX_COUNT:
+            raise ValueError(f"--vary {text!r}: COUNT {count} is more than {_MAX_COUNT}")
+        if count == 1 and start != stop:
+            raise ValueError(f"--vary {text!r}: COUNT 1 needs START == STOP (which end did you mean?)")
+        if count > 1 and start == stop:
+            raise ValueError(f"--vary {text!r}: an empty range (START == STOP with COUNT {count})")
+        values = tuple(float(v) for v in np.linspace(start, stop, count))
+        if len(set(values)) != len(values):
+            raise ValueError(f"--vary {text!r}: the range is too narrow for {count} distinct values")
+    else:
+        items = body.split(",")
+        if not all(item.strip() for item in items):
+            raise ValueError(f"--vary {text!r}: an empty value in the list")
+        values = tuple(_number(item, field, text) for item in items)
+        seen = set()
+        for item, value in zip(items, values, strict=True):
+            if value in seen:
+                raise ValueError(f"--vary {text!r}: the value {item.strip()} is listed twice")
+            seen.add(value)
+    for value in values:
+        _check_domain(field, value, text)
+    return VarySpec(field=field, values=values, text=text)
+
+
+def check_specs(specs: list[VarySpec], objective: str) -> None:
+    """The specifications together: each field once, each fitting the objective.
+
+    ``duration`` is the fixed ``T`` of min-torque; ``weight`` belongs to
+    time-energy; ``l3`` enters nothing of the model (it is the alternative
+    reading of the tracked point: vary ``track_offset`` instead).
+    """
+    seen: dict[str, str] = {}
+    for spec in specs:
+        if spec.field in seen:
+            raise ValueError(f"--vary {spec.text!r}: {spec.field} is already varied by "
+                             f"--vary {seen[spec.field]!r}")
+        seen[spec.field] = spec.text
+        if spec.field == "duration" and objective != "min-torque":
+            raise ValueError(f"--vary {spec.text!r}: {objective} finds the duration itself; "
+                             "duration applies to min-torque only")
+        if spec.field == "weight" and objective != "time-energy":
+            raise ValueError(f"--vary {spec.text!r}: weight applies to the time-energy objective only")
+        if spec.field == "l3":
+            raise ValueError(f"--vary {spec.text!r}: l3 enters nothing of the model (it is the other "
+                             "reading of |AH|); vary track_offset instead")
+    if "l5" in seen and "track_offset" in seen:
+        raise ValueError(f"--vary {seen['l5']!r}: l5 only sets the default track offset d, which "
+                         f"--vary {seen['track_offset']!r} already sets; vary one of them")

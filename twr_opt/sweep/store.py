@@ -1,0 +1,266 @@
+"""Results of a sweep on disk: one CSV row per point, appended as points finish.
+
+An output directory holds
+
+- ``sweep.json``, the manifest: the definition (``SweepDefinition.describe``),
+  the columns, the state (``running`` or ``complete``) and the counts;
+- ``points.csv``, one row per point (``columns``): its id and grid index,
+  its layout and resolved inputs, then ``success``, ``status``, objective,
+  ``T``, peaks, effort, iterations, times (IPOPT's, the build's, the
+  point's wall and CPU time), how it was started, the attempt
+  number, the worker, when it finished (UTC) and a message. Rows are
+  appended and flushed one by one as points finish; when the sweep completes
+  the file is rewritten in grid order, one row per id (atomically);
+- the summary figures (``plots.py``).
+
+Resume. Opening a directory that holds a sweep reads its rows first. Its
+definition must equal the new one (else ValueError: another sweep lives
+there). A row cut short by a kill is dropped. A point with a row is done
+and is not solved again, whether it succeeded or failed: a solver's verdict
+(an infeasible limit, IPOPT's failure) is deterministic and would come out
+the same. The exception is status ``error`` (an exception on the worker, a
+lost worker): those are retried. ``retry_failed=True`` (``--retry-failed``)
+retries every failed point. A retried point gets ``attempt`` + 1.
+
+A lock (``flock`` on ``.lock``, released by the OS when the process ends,
+even by a kill) keeps two sweeps from writing one directory at once.
+"""
+
+from __future__ import annotations
+
+import csv
+import fcntl
+import io
+import json
+import math
+import os
+from datetime import UTC, datetime
+from pathlib import Path
+
+from .. import __version__
+from .points import INPUT_FIELDS, SweepDefinition, SweepPoint
+
+__all__ = ["SweepStore", "columns", "atomic_write", "OUTPUT_COLUMNS", "read_rows", "RETRIED_STATUS"]
+
+OUTPUT_COLUMNS = ("success", "status", "objective", "T", "peak_M1", "peak_M2", "peak_lam1", "peak_lam2",
+                  "effort", "iterations", "solve_time", "build_time", "wall_time", "cpu_time", "start",
+                  "attempt", "worker", "finished_at", "message")
+RETRIED_STATUS = "error"
+_INT = {"index", "iterations", "attempt"}
+_TEXT = {"id", "layout", "status", "start", "worker", "finished_at", "message"}
+CSV_NAME, MANIFEST_NAME, LOCK_NAME = "points.csv", "sweep.json", ".lock"
+
+
+def atomic_write(path: Path, write, mode: str = "w") -> None:
+    """Write ``path`` through ``write(file)`` into a sibling, then rename it over
+    ``path``: readers see the old file or the new one, never half of one."""
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    try:
+        with open(tmp, mode, **({"newline": ""} if "b" not in mode else {})) as f:
+            write(f)
+        os.replace(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+
+
+def columns(definition: SweepDefinition) -> list[str]:
+    """The CSV columns of ``definition``: id, index, layout, the varied design
+    fields, every ``INPUT_FIELDS`` entry, then ``OUTPUT_COLUMNS``."""
+    design = [s.field for s in definition.specs if s.is_param]
+    return ["id", "index", "layout", *design, *INPUT_FIELDS, *OUTPUT_COLUMNS]
+
+
+def _format(value) -> str:
+    if value is None:
+        return ""
+    if isinstance(value, bool):
+        return "True" if value else "False"
+    if isinstance(value, float):
+        return "" if math.isnan(value) else repr(value)
+    return str(value)
+
+
+def _parse(name: str, text: str):
+    if name in _TEXT:
+        return text
+    if name == "success":
+        return text == "True"
+    if text == "":
+        return None if name in INPUT_FIELDS else math.nan
+    return int(text) if name in _INT else float(text)
+
+
+def read_rows(path: str | Path) -> list[dict]:
+    """The rows of a ``points.csv``, typed (floats, ints, bools; empty: None or NaN).
+
+    A last line without its newline (a write cut short) is left out.
+    """
+    text = Path(path).read_text()
+    if text and not text.endswith("\n"):
+        text = text[: text.rfind("\n") + 1]
+    reader = csv.DictReader(io.StringIO(text))
+    return [{k: _parse(k, v) for k, v in row.items()} for row in reader]
+
+
+class SweepStore:
+    """The output directory of one sweep (module notes); a context manager.
+
+    Parameters
+    ----------
+    out_dir : path
+    definition : SweepDefinition
+    """
+
+    def __init__(self, out_dir: str | Path, definition: SweepDefinition):
+        self.out_dir = Path(out_dir)
+        self.definition = definition
+        self.columns = columns(definition)
+        self.rows: dict[str, dict] = {}
+        self._file = None
+        self._lock = None
+
+    @property
+    def csv_path(self) -> Path:
+        return self.out_dir / CSV_NAME
+
+    @property
+    def manifest_path(self) -> Path:
+        return self.out_dir / MANIFEST_NAME
+
+    # ------------------------------------------------------------------ open
+    def check(self) -> None:
+        """ValueError if ``out_dir`` cannot hold this sweep (before any work)."""
+        if self.out_dir.exists() and not self.out_dir.is_dir():
+            raise ValueError(f"output path {self.out_dir} exists and is not a directory")
+        if self.manifest_path.exists():
+            try:
+                manifest = json.loads(self.manifest_path.read_text())
+                old = manifest["definition"]
+            except (json.JSONDecodeError, KeyError, TypeError):
+                raise ValueError(f"{self.manifest_path} is not a sweep manifest; choose another --out") \
+                    from None
+            new = json.loads(json.dumps(self.definition.describe()))
+            if old != new:
+                differ = sorted(k for k in set(old) | set(new) if old.get(k) != new.get(k))
+                raise ValueError(f"{self.out_dir} holds a different sweep ({', '.join(differ)} differ); "
+                                 "choose another --out to start a new one")
+            if manifest.get("columns") != self.columns:
+                raise ValueError(f"{self.out_dir} holds a sweep with other columns; choose another --out")
+        elif self.csv_path.exists():
+            raise ValueError(f"{self.csv_path} exists but {MANIFEST_NAME} does not: not a sweep "
+                             "directory; choose another --out")
+
+    def open(self) -> dict[str, dict]:
+        """Lock the directory, read the rows already there, prepare to append.
+
+        Returns the rows by id (the last row of an id wins).
+        """
+        self.check()
+        self.out_dir.mkdir(parents=True, exist_ok=True)
+        self._lock = open(self.out_dir / LOCK_NAME, "w")  # held until close()
+        try:
+            fcntl.flock(self._lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            self._lock.close()
+            self._lock = None
+            raise ValueError(f"another sweep is writing to {self.out_dir}") from None
+        if self.csv_path.exists():
+            self._repair()
+            for row in read_rows(self.csv_path):
+                self.rows[row["id"]] = row
+        else:
+            with open(self.csv_path, "w", newline="") as f:
+                f.write(self._line(dict(zip(self.columns, self.columns, strict=True)), header=True))
+        self._write_manifest("running")
+        self._file = open(self.csv_path, "a", newline="")  # held until close()
+        return dict(self.rows)
+
+    def _repair(self) -> None:
+        """Cut a last line that a kill left without its newline; check the header."""
+        with open(self.csv_path, "rb+") as f:
+            data = f.read()
+            if data and not data.endswith(b"\n"):
+                f.truncate(data.rfind(b"\n") + 1)
+        header = self.csv_path.read_text().split("\n", 1)[0]
+        if header.split(",") != self.columns:
+            raise ValueError(f"{self.csv_path} has other columns than this sweep; choose another --out")
+
+    def _line(self, row: dict, header: bool = False) -> str:
+        buffer = io.StringIO()
+        writer = csv.writer(buffer, lineterminator="\n")
+        writer.writerow(row[c] if header else _format(row.get(c)) for c in self.columns)
+        return buffer.getvalue()
+
+    # ------------------------------------------------------------------ resume
+    def pending(self, points: list[SweepPoint], retry_failed: bool = False) -> list[SweepPoint]:
+        """The points still to solve (module notes), in the order given."""
+        def todo(point):
+            row = self.rows.get(point.id)
+            if row is None:
+                return True
+            if row["success"]:
+                return False
+            return retry_failed or row["status"] == RETRIED_STATUS
+        return [p for p in points if todo(p)]
+
+    def next_attempt(self, point_id: str) -> int:
+        row = self.rows.get(point_id)
+        return 1 if row is None else int(row["attempt"]) + 1
+
+    # ------------------------------------------------------------------ write
+    def append(self, row: dict) -> None:
+        """Write one finished point and flush it to the file."""
+        if self._file is None:
+            raise ValueError("the store is not open")
+        self._file.write(self._line(row))
+        self._file.flush()
+        self.rows[row["id"]] = {k: row.get(k) for k in self.columns}
+
+    def finish(self, points: list[SweepPoint]) -> dict:
+        """All points done: rewrite the CSV in grid order, one row per id (atomically);
+        mark the manifest complete. Returns the counts."""
+        ordered = [self.rows[p.id] for p in sorted(points, key=lambda p: p.index) if p.id in self.rows]
+        self._file.close()
+        self._file = None
+        def write(f):
+            f.write(self._line(dict(zip(self.columns, self.columns, strict=True)), header=True))
+            for row in ordered:
+                f.write(self._line(row))
+
+        atomic_write(self.csv_path, write)
+        complete = len(ordered) == len(points)
+        return self._write_manifest("complete" if complete else "running", ordered)
+
+    def close(self) -> None:
+        if self._file is not None:
+            self._file.close()
+            self._file = None
+        if self._lock is not None:
+            self._lock.close()  # releases the flock
+            self._lock = None
+
+    def __enter__(self) -> SweepStore:
+        self.open()
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def _write_manifest(self, state: str, rows: list[dict] | None = None) -> dict:
+        rows = list(self.rows.values()) if rows is None else rows
+        counts = {"points": self.definition.size, "done": len(rows),
+                  "succeeded": sum(bool(r["success"]) for r in rows),
+                  "failed": sum(not r["success"] for r in rows)}
+        manifest = {"tool": "twr-opt sweep", "version": __version__, "state": state,
+                    "updated": datetime.now(UTC).isoformat(timespec="seconds"),
+                    "definition": self.definition.describe(), "columns": self.columns,
+                    "counts": counts, "resume": "points with a row are not solved again, except "
+                                                "status 'error' (or every failure with --retry-failed)"}
+        def write(f):
+            json.dump(manifest, f, indent=2, allow_nan=False)
+            f.write("\n")
+
+        atomic_write(self.manifest_path, write)
+        return counts
