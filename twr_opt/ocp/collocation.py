@@ -10,15 +10,19 @@ of a state).
 
 Schemes (``Scheme.parse``):
 
-- ``trapezoidal``: states and controls at the nodes; controls piecewise linear.
-- ``hermite-simpson``: nodes and midpoints (separated form); Simpson quadrature;
-  controls piecewise quadratic.
+- ``trapezoidal``: states at the nodes;
+- ``hermite-simpson``: nodes and midpoints (separated form), Simpson quadrature;
 - ``legendre-D`` / ``radau-D`` (``D`` = 2..5): states at the nodes and at ``D``
-  Gauss-Legendre or Gauss-Radau points per interval; the control is constant
-  over each interval (CasADi's direct_collocation example). A control
-  polynomial through the collocation points would oscillate between them
-  wherever the optimum switches (min-time profiles are bang-bang), and the
-  torque with it.
+  Gauss-Legendre or Gauss-Radau points per interval.
+
+In every scheme the control is continuous and piecewise linear, with its
+values at the nodes as the variables. A control polynomial through the
+collocation points oscillates between them where the optimum switches
+(min-time profiles are bang-bang) and the torque with it (24 % over the
+limit between points for Hermite-Simpson with a quadratic control); a control
+constant per interval makes the torque jump at every node (zig-zags of
+0.3 N m in min-torque profiles at N = 100). A linear interpolant can do
+neither: between two nodes it stays between their values.
 """
 
 from __future__ import annotations
@@ -118,15 +122,16 @@ class Collocation:
             self.fraction = np.r_[np.zeros(N), 1.0]
         elif family == "hermite-simpson":
             self.Xm = opti.variable(self.nx, N)
-            self.U = opti.variable(self.nu, 2 * N + 1)  # nodes at even, midpoints at odd columns
-            f = ode.map(N + 1)(X, self.U[:, 0::2])
-            fm = ode.map(N)(self.Xm, self.U[:, 1::2])
+            self.U = opti.variable(self.nu, N + 1)
+            Um = (self.U[:, :-1] + self.U[:, 1:]) / 2
+            f = ode.map(N + 1)(X, self.U)
+            fm = ode.map(N)(self.Xm, Um)
             hh = _rep(h, self.nx)
             opti.subject_to(ca.vec(self.Xm - (X[:, :-1] + X[:, 1:]) / 2
                                    - hh / 8 * (f[:, :-1] - f[:, 1:])) == 0)
             opti.subject_to(ca.vec(X[:, 1:] - X[:, :-1] - hh / 6 * (f[:, :-1] + 4 * fm + f[:, 1:])) == 0)
             self.x = _interleave(X, self.Xm)
-            self.u = self.U
+            self.u = _interleave(self.U, Um)
             self.interval = np.minimum(np.arange(2 * N + 1) // 2, N - 1)
             self.fraction = np.r_[np.tile([0.0, 0.5], N), 1.0]
         else:
@@ -134,8 +139,9 @@ class Collocation:
             taus = self.scheme.local_points()
             self.C, self.D, self.B = _collocation_matrices(taus)
             self.Xc = opti.variable(self.nx, N * d)
-            self.U = opti.variable(self.nu, N)
-            U_points = ca.horzcat(*[ca.repmat(self.U[:, k], 1, d) for k in range(N)])
+            self.U = opti.variable(self.nu, N + 1)
+            U_points = ca.horzcat(*[(1 - taus[j]) * self.U[:, k] + taus[j] * self.U[:, k + 1]
+                                    for k in range(N) for j in range(d)])
             f = ode.map(N * d)(self.Xc, U_points)
             hh = _rep(h, self.nx)
             for j in range(d):
@@ -169,6 +175,19 @@ class Collocation:
             return self.Xc[:, :-1]  # its last point is the final node
         return ca.horzcat(self.Xc, self.X[:, 1:-1])
 
+    def boundary_points(self) -> tuple[ca.MX, ca.MX] | None:
+        """States and controls at the nodes the evaluation points miss, for
+        path constraints (the control's extreme values sit at the nodes):
+        all nodes for Legendre, the first for Radau (its last point in each
+        interval is the next node), none for the schemes whose points
+        include the nodes."""
+        fam = self.scheme.family
+        if fam == "legendre":
+            return self.X, self.U
+        if fam == "radau":
+            return self.X[:, :1], self.U[:, :1]
+        return None
+
     # ---------------------------------------------------------------- integrals
     def integral(self, values) -> ca.MX:
         """``int L dt`` from ``L`` at the evaluation points (1 x M)."""
@@ -197,10 +216,7 @@ class Collocation:
         t_pts = self.point_times(h_values)
         fam = self.scheme.family
         opti.set_initial(self.X, x_of_t(t_nodes))
-        if fam in ("trapezoidal", "hermite-simpson"):
-            opti.set_initial(self.U, u_of_t(t_pts))
-        else:  # one value per interval: the mean over it
-            opti.set_initial(self.U, u_of_t(t_pts).reshape(self.nu, self.N, -1).mean(axis=2))
+        opti.set_initial(self.U, u_of_t(t_nodes))
         if fam == "hermite-simpson":
             opti.set_initial(self.Xm, x_of_t(t_pts[1::2]))
         elif fam not in ("trapezoidal",):
@@ -233,13 +249,11 @@ class Collocation:
             u = U[:, k] * (1 - s) + U[:, k + 1] * s
             return x, u
         if fam == "hermite-simpson":
-            f = self._f(X, U[:, 0::2])
+            f = self._f(X, U)
             h00, h10 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s
             h01, h11 = -2 * s**3 + 3 * s**2, s**3 - s**2
             x = h00 * X[:, k] + h10 * hk * f[:, k] + h01 * X[:, k + 1] + h11 * hk * f[:, k + 1]
-            u0, um, u1 = U[:, 2 * k], U[:, 2 * k + 1], U[:, 2 * k + 2]
-            u = u0 * (2 * (s - 0.5) * (s - 1)) + um * (-4 * s * (s - 1)) + u1 * (2 * s * (s - 0.5))
-            return x, u
+            return x, U[:, k] * (1 - s) + U[:, k + 1] * s
         d = self.scheme.degree
         taus = self.scheme.local_points()
         Xc = values["Xc"]
@@ -247,7 +261,7 @@ class Collocation:
         x = Lx[0] * X[:, k]
         for r in range(d):
             x = x + Lx[r + 1] * Xc[:, k * d + r]
-        return x, U[:, k]
+        return x, U[:, k] * (1 - s) + U[:, k + 1] * s
 
     def values_of(self, value) -> dict[str, np.ndarray]:
         """Numeric values of the variables; ``value`` maps an expression to
