@@ -157,9 +157,20 @@ class VelocityProfileProblem:
         self._bounds = ca.Function("bounds", [opti.p], [opti.lbg, opti.ubg])
         # h >= _H_MIN as simple bounds, not constraints: IPOPT keeps every iterate inside
         # them, so a failed solve still ends at positive durations that _diagnose can read.
-        h_index = np.asarray(ca.Function("h_index", [opti.x], [ca.vec(h)])(np.arange(opti.nx)))
-        self._lbx = np.full(opti.nx, -np.inf)
-        self._lbx[h_index.ravel().astype(int)] = _H_MIN
+        def index(expr):  # positions of plain variables in opti.x
+            return np.asarray(ca.Function("index", [opti.x], [ca.vec(expr)])(np.arange(opti.nx)),
+                              dtype=float).ravel().astype(int)
+
+        self._lbx, self._ubx = np.full(opti.nx, -np.inf), np.full(opti.nx, np.inf)
+        self._lbx[index(h)] = _H_MIN
+        if self.scheme.family == "hermite-simpson":
+            # The midpoints stay between their nodes' p: dp >= 0 at the points alone let
+            # the cubic of p run back past p = 0 (off the path) in a slow first interval
+            # on a slope. (The same bounds on the Gauss points cost robustness: IPOPT
+            # needed up to 300 iterations on the benchmark set, and they were not needed.)
+            k = np.arange(N)
+            self._lbx[index(col.Xm[0, :])] = self.p_nodes[k]
+            self._ubx[index(col.Xm[0, :])] = self.p_nodes[k + 1]
         self._pack = ca.Function("pack", self._parameters, [opti.p])
         extract = {"X": col.X, "U": col.U, "h": h, "T": T, "effort": self.effort, "f": opti.f}
         if self.scheme.family == "hermite-simpson":
@@ -236,7 +247,7 @@ class VelocityProfileProblem:
         pvec = np.asarray(self._pack(*[values[k] for k in self._parameter_keys()]), dtype=float).ravel()
         lbg, ubg = (np.asarray(b).ravel() for b in self._bounds(pvec))
         options = dict(IPOPT_DEFAULTS) | (ipopt or {})
-        args = {"p": pvec, "lbg": lbg, "ubg": ubg, "lbx": self._lbx, "ubx": np.inf}
+        args = {"p": pvec, "lbg": lbg, "ubg": ubg, "lbx": self._lbx, "ubx": self._ubx}
         if warm and self._last is not None:
             solver = self._solver(options | _WARM)
             args |= {"x0": self._last["x"], "lam_g0": self._last["lam_g"], "lam_x0": self._last["lam_x"]}
