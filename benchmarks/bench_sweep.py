@@ -12,10 +12,12 @@ default) solved three ways:
 Printed per way: the wall time and the throughput in points per second,
 all in (problem builds and, for the cluster, its start-up included), and
 without the one-time costs (builds, the warm solver's construction, the
-cluster start-up): the median time per point. Then the ratios: cluster
-against serial warm (target: close to the number of workers) and warm
-against cold per point (target: warm cheaper). The machine may be shared:
-the load average is printed with the figures.
+cluster start-up): the median wall and CPU time per point. Then the
+ratios: cluster against serial warm (target: close to the number of
+workers) and warm against cold per point (target: warm cheaper). The
+machine may be shared: the load average after each way is printed, and a
+wall time per point well above its CPU time means the workers waited for
+a core.
 
 Run: ``python benchmarks/bench_sweep.py [--count K] [--intervals N] [--objective NAME] [--workers W]``.
 """
@@ -51,7 +53,7 @@ def steady(rows: list[dict]) -> tuple[float, float]:
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--count", type=int, default=12, help="values of l2 (default 12)")
+    parser.add_argument("--count", type=int, default=20, help="values of l2 (default 20)")
     parser.add_argument("--intervals", type=int, default=60, help="collocation intervals (default 60)")
     parser.add_argument("--objective", default="min-torque", help="objective (default min-torque)")
     parser.add_argument("--workers", type=int, default=2, help="workers of the cluster (default 2)")
@@ -67,23 +69,24 @@ def main() -> int:
     for name, warm in (("serial, cold", False), ("serial, warm", True)):
         elapsed, rows = serial(definition, warm)
         results[name] = (elapsed, steady(rows), sum(r["success"] for r in rows),
-                         sum(r["iterations"] for r in rows))
+                         sum(r["iterations"] for r in rows), os.getloadavg()[0])
     with tempfile.TemporaryDirectory() as out:
         outcome = run_sweep(definition, os.path.join(out, "s"), workers=args.workers, figures=False,
                             report=lambda _: None)
         rows = outcome.rows
         results[f"cluster, {args.workers} workers"] = (outcome.elapsed, steady(rows),
                                                        sum(r["success"] for r in rows),
-                                                       sum(r["iterations"] for r in rows))
+                                                       sum(r["iterations"] for r in rows),
+                                                       os.getloadavg()[0])
         cluster_busy = outcome.elapsed - outcome.startup
 
     print(f"{'':<20} {'wall[s]':>8} {'points/s':>9} {'wall/point':>11} {'CPU/point':>10} {'points/s':>9} "
-          f"{'solved':>7} {'iterations':>10}")
+          f"{'solved':>7} {'iterations':>10} {'load':>5}")
     print(f"{'':<20} {'(all in)':>8} {'(all in)':>9} {'[ms]':>11} {'[ms]':>10} {'(steady)':>9}")
-    for name, (elapsed, (wall, cpu), ok, iterations) in results.items():
+    for name, (elapsed, (wall, cpu), ok, iterations, load) in results.items():
         workers = args.workers if name.startswith("cluster") else 1
         print(f"{name:<20} {elapsed:>8.2f} {n / elapsed:>9.2f} {wall * 1e3:>11.1f} {cpu * 1e3:>10.1f} "
-              f"{workers / wall:>9.2f} {ok:>7d} {iterations:>10d}")
+              f"{workers / wall:>9.2f} {ok:>7d} {iterations:>10d} {load:>5.2f}")
     cold, warm = results["serial, cold"], results["serial, warm"]
     cluster = results[f"cluster, {args.workers} workers"]
     print(f"cluster start-up {outcome.startup:.2f} s; throughput after start-up "
@@ -94,7 +97,6 @@ def main() -> int:
           f"(above 1: the workers waited for the cores, which others share)")
     print(f"warm / cold per point (median wall): {warm[1][0] / cold[1][0]:.2f} "
           f"(iterations {warm[3]} / {cold[3]}; target < 1)")
-    print(f"load average now {os.getloadavg()[0]:.2f}")
     return 0 if all(r[2] == n for r in results.values()) else 1
 
 

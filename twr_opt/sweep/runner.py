@@ -114,7 +114,11 @@ class _Cluster:
                                         scheduler_kwargs={"dashboard": False,
                                                           "dashboard_address": "127.0.0.1:0"},
                                         silence_logs=logging.ERROR)
-            self.client = Client(self.cluster)
+            try:
+                self.client = Client(self.cluster)
+            except BaseException:
+                self.cluster.close()
+                raise
             self.where = f"an embedded LocalCluster of {n} worker process(es)"
         else:
             try:
@@ -215,8 +219,9 @@ class _Costs:
         self.points: list[float] = []
 
     def add(self, row: dict) -> int:
-        build, wall = row.get("build_time") or 0.0, row.get("wall_time") or 0.0
-        (self.builds if build > 0 else self.points).append(build if build > 0 else wall)
+        if "wall_time" in row:  # not a row made up for a task that did not run
+            build = row["build_time"]
+            (self.builds if build > 0 else self.points).append(build if build > 0 else row["wall_time"])
         if not self.builds or not self.points:
             return _FOREIGN_MIN
         switch = 2.0 * statistics.median(self.builds)
@@ -279,6 +284,10 @@ def _solve_on_dask(definition, store, pending, total, scheduler, workers, warm, 
                     done = wait(list(in_flight), timeout=_POLL, return_when="FIRST_COMPLETED").done
                 except TimeoutError:
                     done = set()
+                except Exception:  # futures cancelled under us (a scheduler restart): error rows
+                    done = {f for f in in_flight if f.cancelled()}
+                    if not done:
+                        raise
                 for future in done:
                     point, address = in_flight.pop(future)
                     load[address] -= 1
