@@ -81,6 +81,25 @@ def test_local_cluster_matches_serial(tmp_path):
     assert json.loads((tmp_path / "s" / "sweep.json").read_text())["state"] == "complete"
 
 
+def test_one_problem_per_geometry_and_a_refused_geometry_recorded():
+    """Serially (``worker.solve_point`` as the workers run it): a track offset the
+    path's curvature refuses fails every point of it, with the reason, fast."""
+    clear_cache()
+    definition = SweepDefinition.create("min-torque", [parse_vary("track_offset=0.27,2.0"),
+                                                       parse_vary("gamma=0,0.1")],
+                                        layouts=["dragging"], intervals=30)
+    rows = {(r["track_offset"], r["gamma"]): r for r in solve_serial(definition)}
+    clear_cache()
+    good = [rows[0.27, 0.0], rows[0.27, 0.1]]
+    assert all(r["success"] for r in good)
+    assert sum(r["build_time"] > 0 for r in good) == 1 and {r["start"] for r in good} == {"cold", "warm"}
+    for gamma in (0.0, 0.1):
+        bad = rows[2.0, gamma]
+        assert not bad["success"] and bad["status"] == "invalid_geometry"
+        assert "the tracked point is too far ahead (d = 2 m)" in bad["message"]
+    assert sum(rows[2.0, g]["build_time"] > 0 for g in (0.0, 0.1)) == 1  # tried once
+
+
 @pytest.fixture
 def loopback_cluster(tmp_path):
     """``dask scheduler`` and ``dask worker`` processes on 127.0.0.1, stopped afterwards."""
