@@ -127,8 +127,16 @@ class VelocityProfileProblem:
             along = dyn.bound_function(self.params.vector()).map(col.n_points)
             design = []
         out = along(col.x[0, :], col.x[1, :], col.u[0, :], col.x[2, :], self.p_gamma, *design)
-        M1, M2, lam1, lam2, N1, N2, da1, da2 = out[:8]
+        M1, M2 = out[:2]
         self.effort = col.integral(M1**2 + M2**2)
+        # Limits hold at the evaluation points and at the nodes they miss.
+        extra = col.boundary_points()
+        if extra is not None:
+            xb, ub = extra
+            fb = dyn.function if self.vary_design else dyn.bound_function(self.params.vector())
+            out_b = fb.map(xb.shape[1])(xb[0, :], xb[1, :], ub[0, :], xb[2, :], self.p_gamma, *design)
+            out = [ca.horzcat(a, b) for a, b in zip(out, out_b, strict=True)]
+        M1, M2, lam1, lam2, N1, N2, da1, da2 = out[:8]
         # ---- objective
         if self.objective == "min-torque":
             opti.minimize(self.effort)
