@@ -5,9 +5,14 @@ An output directory holds
 - ``sweep.json``, the manifest: the definition (``SweepDefinition.describe``),
   the columns, the state (``running`` or ``complete``) and the counts;
 - ``points.csv``, one row per point (``columns``): its id and grid index,
-  its layout and resolved inputs, then ``success``, ``status``, objective,
-  ``T``, peaks, effort, iterations, times (IPOPT's, the build's, the
-  point's wall and CPU time), how it was started, the attempt
+  its layout and resolved inputs (``duration`` is the fixed ``T`` of
+  min-torque, empty for the time objectives; limits are empty where the
+  problem has none), then ``success``, ``status``, ``objective``, ``T``
+  (the solution's duration, s), ``peak_M1``, ``peak_M2`` (N m),
+  ``peak_lam1``, ``peak_lam2`` (N), ``effort`` (``int (M1^2 + M2^2) dt``),
+  iterations, times (IPOPT's, the build's, the point's wall and CPU time,
+  s), how it was started (``cold``, ``warm``, ``warm, then cold``,
+  ``refused`` by the pre-check), the attempt
   number, the worker, when it finished (UTC) and a message. Rows are
   appended and flushed one by one as points finish; when the sweep completes
   the file is rewritten in grid order, one row per id (atomically);
@@ -16,9 +21,10 @@ An output directory holds
 Resume. Opening a directory that holds a sweep reads its rows first. Its
 definition must equal the new one (else ValueError: another sweep lives
 there). A row cut short by a kill is dropped. A point with a row is done
-and is not solved again, whether it succeeded or failed: a solver's verdict
-(an infeasible limit, IPOPT's failure) is deterministic and would come out
-the same. The exception is status ``error`` (an exception on the worker, a
+and is not solved again, whether it succeeded or failed: a failure is the
+pre-check's verdict or that of a cold solve from the paper's profile (a
+failed warm start is retried cold, ``worker.py``), both deterministic, so
+it would come out the same. The exception is status ``error`` (an exception on the worker, a
 lost worker): those are retried. ``retry_failed=True`` (``--retry-failed``)
 retries every failed point. A retried point gets ``attempt`` + 1.
 
