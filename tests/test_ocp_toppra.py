@@ -4,9 +4,10 @@ TOPP-RA (``toppra``, a test-only dependency) discretises differently: the path
 acceleration constant between grid points, the constraints at the grid
 points. "Comparable grids": our N = 100 intervals with radau-3 impose the
 limits at 3 points per interval (300 in all); TOPP-RA gets 301 grid points.
-Both converge to the same T from their own sides as the grids are refined
-(about 0.15 % apart at these grids, < 0.05 % at N = 200 / 801 points), so
-0.5 % leaves room for neither to be wrong.
+Both converge to the same T as the grids are refined (0.08-0.10 % apart at
+these grids, 0.01-0.02 % at N = 200 / 601 points; benchmarks/bench_ocp.py),
+so 0.5 % leaves no room for either to be wrong by more than the
+discretisation.
 """
 
 import builtins

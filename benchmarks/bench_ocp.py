@@ -1,0 +1,168 @@
+"""Benchmark of the optimal velocity profiles (issue 4): prints its figures, medians of repeats.
+
+1. *Paper min-torque*, N = 200 (radau-3; paper path and parameters, d = l5,
+   T = 20 s, gamma = pi/24), each layout: build time, cold solve (from the
+   paper's profile), warm re-solve after a small change of gamma or of T,
+   IPOPT iterations. Targets: cold < 100 ms, warm < 25 ms, < 100 iterations.
+2. Robustness: 72 instances (both layouts, gamma in {0, pi/24, pi/12},
+   T in {12, 20, 30} s, amplitude in {0.5, 1.0} m, d in {l3, l5}), each
+   solved cold: success count, iteration and time distributions, and how
+   far the solution grid strays outside the path's p range.
+3. *Paper min-time* (2 N m, 15 rad/s) against TOPP-RA in the same run, each
+   layout and gamma in {pi/24, 0}: optimal T of both and their ratio,
+   solve times of both and their ratio (TOPP-RA on 3 N + 1 grid points, the
+   number of points at which radau-3 imposes the limits; its set-up, three
+   inverse-dynamics calls per grid point from Python, reported apart).
+
+The machine's other load makes single timings noisy: every time printed is
+a median over ``--repeats`` runs (builds: over ``--build-repeats``).
+
+Run: ``python benchmarks/bench_ocp.py [--repeats N] [--intervals N] [--skip-robustness]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import itertools
+import math
+import statistics
+import time
+
+import numpy as np
+
+from twr_opt import Layout, RobotParams
+from twr_opt.ocp import PathDynamics, VelocityProfileProblem
+from twr_opt.path import paper_path
+from twr_opt.tracking import PathTracking
+
+GAMMA = math.pi / 24
+T = 20.0
+TORQUE, WHEEL_SPEED = 2.0, 15.0
+
+
+def median(values) -> float:
+    return float(statistics.median(values))
+
+
+def distribution(values, unit: str = "", scale: float = 1.0, fmt: str = ".0f") -> str:
+    v = np.asarray(values, dtype=float) * scale
+    if v.size == 0:
+        return "-"
+    q = np.percentile(v, [0, 50, 90, 100])
+    return (f"min {q[0]:{fmt}}{unit}, median {q[1]:{fmt}}{unit}, 90 % {q[2]:{fmt}}{unit}, "
+            f"max {q[3]:{fmt}}{unit}")
+
+
+def min_torque(params: RobotParams, intervals: int, repeats: int, build_repeats: int) -> None:
+    print(f"1. paper min-torque, radau-3, N = {intervals}, T = {T:g} s, gamma = pi/24 "
+          f"(medians of {repeats}; builds of {build_repeats})")
+    print(f"   {'layout':<11} {'build[s]':>8} {'cold[ms]':>9} {'iter':>5} {'warm dgamma[ms]':>15} "
+          f"{'iter':>5} {'warm dT[ms]':>11} {'iter':>5} {'objective':>11}")
+    for layout in Layout:
+        dyn = PathDynamics(PathTracking(paper_path(), params, layout))
+        builds = []
+        for _ in range(build_repeats):
+            problem = VelocityProfileProblem(dyn, "min-torque", intervals=intervals)
+            builds.append(problem.build_time)
+        cold = [problem.solve(gamma=GAMMA, duration=T) for _ in range(repeats)]
+        assert all(r.success for r in cold), [r.message for r in cold if not r.success]
+        # Warm: alternate between two nearby values, so that every solve has work to do.
+        warm_gamma, warm_T = [], []
+        problem.solve(gamma=GAMMA, duration=T)
+        for k in range(repeats):
+            warm_gamma.append(problem.solve(gamma=GAMMA + (0.01 if k % 2 == 0 else 0.0), duration=T,
+                                            warm=True))
+        problem.solve(gamma=GAMMA, duration=T)
+        for k in range(repeats):
+            warm_T.append(problem.solve(gamma=GAMMA, duration=T + (0.5 if k % 2 == 0 else 0.0), warm=True))
+        assert all(r.success for r in warm_gamma + warm_T)
+        ms = {k: median(r.solve_time for r in v) * 1e3 for k, v in
+              (("cold", cold), ("gamma", warm_gamma), ("T", warm_T))}
+        it = {k: median(r.iterations for r in v) for k, v in
+              (("cold", cold), ("gamma", warm_gamma), ("T", warm_T))}
+        print(f"   {layout.value:<11} {median(builds):>8.2f} {ms['cold']:>9.0f} {it['cold']:>5.0f} "
+              f"{ms['gamma']:>15.1f} {it['gamma']:>5.0f} {ms['T']:>11.1f} {it['T']:>5.0f} "
+              f"{cold[0].objective:>11.6f}")
+    print("   targets: cold < 100 ms, warm < 25 ms, < 100 iterations "
+          "(dgamma: pi/24 <-> pi/24 + 0.01 rad; dT: 20 <-> 20.5 s)")
+
+
+def robustness(params: RobotParams, intervals: int) -> None:
+    print(f"2. robustness: min-torque, radau-3, N = {intervals}, each instance cold from the paper's profile")
+    records, failures = [], []
+    clock = time.perf_counter()
+    for layout, amplitude, (d_name, d) in itertools.product(
+            Layout, (0.5, 1.0), (("l3", params.l3), ("l5", params.l5))):
+        dyn = PathDynamics(PathTracking(paper_path(amplitude=amplitude), params, layout, d))
+        problem = VelocityProfileProblem(dyn, "min-torque", intervals=intervals)
+        for gamma, duration in itertools.product((0.0, math.pi / 24, math.pi / 12), (12.0, 20.0, 30.0)):
+            r = problem.solve(gamma=gamma, duration=duration)
+            name = f"{layout.value} A0={amplitude:g} d={d_name} gamma={gamma:.4f} T={duration:g}"
+            if not r.success:
+                failures.append(f"{name}: {r.status}: {r.message}")
+                continue
+            p = r.histories["p"]
+            records.append({"iterations": r.iterations, "time": r.solve_time,
+                            "outside": max(0.0, -float(np.min(p)), float(np.max(p)) - dyn.p_end)})
+    total = len(records) + len(failures)
+    print(f"   converged: {len(records)} of {total} "
+          f"({time.perf_counter() - clock:.0f} s in all, builds included)")
+    print(f"   iterations: {distribution([r['iterations'] for r in records])}")
+    print(f"   solve time: {distribution([r['time'] for r in records], ' ms', 1e3)}")
+    print(f"   solution grid outside [0, p_end]: at most {max(r['outside'] for r in records):.1e} m"
+          if records else "")
+    for f in failures:
+        print(f"   FAILED {f}")
+
+
+def min_time_vs_toppra(params: RobotParams, intervals: int, repeats: int) -> None:
+    from twr_opt.ocp.topp_reference import topp_min_time
+
+    grid = 3 * intervals + 1
+    print(f"3. paper min-time ({TORQUE:g} N m, {WHEEL_SPEED:g} rad/s): radau-3, N = {intervals}, against "
+          f"TOPP-RA on {grid} grid points (medians of {repeats})")
+    print(f"   {'layout':<11} {'gamma':>7} {'T ours[s]':>9} {'T topp[s]':>9} {'T ratio':>8} "
+          f"{'cold[ms]':>8} {'warm[ms]':>8} {'topp solve[ms]':>14} {'topp total[ms]':>14} "
+          f"{'time ratio':>10} {'T fine topp':>11}")
+    for layout in Layout:
+        dyn = PathDynamics(PathTracking(paper_path(), params, layout))
+        problem = VelocityProfileProblem(dyn, "min-time", intervals=intervals)
+        for gamma in (GAMMA, 0.0):
+            limits = {"gamma": gamma, "torque_limit": TORQUE, "wheel_speed_limit": WHEEL_SPEED}
+            cold = [problem.solve(**limits) for _ in range(repeats)]
+            assert all(r.success for r in cold)
+            warm = [problem.solve(**(limits | {"gamma": gamma + (0.01 if k % 2 == 0 else 0.0)}), warm=True)
+                    for k in range(repeats)]
+            topp = [topp_min_time(dyn, gamma, TORQUE, WHEEL_SPEED, gridpoints=grid) for _ in range(repeats)]
+            assert all(t.success for t in topp)
+            fine = topp_min_time(dyn, gamma, TORQUE, WHEEL_SPEED, gridpoints=8 * grid)
+            ours_ms = median(r.solve_time for r in cold) * 1e3
+            topp_ms = median(t.solve_time for t in topp) * 1e3
+            total_ms = median(t.total_time for t in topp) * 1e3
+            print(f"   {layout.value:<11} {gamma:>7.4f} {cold[0].duration:>9.5f} {topp[0].duration:>9.5f} "
+                  f"{cold[0].duration / topp[0].duration:>8.5f} {ours_ms:>8.0f} "
+                  f"{median(r.solve_time for r in warm) * 1e3:>8.1f} {topp_ms:>14.1f} {total_ms:>14.1f} "
+                  f"{ours_ms / total_ms:>10.2f} {fine.duration:>11.5f}")
+    print(f"   time ratio: our cold solve / TOPP-RA set-up + solve; "
+          f"T fine topp: TOPP-RA on {8 * grid} points")
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeats", type=int, default=7, help="repeats of each timed solve (median)")
+    parser.add_argument("--build-repeats", type=int, default=3, help="repeats of each build (median)")
+    parser.add_argument("--intervals", type=int, default=200, help="N")
+    parser.add_argument("--skip-robustness", action="store_true")
+    parser.add_argument("--skip-toppra", action="store_true")
+    args = parser.parse_args()
+    params = RobotParams.paper()
+    min_torque(params, args.intervals, args.repeats, args.build_repeats)
+    if not args.skip_robustness:
+        robustness(params, args.intervals)
+    if not args.skip_toppra:
+        min_time_vs_toppra(params, args.intervals, args.repeats)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
