@@ -209,7 +209,12 @@ def test_optimal_rows_equal_independent_solves(report, independent):
         hist = result.histories
         for key in ("M1", "M2"):
             expected = max(np.max(np.abs(dense[key])), np.max(np.abs(hist[key])))
-            assert row[f"peak_{key}"] == pytest.approx(expected, rel=2e-3)
+            # Where the torque limit binds (min-time) the peak is the limit plus the overshoot
+            # between collocation points, which differs between the command's warm solve and
+            # this cold one by up to the overshoot itself: the optimal T is unique, the torque
+            # between the points is not.
+            slack = 2 * result.overshoot.torque if objective == "min-time" else 0.0
+            assert abs(row[f"peak_{key}"] - expected) <= max(2e-3 * expected, slack)
             assert row[f"rms_{key}"] == pytest.approx(
                 math.sqrt(np.trapezoid(dense[key] ** 2, t) / result.duration), rel=1e-2)
         lam = np.hypot(dense["lam1"], dense["lam2"])
