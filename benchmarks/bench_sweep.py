@@ -93,8 +93,10 @@ def main() -> int:
           f"{n / cluster_busy:.2f} points/s")
     print(f"cluster / serial warm: all in {warm[0] / cluster[0]:.2f}x, after start-up "
           f"{warm[0] / cluster_busy:.2f}x, steady {args.workers * warm[1][0] / cluster[1][0]:.2f}x "
-          f"(target ~{args.workers}); CPU per point {cluster[1][1] / warm[1][1]:.2f} of serial "
-          f"(above 1: the workers waited for the cores, which others share)")
+          f"(target ~{args.workers})")
+    print(f"per point on the cluster: CPU {cluster[1][1] / warm[1][1]:.2f} of serial (the worker "
+          f"processes' own overhead), wall {cluster[1][0] / cluster[1][1]:.2f} of CPU (above 1: "
+          f"waiting for a core)")
     print(f"warm / cold per point (median wall): {warm[1][0] / cold[1][0]:.2f} "
           f"(iterations {warm[3]} / {cold[3]}; target < 1)")
     return 0 if all(r[2] == n for r in results.values()) else 1

@@ -52,6 +52,7 @@ INSTALL_HINT = "sweeps run on Dask, which is not installed: pip install 'twr-opt
 _CONNECT_TIMEOUT = 20.0  # s, to reach a scheduler
 _WORKER_TIMEOUT = 60.0  # s, for a scheduler to have a worker
 _POLL = 2.0  # s, between looks at the workers the cluster has
+_DEPTH = 1  # tasks queued on a worker behind each running one (more measured no faster)
 _FOREIGN_MIN = 8  # points, to steal for a problem not built yet, before any cost is measured
 
 
@@ -102,18 +103,22 @@ class _Cluster:
     """A Dask client on an embedded LocalCluster or an existing scheduler."""
 
     def __init__(self, scheduler: str | None, workers: int | None):
+        import dask
         from distributed import Client, LocalCluster
 
         self.cluster = None
         if scheduler is None:
             n = (os.cpu_count() or 1) if workers is None else workers
             # Loopback only; no dashboard, and the scheduler's HTTP endpoint on a free
-            # port (its default, 8787, is often taken by another cluster).
-            self.cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                                        host="127.0.0.1", dashboard_address=None,
-                                        scheduler_kwargs={"dashboard": False,
-                                                          "dashboard_address": "127.0.0.1:0"},
-                                        silence_logs=logging.ERROR)
+            # port (its default, 8787, is often taken by another cluster). No statistical
+            # profiler on the workers (a stack sample every 10 ms, for a dashboard nobody
+            # sees): measured, it cost about 5 % of each point's CPU time.
+            with dask.config.set({"distributed.worker.profile.enabled": False}):
+                self.cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                                            host="127.0.0.1", dashboard_address=None,
+                                            scheduler_kwargs={"dashboard": False,
+                                                              "dashboard_address": "127.0.0.1:0"},
+                                            silence_logs=logging.ERROR)
             try:
                 self.client = Client(self.cluster)
             except BaseException:
@@ -256,11 +261,11 @@ def _solve_on_dask(definition, store, pending, total, scheduler, workers, warm, 
         costs = _Costs()
         in_flight: dict = {}  # future -> (point, worker asked for)
         load = dict.fromkeys(live, 0)
-        checked = time.perf_counter()
+        checked, alone_since = time.perf_counter(), None
 
         def top_up() -> None:
             for address, threads in live.items():
-                while load.get(address, 0) < threads + 1:  # one queued behind each running
+                while load.get(address, 0) < threads + _DEPTH:  # queued behind each running
                     k = dispatcher.take(address)
                     if k is None:
                         break
@@ -305,6 +310,14 @@ def _solve_on_dask(definition, store, pending, total, scheduler, workers, warm, 
                 for gone in set(live) - set(now):
                     dispatcher.release(gone)
                 live = now
+                if live:
+                    alone_since = None
+                elif alone_since is None:
+                    alone_since = checked
+                elif checked - alone_since > _WORKER_TIMEOUT:
+                    raise ValueError(f"the cluster has had no workers for {_WORKER_TIMEOUT:g} s, with "
+                                     f"{len(in_flight) + dispatcher.remaining} point(s) left; "
+                                     "run again to resume")
             top_up()
         return startup
     finally:
