@@ -198,7 +198,7 @@ class VelocityProfileProblem:
     # ------------------------------------------------------------------ guess
     @cached_property
     def paper_guess(self):
-        """The paper's profile (take-off, 0.3 m/s, braking) as (duration, p, dp, ddp, beta) of t."""
+        """The paper's profile (take-off, 0.3 m/s, braking): ``(duration, Trajectory)``."""
         traj, _ = inverse_kinematics(self.dynamics.tracking, n=2001)
         return traj.duration, traj
 
