@@ -18,7 +18,7 @@ from ..output import check_out_dir
 from ..paper_case import check_feasible
 from ..report import format_table, write_report
 from .common import add_params_option, load_params
-from .paper import _number
+from .common import parse_number as _number
 
 __all__ = ["register", "run"]
 

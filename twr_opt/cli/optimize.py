@@ -35,23 +35,23 @@ from ..params import PARAM_NAMES, RobotParams
 from ..plots import gamma_label, save_figure
 from ..plots_optimal import optimal_figure, optimal_figure_name
 from ..tracking import PathTracking
-from .common import add_params_option, load_params
-from .paper import parse_angle
+from .common import (
+    NON_NEGATIVE_PATH_OPTIONS,
+    add_params_option,
+    load_params,
+    parse_angle,
+    parse_layouts,
+    parse_number,
+    path_option_specs,
+)
 
 __all__ = ["register", "run", "OptimizeSettings", "CaseOutcome", "solve_layout", "format_comparison"]
 
 _PAPER = PaperSettings()
 _DEFAULT_TORQUE = 2.0         # N m, the paper min-time instance
 _DEFAULT_WHEEL_SPEED = 15.0   # rad/s
-_PATH_OPTIONS = (
-    ("track_offset", "--track-offset", "M", "distance d from A to the tracked point H (m, > 0; "
-                                            "default l5 of the parameters)"),
-    ("amplitude", "--amplitude", "M", f"sine amplitude A0 (m, default {_PAPER.amplitude:g})"),
-    ("period", "--period", "M", f"sine period L (m, default {_PAPER.period:g})"),
-    ("lead_in", "--lead-in", "M", f"line before the sine (m, >= 0, default {_PAPER.lead_in:g})"),
-    ("lead_out", "--lead-out", "M", f"line after the sine (m, >= 0, default {_PAPER.lead_out:g})"),
-)
-_NON_NEGATIVE = {"lead_in", "lead_out"}
+_PATH_OPTIONS = path_option_specs(_PAPER)
+_NON_NEGATIVE = NON_NEGATIVE_PATH_OPTIONS
 
 
 def register(sub) -> None:
@@ -125,12 +125,7 @@ class OptimizeSettings:
 
 
 def _number(text: str, flag: str, non_negative: bool = False) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise ValueError(f"{flag} must be a number, got {text!r}") from None
-    if not math.isfinite(value):
-        raise ValueError(f"{flag} must be finite, got {text!r}")
+    value = parse_number(text, flag)
     if non_negative and value < 0:
         raise ValueError(f"{flag} must be >= 0, got {text!r}")
     if not non_negative and value <= 0:
@@ -144,13 +139,7 @@ def _settings(args) -> OptimizeSettings:
     objective = args.objective.strip().lower()
     if objective not in OBJECTIVES:
         raise ValueError(f"--objective must be one of {', '.join(OBJECTIVES)}, got {args.objective!r}")
-    choice = args.layout.strip().lower()
-    if choice == "both":
-        layouts = tuple(Layout)
-    elif choice in {x.value for x in Layout}:
-        layouts = (Layout(choice),)
-    else:
-        raise ValueError(f"--layout must be dragging, propelling or both, got {args.layout!r}")
+    layouts = parse_layouts(args.layout)
     gammas = _PAPER.gammas if args.gamma is None else tuple(parse_angle(g) for g in args.gamma)
     if len(set(gammas)) != len(gammas):
         raise ValueError(f"--gamma lists an inclination twice: {' '.join(args.gamma)}")

@@ -7,15 +7,20 @@ before anything is written, and the writing is all or nothing
 
 from __future__ import annotations
 
-import math
-import re
 import sys
 import time
 
-from ..layout import Layout
 from ..output import check_out_dir, write_results
 from ..paper_case import PaperResults, PaperSettings, check_feasible, run_paper
-from .common import add_params_option, load_params
+from .common import (
+    NON_NEGATIVE_PATH_OPTIONS,
+    add_params_option,
+    load_params,
+    parse_angle,
+    parse_layouts,
+    parse_number,
+    path_option_specs,
+)
 
 __all__ = ["register", "run", "parse_angle", "format_table"]
 
@@ -23,18 +28,12 @@ _DEFAULTS = PaperSettings()
 # Values are read as text and converted in ``run``, so that a bad value is one
 # line on stderr (argparse's own errors print the usage as well).
 _NUMBERS = (
-    ("track_offset", "--track-offset", "M", "distance d from A to the tracked point H (m, > 0; "
-                                            "default l5 of the parameters)"),
-    ("amplitude", "--amplitude", "M", f"sine amplitude A0 (m, default {_DEFAULTS.amplitude:g})"),
-    ("period", "--period", "M", f"sine period L (m, default {_DEFAULTS.period:g})"),
-    ("lead_in", "--lead-in", "M", f"line before the sine (m, >= 0, default {_DEFAULTS.lead_in:g})"),
-    ("lead_out", "--lead-out", "M", f"line after the sine (m, >= 0, default {_DEFAULTS.lead_out:g})"),
+    *path_option_specs(_DEFAULTS),
     ("speed", "--speed", "M_S", f"steady speed of A (m/s, default {_DEFAULTS.speed:g})"),
     ("take_off", "--take-off", "S", f"take-off duration (s, default {_DEFAULTS.take_off:g})"),
     ("braking", "--braking", "S", f"braking duration (s, default {_DEFAULTS.braking:g})"),
 )
-_NON_NEGATIVE = {"lead_in", "lead_out"}
-_ANGLE = re.compile(r"^\s*([+-]?(?:\d+(?:\.\d*)?|\.\d+)?)\s*\*?\s*pi\s*(?:/\s*(\d+(?:\.\d*)?|\.\d+))?\s*$")
+_NON_NEGATIVE = NON_NEGATIVE_PATH_OPTIONS
 
 
 def register(sub) -> None:
@@ -62,47 +61,14 @@ def register(sub) -> None:
     parser.set_defaults(run=run)
 
 
-def _number(text: str, flag: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise ValueError(f"{flag} must be a number, got {text!r}") from None
-    if not math.isfinite(value):
-        raise ValueError(f"{flag} must be finite, got {text!r}")
-    return value
-
-
-def parse_angle(text: str, flag: str = "--gamma") -> float:
-    """An angle in rad: a number, or ``[k*]pi[/n]`` such as ``pi/24``."""
-    match = _ANGLE.match(text)
-    if match:
-        factor = match.group(1)
-        factor = 1.0 if factor in ("", "+") else -1.0 if factor == "-" else float(factor)
-        divisor = float(match.group(2)) if match.group(2) else 1.0
-        if divisor == 0:
-            raise ValueError(f"{flag} divides by zero: {text!r}")
-        value = factor * math.pi / divisor
-    else:
-        value = _number(text, flag)
-    if not abs(value) < math.pi / 2:
-        raise ValueError(f"{flag} must lie in (-pi/2, pi/2) rad, got {text!r}")
-    return value
-
-
 def _settings(args) -> PaperSettings:
-    choice = args.layout.strip().lower()
-    if choice == "both":
-        layouts = tuple(Layout)
-    elif choice in {x.value for x in Layout}:
-        layouts = (Layout(choice),)
-    else:
-        raise ValueError(f"--layout must be dragging, propelling or both, got {args.layout!r}")
+    layouts = parse_layouts(args.layout)
     values = {}
     for dest, flag, _, _ in _NUMBERS:
         text = getattr(args, dest)
         if text is None:
             continue
-        value = _number(text, flag)
+        value = parse_number(text, flag)
         if dest in _NON_NEGATIVE and value < 0:
             raise ValueError(f"{flag} must be >= 0, got {text!r}")
         if dest not in _NON_NEGATIVE and value <= 0:

@@ -13,7 +13,6 @@ from __future__ import annotations
 import math
 import sys
 
-from ..layout import Layout
 from ..ocp.collocation import SCHEME_NAMES
 from ..ocp.problem import OBJECTIVES
 from ..sweep.points import SweepDefinition
@@ -21,7 +20,7 @@ from ..sweep.progress import format_duration
 from ..sweep.runner import require_dask, run_sweep
 from ..sweep.spec import parse_vary
 from ..sweep.store import SweepStore
-from .common import add_params_option, load_params
+from .common import add_params_option, load_params, parse_layouts
 
 __all__ = ["register", "run", "format_summary"]
 
@@ -106,13 +105,7 @@ def definition_from_args(args) -> SweepDefinition:
     """The sweep the options describe (ValueError on any fault)."""
     if args.objective not in OBJECTIVES:
         raise ValueError(f"--objective must be one of {', '.join(OBJECTIVES)}, got {args.objective!r}")
-    choice = args.layout.strip().lower()
-    if choice == "both":
-        layouts = tuple(Layout)
-    elif choice in {x.value for x in Layout}:
-        layouts = (Layout(choice),)
-    else:
-        raise ValueError(f"--layout must be dragging, propelling or both, got {args.layout!r}")
+    layouts = parse_layouts(args.layout)
     specs = [parse_vary(text) for text in args.vary]
     fixed = {dest: _number(getattr(args, dest), flag) for dest, flag, _, _ in _NUMBERS
              if getattr(args, dest) is not None}
