@@ -9,7 +9,7 @@ one call of a mapped ``casadi.Function``.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import cache, lru_cache
+from functools import cache
 
 import casadi as ca
 import numpy as np
@@ -20,8 +20,8 @@ from .kinematics import build_kinematics
 from .layout import Layout
 from .params import RobotParams
 
-__all__ = ["Robot", "InverseDynamics", "ForwardDynamics", "model_functions", "evaluate_mapped",
-           "bind_params", "MappedEvaluator"]
+__all__ = ["Robot", "InverseDynamics", "ForwardDynamics", "model_functions", "bind_params",
+           "MappedEvaluator"]
 
 
 @cache
@@ -29,12 +29,6 @@ def model_functions(layout: Layout) -> dict[str, ca.Function]:
     """All named model functions of a layout, built once per process."""
     layout = Layout.parse(layout)
     return build_kinematics(layout) | build_dynamics(layout)
-
-
-@lru_cache(maxsize=64)
-def _mapped(function: ca.Function, n: int) -> ca.Function:
-    # The last input (params) is shared by all samples, not repeated.
-    return function.map(f"{function.name()}_map{n}", "serial", n, [function.n_in() - 1], [])
 
 
 def bind_params(function: ca.Function, params: np.ndarray) -> ca.Function:
@@ -129,28 +123,6 @@ def _as_samples(names, values) -> tuple[list[np.ndarray], int, bool]:
     n = lengths.pop() if lengths else 1
     scalar = all(a.ndim == 0 for a in arrays)
     return arrays, n, scalar
-
-
-def evaluate_mapped(function: ca.Function, names, values, params: np.ndarray) -> list[np.ndarray]:
-    """Evaluate ``function(*values, params)`` sample-wise in one mapped call.
-
-    Scalars broadcast against equal-length 1-D arrays; every output is a 1-D
-    array (or a float when every input was a float). Non-scalar outputs keep
-    their rows: shape (rows, n).
-    """
-    arrays, n, scalar = _as_samples(names, values)
-    rows = [np.broadcast_to(a, (n,)).reshape(1, n) for a in arrays]
-    out = _mapped(function, n)(*rows, params)
-    out = out if isinstance(out, (list, tuple)) else [out]
-    result = []
-    for o in out:
-        o = np.asarray(o)
-        if o.shape[0] == 1:
-            o = o.reshape(n)
-            result.append(float(o[0]) if scalar else o)
-        else:
-            result.append(o)
-    return result
 
 
 @dataclass(frozen=True)

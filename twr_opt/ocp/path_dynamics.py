@@ -112,20 +112,6 @@ class PathDynamics:
         return ca.Function("path_geometry", [p, beta], [out[0], out[1], out[6], out[7]],
                            ["p", "beta"], ["dbeta_dp", "c", "ddbeta_dp2", "dc_dp"])
 
-    @cached_property
-    def coefficients(self) -> ca.Function:
-        """``coefficients(p, beta, gamma, params) -> (a, b, c)``, each 2x1: the
-        torques are ``M = a ddp + b dp^2 + c`` (exact structure, by AD)."""
-        p, beta, gamma, dp, ddp = (ca.SX.sym(n) for n in ("p", "beta", "gamma", "dp", "ddp"))
-        params = ca.SX.sym("params", len(PARAM_NAMES))
-        M = ca.vertcat(*self.function(p, dp, ddp, beta, gamma, params)[:2])
-        zero = {dp: 0, ddp: 0}
-        c = ca.substitute(M, ca.vertcat(*zero), ca.DM.zeros(2))
-        a = ca.substitute(ca.jacobian(M, ddp), ca.vertcat(*zero), ca.DM.zeros(2))
-        b = ca.substitute(0.5 * ca.jacobian(ca.jacobian(M, dp), dp), ca.vertcat(*zero), ca.DM.zeros(2))
-        return ca.Function("coefficients", [p, beta, gamma, params], [a, b, c],
-                           ["p", "beta", "gamma", "params"], ["a", "b", "c"])
-
     def evaluate(self, p, dp, ddp, gamma: float, params: np.ndarray, beta=None) -> dict[str, np.ndarray]:
         """Every output of ``function`` at 1-D arrays ``p, dp, ddp`` (and ``beta``,
         by default the exact heading ``beta_of(p)``)."""
