@@ -10,7 +10,7 @@ from ..layout import Layout
 from ..params import RobotParams
 
 __all__ = ["add_params_option", "load_params", "parse_layouts", "parse_number", "parse_angle",
-           "path_option_specs", "NON_NEGATIVE_PATH_OPTIONS"]
+           "parse_integer", "path_option_specs", "NON_NEGATIVE_PATH_OPTIONS"]
 
 NON_NEGATIVE_PATH_OPTIONS = {"lead_in", "lead_out"}
 _ANGLE = re.compile(r"^\s*([+-]?(?:\d+(?:\.\d*)?|\.\d+)?)\s*\*?\s*pi\s*(?:/\s*(\d+(?:\.\d*)?|\.\d+))?\s*$")
@@ -37,6 +37,17 @@ def parse_number(text: str, flag: str) -> float:
         raise ValueError(f"{flag} must be a number, got {text!r}") from None
     if not math.isfinite(value):
         raise ValueError(f"{flag} must be finite, got {text!r}")
+    return value
+
+
+def parse_integer(text: str, flag: str, minimum: int) -> int:
+    """An integer of at least ``minimum`` given as text."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise ValueError(f"{flag} must be an integer, got {text!r}") from None
+    if value < minimum:
+        raise ValueError(f"{flag} must be at least {minimum}, got {value}")
     return value
 
 

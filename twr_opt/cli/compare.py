@@ -18,6 +18,7 @@ from ..output import check_out_dir
 from ..paper_case import check_feasible
 from ..report import format_table, write_report
 from .common import add_params_option, load_params
+from .common import parse_integer as _integer
 from .common import parse_number as _number
 
 __all__ = ["register", "run"]
@@ -55,16 +56,6 @@ def register(sub) -> None:
                              "samples, no round trip")
     add_params_option(parser)
     parser.set_defaults(run=run)
-
-
-def _integer(text: str, flag: str, low: int) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise ValueError(f"{flag} must be an integer, got {text!r}") from None
-    if value < low:
-        raise ValueError(f"{flag} must be at least {low}, got {value}")
-    return value
 
 
 def _settings(args) -> CompareSettings:

@@ -40,6 +40,7 @@ from .common import (
     add_params_option,
     load_params,
     parse_angle,
+    parse_integer,
     parse_layouts,
     parse_number,
     path_option_specs,
@@ -175,12 +176,7 @@ def _settings(args) -> OptimizeSettings:
         if objective == "time-energy" and weight is None:
             raise ValueError("--weight is required for time-energy (w in T + w int(M1^2 + M2^2) dt, "
                              "per N^2 m^2 s)")
-    try:
-        intervals = int(args.intervals)
-    except ValueError:
-        raise ValueError(f"--intervals must be an integer, got {args.intervals!r}") from None
-    if intervals < 2:
-        raise ValueError(f"--intervals must be at least 2, got {intervals}")
+    intervals = parse_integer(args.intervals, "--intervals", 2)
     try:
         scheme = Scheme.parse(args.scheme).name
     except ValueError as exc:

@@ -17,6 +17,7 @@ from .common import (
     add_params_option,
     load_params,
     parse_angle,
+    parse_integer,
     parse_layouts,
     parse_number,
     path_option_specs,
@@ -74,12 +75,7 @@ def _settings(args) -> PaperSettings:
         if dest not in _NON_NEGATIVE and value <= 0:
             raise ValueError(f"{flag} must be positive, got {text!r}")
         values[dest] = value
-    try:
-        samples = int(args.samples)
-    except ValueError:
-        raise ValueError(f"--samples must be an integer, got {args.samples!r}") from None
-    if samples < 3:
-        raise ValueError(f"--samples must be at least 3, got {samples}")
+    samples = parse_integer(args.samples, "--samples", 3)
     gammas = _DEFAULTS.gammas if args.gamma is None else tuple(parse_angle(g) for g in args.gamma)
     if len(set(gammas)) != len(gammas):
         raise ValueError(f"--gamma lists an inclination twice: {' '.join(args.gamma)}")

@@ -20,7 +20,7 @@ from ..sweep.progress import format_duration
 from ..sweep.runner import require_dask, run_sweep
 from ..sweep.spec import parse_vary
 from ..sweep.store import SweepStore
-from .common import add_params_option, load_params, parse_layouts
+from .common import add_params_option, load_params, parse_integer, parse_layouts
 
 __all__ = ["register", "run", "format_summary"]
 
@@ -90,15 +90,7 @@ def _number(text: str, flag: str) -> float:
 
 
 def _integer(text: str | None, flag: str, minimum: int) -> int | None:
-    if text is None:
-        return None
-    try:
-        value = int(text)
-    except ValueError:
-        raise ValueError(f"{flag} must be an integer, got {text!r}") from None
-    if value < minimum:
-        raise ValueError(f"{flag} must be at least {minimum}, got {value}")
-    return value
+    return None if text is None else parse_integer(text, flag, minimum)
 
 
 def definition_from_args(args) -> SweepDefinition:

@@ -89,7 +89,7 @@ def canonical_field(name: str) -> str:
 def _number(text: str, field: str, spec: str) -> float:
     text = text.strip()
     if field == "gamma":
-        from ..cli.paper import parse_angle  # lazy: the CLI package imports this one
+        from ..cli.common import parse_angle  # lazy: the CLI package imports this one
 
         try:
             return parse_angle(text, flag="gamma")
