@@ -1,23 +1,27 @@
 """Benchmark of the optimal velocity profiles (issue 4): prints its figures, medians of repeats.
 
-1. *Paper min-torque*, N = 200 (radau-3; paper path and parameters, d = l5,
-   T = 20 s, gamma = pi/24), each layout: build time, cold solve (from the
-   paper's profile), warm re-solve after a small change of gamma or of T,
-   IPOPT iterations. Targets: cold < 100 ms, warm < 25 ms, < 100 iterations.
+1. *Paper min-torque*, N = 200 (paper path and parameters, d = l5,
+   T = 20 s, gamma = pi/24), each layout, the default scheme (trapezoidal)
+   and radau-3 beside it: build time, cold solve (from the paper's profile),
+   warm re-solve after a small change of gamma or of T, IPOPT iterations.
+   Targets: cold < 100 ms, warm < 25 ms, < 100 iterations.
 2. Robustness: 72 instances (both layouts, gamma in {0, pi/24, pi/12},
    T in {12, 20, 30} s, amplitude in {0.5, 1.0} m, d in {l3, l5}), each
-   solved cold: success count, iteration and time distributions, and how
-   far the solution grid strays outside the path's p range.
+   solved cold (``--scheme``, default trapezoidal): success count, iteration
+   and time distributions, and how far the solution grid strays outside the
+   path's p range.
 3. *Paper min-time* (2 N m, 15 rad/s) against TOPP-RA in the same run, each
    layout and gamma in {pi/24, 0}: optimal T of both and their ratio,
-   solve times of both and their ratio (TOPP-RA on 3 N + 1 grid points, the
-   number of points at which radau-3 imposes the limits; its set-up, three
-   inverse-dynamics calls per grid point from Python, reported apart).
+   solve times of both and their ratio (TOPP-RA on as many grid points as
+   the scheme imposes the limits at: N + 1 for trapezoidal, 3 N + 1 for
+   radau-3; its set-up, three inverse-dynamics calls per grid point from
+   Python, reported apart).
 
 The machine's other load makes single timings noisy: every time printed is
 a median over ``--repeats`` runs (builds: over ``--build-repeats``).
 
-Run: ``python benchmarks/bench_ocp.py [--repeats N] [--intervals N] [--skip-robustness]``.
+Run: ``python benchmarks/bench_ocp.py [--repeats N] [--intervals N] [--scheme NAME]
+[--skip-robustness] [--skip-toppra]``.
 """
 
 from __future__ import annotations
@@ -31,7 +35,7 @@ import time
 import numpy as np
 
 from twr_opt import Layout, RobotParams
-from twr_opt.ocp import PathDynamics, VelocityProfileProblem
+from twr_opt.ocp import DEFAULT_SCHEME, PathDynamics, Scheme, VelocityProfileProblem
 from twr_opt.path import paper_path
 from twr_opt.tracking import PathTracking
 
@@ -53,16 +57,24 @@ def distribution(values, unit: str = "", scale: float = 1.0, fmt: str = ".0f") -
             f"max {q[3]:{fmt}}{unit}")
 
 
+def limit_points(scheme: str, intervals: int) -> int:
+    """How many points a scheme imposes the limits at (evaluation points and the nodes they miss)."""
+    sch = Scheme.parse(scheme)
+    per_interval = {"trapezoidal": 1, "hermite-simpson": 2, "radau": sch.degree,
+                    "legendre": sch.degree + 1}[sch.family]
+    return per_interval * intervals + 1
+
+
 def min_torque(params: RobotParams, intervals: int, repeats: int, build_repeats: int) -> None:
-    print(f"1. paper min-torque, radau-3, N = {intervals}, T = {T:g} s, gamma = pi/24 "
+    print(f"1. paper min-torque, N = {intervals}, T = {T:g} s, gamma = pi/24 "
           f"(medians of {repeats}; builds of {build_repeats})")
-    print(f"   {'layout':<11} {'build[s]':>8} {'cold[ms]':>9} {'iter':>5} {'warm dgamma[ms]':>15} "
-          f"{'iter':>5} {'warm dT[ms]':>11} {'iter':>5} {'objective':>11}")
-    for layout in Layout:
+    print(f"   {'layout':<11} {'scheme':<12} {'build[s]':>8} {'cold[ms]':>9} {'iter':>5} "
+          f"{'warm dgamma[ms]':>15} {'iter':>5} {'warm dT[ms]':>11} {'iter':>5} {'objective':>11}")
+    for layout, scheme in itertools.product(Layout, dict.fromkeys((DEFAULT_SCHEME, "radau-3"))):
         dyn = PathDynamics(PathTracking(paper_path(), params, layout))
         builds = []
         for _ in range(build_repeats):
-            problem = VelocityProfileProblem(dyn, "min-torque", intervals=intervals)
+            problem = VelocityProfileProblem(dyn, "min-torque", scheme=scheme, intervals=intervals)
             builds.append(problem.build_time)
         cold = [problem.solve(gamma=GAMMA, duration=T) for _ in range(repeats)]
         assert all(r.success for r in cold), [r.message for r in cold if not r.success]
@@ -80,21 +92,21 @@ def min_torque(params: RobotParams, intervals: int, repeats: int, build_repeats:
               (("cold", cold), ("gamma", warm_gamma), ("T", warm_T))}
         it = {k: median(r.iterations for r in v) for k, v in
               (("cold", cold), ("gamma", warm_gamma), ("T", warm_T))}
-        print(f"   {layout.value:<11} {median(builds):>8.2f} {ms['cold']:>9.0f} {it['cold']:>5.0f} "
+        print(f"   {layout.value:<11} {scheme:<12} {median(builds):>8.2f} {ms['cold']:>9.0f} {it['cold']:>5.0f} "
               f"{ms['gamma']:>15.1f} {it['gamma']:>5.0f} {ms['T']:>11.1f} {it['T']:>5.0f} "
               f"{cold[0].objective:>11.6f}")
-    print("   targets: cold < 100 ms, warm < 25 ms, < 100 iterations "
+    print(f"   targets ({DEFAULT_SCHEME}, the default): cold < 100 ms, warm < 25 ms, < 100 iterations "
           "(dgamma: pi/24 <-> pi/24 + 0.01 rad; dT: 20 <-> 20.5 s)")
 
 
-def robustness(params: RobotParams, intervals: int) -> None:
-    print(f"2. robustness: min-torque, radau-3, N = {intervals}, each instance cold from the paper's profile")
+def robustness(params: RobotParams, intervals: int, scheme: str) -> None:
+    print(f"2. robustness: min-torque, {scheme}, N = {intervals}, each instance cold from the paper's profile")
     records, failures = [], []
     clock = time.perf_counter()
     for layout, amplitude, (d_name, d) in itertools.product(
             Layout, (0.5, 1.0), (("l3", params.l3), ("l5", params.l5))):
         dyn = PathDynamics(PathTracking(paper_path(amplitude=amplitude), params, layout, d))
-        problem = VelocityProfileProblem(dyn, "min-torque", intervals=intervals)
+        problem = VelocityProfileProblem(dyn, "min-torque", scheme=scheme, intervals=intervals)
         for gamma, duration in itertools.product((0.0, math.pi / 24, math.pi / 12), (12.0, 20.0, 30.0)):
             r = problem.solve(gamma=gamma, duration=duration)
             name = f"{layout.value} A0={amplitude:g} d={d_name} gamma={gamma:.4f} T={duration:g}"
@@ -115,18 +127,18 @@ def robustness(params: RobotParams, intervals: int) -> None:
         print(f"   FAILED {f}")
 
 
-def min_time_vs_toppra(params: RobotParams, intervals: int, repeats: int) -> None:
+def min_time_vs_toppra(params: RobotParams, intervals: int, repeats: int, scheme: str) -> None:
     from twr_opt.ocp.topp_reference import topp_min_time
 
-    grid = 3 * intervals + 1
-    print(f"3. paper min-time ({TORQUE:g} N m, {WHEEL_SPEED:g} rad/s): radau-3, N = {intervals}, against "
+    grid = limit_points(scheme, intervals)
+    print(f"3. paper min-time ({TORQUE:g} N m, {WHEEL_SPEED:g} rad/s): {scheme}, N = {intervals}, against "
           f"TOPP-RA on {grid} grid points (medians of {repeats})")
     print(f"   {'layout':<11} {'gamma':>7} {'T ours[s]':>9} {'T topp[s]':>9} {'T ratio':>8} "
           f"{'cold[ms]':>8} {'warm[ms]':>8} {'topp solve[ms]':>14} {'topp total[ms]':>14} "
           f"{'time ratio':>10} {'T fine topp':>11}")
     for layout in Layout:
         dyn = PathDynamics(PathTracking(paper_path(), params, layout))
-        problem = VelocityProfileProblem(dyn, "min-time", intervals=intervals)
+        problem = VelocityProfileProblem(dyn, "min-time", scheme=scheme, intervals=intervals)
         for gamma in (GAMMA, 0.0):
             limits = {"gamma": gamma, "torque_limit": TORQUE, "wheel_speed_limit": WHEEL_SPEED}
             cold = [problem.solve(**limits) for _ in range(repeats)]
@@ -152,15 +164,16 @@ def main() -> int:
     parser.add_argument("--repeats", type=int, default=7, help="repeats of each timed solve (median)")
     parser.add_argument("--build-repeats", type=int, default=3, help="repeats of each build (median)")
     parser.add_argument("--intervals", type=int, default=200, help="N")
+    parser.add_argument("--scheme", default=DEFAULT_SCHEME, help="scheme of parts 2 and 3")
     parser.add_argument("--skip-robustness", action="store_true")
     parser.add_argument("--skip-toppra", action="store_true")
     args = parser.parse_args()
     params = RobotParams.paper()
     min_torque(params, args.intervals, args.repeats, args.build_repeats)
     if not args.skip_robustness:
-        robustness(params, args.intervals)
+        robustness(params, args.intervals, args.scheme)
     if not args.skip_toppra:
-        min_time_vs_toppra(params, args.intervals, args.repeats)
+        min_time_vs_toppra(params, args.intervals, args.repeats, args.scheme)
     return 0
 
 

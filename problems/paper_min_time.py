@@ -7,10 +7,16 @@ rest to rest along the paper's path; find the motion of least duration T with
 
 for each layout and gamma in {pi/24, 0}. Written out in CasADi's Opti from
 the package's model and transcription (collocation on a grid of N intervals
-evenly spaced in p, durations free); post-processing checks T against
-``twr_opt.ocp.VelocityProfileProblem`` (the same NLP) and against TOPP-RA
+evenly spaced in p within each path segment, durations free); post-processing
+checks T against ``twr_opt.ocp.VelocityProfileProblem`` and against TOPP-RA
 (time-optimal path parameterisation, if ``toppra`` is installed), and
 reports how far the limits are exceeded between the collocation points.
+The package builds the
+problem differently: the exact heading beta(p) instead of the tracking law
+collocated as a state, and the dynamics as exact node values and per-interval
+polynomials in p (``twr_opt/ocp/path_model.py``) instead of the full model at
+every point; the two agree to the heading's discretisation error here
+(AGREE, relative).
 
     python problems/paper_min_time.py [--fast] [--scheme NAME] [--intervals N]
 
@@ -30,9 +36,12 @@ import numpy as np
 from twr_opt import Layout, RobotParams
 from twr_opt.inverse_kinematics import inverse_kinematics
 from twr_opt.ocp import Collocation, PathDynamics, VelocityProfileProblem
+from twr_opt.ocp.path_model import path_nodes
 from twr_opt.ocp.topp_reference import topp_min_time
 from twr_opt.path import paper_path
 from twr_opt.tracking import PathTracking
+
+AGREE = 5e-5  # measured: <= 1e-5 at N = 30
 
 
 def stretched(paper, s: float):
@@ -90,7 +99,7 @@ def main(argv: list[str] | None = None) -> int:
         # Collocation imposes dx/dt = ode(x, u) at the scheme's points (Collocation).
 
         # -------------------------------------------------------------- constraints
-        p_nodes = np.linspace(0.0, path.p_end, N + 1)
+        p_nodes = path_nodes(path.breakpoints, N)  # evenly spaced within each segment
         opti.subject_to(col.X[0, :] == ca.DM(p_nodes).T)  # the grid follows the path
         opti.subject_to(ca.vec(h) >= 1e-4)
         opti.subject_to(ca.vec(col.interior_states()[1, :]) >= 0)  # never backwards
@@ -141,7 +150,7 @@ def main(argv: list[str] | None = None) -> int:
           f"{'T TOPP-RA':>9} {'T/T_topp':>8} {'over M':>8} {'over da':>8}")
     ok = True
     for layout, g, T_opt, it, st, T_ref, T_topp, over_M, over_da in rows:
-        ok &= abs(T_opt - T_ref) < 1e-6 * T_ref
+        ok &= abs(T_opt - T_ref) < AGREE * T_ref
         ratio = T_opt / T_topp if math.isfinite(T_topp) else float("nan")
         print(f"{layout:<11} {g:>10.4f} {T_opt:>9.5f} {it:>5d} {st:>8.3f} {T_ref:>9.5f} {T_topp:>9.5f} "
               f"{ratio:>8.5f} {over_M:>8.1e} {over_da:>8.1e}")

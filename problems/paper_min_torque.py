@@ -9,9 +9,15 @@ y = A0 sin(2 pi x / L), a line) in T = 20 s; find the motion that minimises
 for each layout and gamma in {pi/24, 0}. The problem is written out here in
 CasADi's Opti, from the package's model (the inverse dynamics along the path)
 and transcription (direct collocation on a grid of N intervals evenly spaced
-in the path parameter p, their durations free); post-processing checks the
-optimum against ``twr_opt.ocp.VelocityProfileProblem``, which builds the same
-NLP, and against the paper's own profile.
+in the path parameter p within each path segment, their durations free);
+post-processing checks the optimum against
+``twr_opt.ocp.VelocityProfileProblem`` and against the paper's own profile.
+The package builds the
+problem differently: the exact heading beta(p) instead of the tracking law
+collocated as a state, and the dynamics as exact node values and per-interval
+polynomials in p (``twr_opt/ocp/path_model.py``) instead of the full model at
+every point; the two agree to the heading's discretisation error here
+(AGREE, relative).
 
     python problems/paper_min_torque.py [--fast] [--scheme NAME] [--intervals N]
 
@@ -31,9 +37,12 @@ import numpy as np
 from twr_opt import Layout, RobotParams
 from twr_opt.inverse_kinematics import inverse_kinematics
 from twr_opt.ocp import Collocation, PathDynamics, VelocityProfileProblem
+from twr_opt.ocp.path_model import path_nodes
 from twr_opt.paper_case import integrate, run_case
 from twr_opt.path import paper_path
 from twr_opt.tracking import PathTracking
+
+AGREE = 5e-5  # measured: <= 1.2e-5 at N = 30
 
 
 def stretched(paper, s: float):
@@ -92,7 +101,7 @@ def main(argv: list[str] | None = None) -> int:
         # Collocation imposes dx/dt = ode(x, u) at the scheme's points (Collocation).
 
         # -------------------------------------------------------------- constraints
-        p_nodes = np.linspace(0.0, path.p_end, N + 1)
+        p_nodes = path_nodes(path.breakpoints, N)  # evenly spaced within each segment
         opti.subject_to(col.X[0, :] == ca.DM(p_nodes).T)  # the grid follows the path
         opti.subject_to(ca.sum2(h) == T)
         opti.subject_to(ca.vec(h) >= 1e-4)
@@ -135,7 +144,7 @@ def main(argv: list[str] | None = None) -> int:
     ok = True
     for layout, g, J, it, st, J_ref, J_tp, J_paper, Tp in rows:
         rel = abs(J - J_ref) / J_ref
-        ok &= rel < 1e-6 and J_tp < J_paper
+        ok &= rel < AGREE and J_tp < J_paper
         print(f"{layout:<11} {g:>10.4f} {J:>11.6f} {it:>5d} {st:>8.3f} {J_ref:>11.6f} {rel:>10.1e} "
               f"{J_tp:>10.5f} {J_paper:>9.5f} {Tp:>7.3f}")
     print(f"T = {T:g} s, {args.scheme}, N = {N}; solve[s] of each layout's first case includes "

@@ -60,14 +60,15 @@ def test_min_torque_run_writes_everything(min_torque_run):
         lines = (out / c["csv"]).read_text().splitlines()
         assert lines[0] == ",".join(CSV_COLUMNS)
         data = np.loadtxt(out / c["csv"], delimiter=",", skiprows=1)
-        assert data.shape == (20 * 3 + 1, len(CSV_COLUMNS)) and np.all(np.isfinite(data))
+        # The solution grid of the default (trapezoidal) scheme: the 20 intervals' nodes.
+        assert data.shape == (20 + 1, len(CSV_COLUMNS)) and np.all(np.isfinite(data))
         assert c["peaks"]["M1"] == pytest.approx(np.max(np.abs(data[:, CSV_COLUMNS.index("M1")])))
         assert data[-1, 0] == pytest.approx(c["duration"], rel=1e-12)
         assert (out / c["figure"]).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     # One problem per layout, re-solved warm across the inclinations.
     assert [c["start"] for c in summary["cases"]] == ["cold", "warm", "cold", "warm"]
     assert set(summary["build_time_s"]) == {"dragging", "propelling"}
-    assert summary["objective"] == "min-torque" and summary["scheme"] == "radau-3"
+    assert summary["objective"] == "min-torque" and summary["scheme"] == "trapezoidal"
     assert summary["intervals"] == 20 and summary["all_succeeded"] is True
     # The layouts side by side on stdout, progress on stderr.
     head = stdout.splitlines()[0].split()

@@ -230,10 +230,13 @@ def test_boundary_conditions_and_limits(objective, layout, scheme):
     assert abs(h["v_A"][0]) < 1e-9 and abs(h["v_A"][-1]) < 1e-9
     assert abs(h["beta"][0] - dyn.tracking.initial_heading) < 1e-9
     assert np.all(h["dp"][1:-1] >= -1e-8)  # where the NLP imposes it (the histories hold the points)
-    # The nodes sit at evenly spaced p.
+    # The nodes sit at their fixed p: evenly spaced within each path segment, the joints among them.
     t_nodes = node_times(result, Scheme.parse(scheme))
-    np.testing.assert_allclose(result.sample(t_nodes)["p"], np.linspace(0, dyn.p_end, N + 1),
-                               rtol=0, atol=1e-9)
+    np.testing.assert_allclose(result.sample(t_nodes)["p"], result.p_nodes, rtol=0, atol=1e-9)
+    assert np.all(np.isin(dyn.tracking.path.breakpoints, result.p_nodes))
+    for a, b in zip(dyn.tracking.path.breakpoints[:-1], dyn.tracking.path.breakpoints[1:], strict=True):
+        inside = result.p_nodes[(result.p_nodes >= a) & (result.p_nodes <= b)]
+        np.testing.assert_allclose(np.diff(inside), (b - a) / (inside.size - 1), rtol=1e-12)
     if objective == "min-torque":
         assert result.duration == pytest.approx(20.0, rel=1e-9)
         assert result.objective == pytest.approx(result.energy_integral, rel=1e-12)

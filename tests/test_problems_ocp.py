@@ -30,7 +30,9 @@ def test_paper_min_torque_fast(tmp_path):
                                             ("propelling", "0.1309"), ("propelling", "0.0000")]
     for r in rows:
         J, J_package, rel, J_tp, J_paper = float(r[2]), float(r[5]), float(r[6]), float(r[7]), float(r[8])
-        assert rel < 1e-6 and abs(J - J_package) < 1e-6 * J
+        # Two formulations (collocated heading vs exact beta(p)): they differ by the
+        # heading's discretisation, 1.2e-5 at N = 30.
+        assert rel < 5e-5 and abs(J - J_package) < 5e-5 * J
         assert J_tp < J_paper  # the optimum beats the paper's profile at its own duration
     assert "Opti and the package agree; every optimum beats the paper's profile." in proc.stdout
     assert list(tmp_path.iterdir()) == []
@@ -44,7 +46,7 @@ def test_paper_min_time_fast(tmp_path):
     assert len(rows) == 4
     for r in rows:
         T, T_package, T_topp = float(r[2]), float(r[5]), float(r[6])
-        assert abs(T - T_package) < 1e-6 * T
+        assert abs(T - T_package) < 5e-5 * T
         assert 1.0 < T / T_topp < 1.03  # N = 30 is coarse; within 0.5 % at N = 100 (test_ocp_toppra)
     assert "Opti and the package agree." in proc.stdout
 

@@ -19,7 +19,7 @@ import numpy as np
 
 from .compare import figures_of, optimal_samples
 from .layout import Layout
-from .ocp import OptimalProfile, PathDynamics, VelocityProfileProblem
+from .ocp import DEFAULT_SCHEME, OptimalProfile, PathDynamics, VelocityProfileProblem
 from .params import RobotParams
 from .path import Path, paper_path
 from .tracking import PathTracking
@@ -113,7 +113,7 @@ def _solve_warm(problem: VelocityProfileProblem, warm: bool, **values) -> Optima
 
 def l2_gamma_sweep(l2_values: Sequence[float], gammas: Sequence[float], objective: str = "min-torque",
                    layouts: Sequence[Layout | str] = tuple(Layout), params: RobotParams | None = None,
-                   path: Path | None = None, intervals: int = 40, scheme: str = "radau-3",
+                   path: Path | None = None, intervals: int = 40, scheme: str = DEFAULT_SCHEME,
                    duration: float | None = None, torque_limit: float = 2.0,
                    wheel_speed_limit: float = 15.0, progress: Progress = _quiet) -> DesignSweep:
     """Solve ``objective`` for every ``l2`` (m) and ``gamma`` (rad), both layouts, serially.
@@ -201,7 +201,7 @@ class ParetoFront:
 
 def pareto_front(layout: Layout | str, gamma: float, weights: Sequence[float],
                  params: RobotParams | None = None, path: Path | None = None, intervals: int = 40,
-                 scheme: str = "radau-3", torque_limit: float = 2.0, wheel_speed_limit: float = 15.0,
+                 scheme: str = DEFAULT_SCHEME, torque_limit: float = 2.0, wheel_speed_limit: float = 15.0,
                  progress: Progress = _quiet) -> ParetoFront:
     """Minimise ``T + w int (M1^2 + M2^2) dt`` for each weight, warm in the order given."""
     layout = Layout.parse(layout)

@@ -223,7 +223,7 @@ def _solver_record(run: ProfileRun) -> dict:
               "solve_time_s": o.solve_time, "attempts": list(run.attempts), "limits": o.limits}
     if o.success:
         record |= {"objective": o.objective, "duration_s": o.duration,
-                   "effort_solver_quadrature": o.energy_integral, "heading_error_rad": o.heading_error,
+                   "effort_solver_quadrature": o.energy_integral, "model_error_Nm": o.model_error,
                    "overshoot": o.overshoot.as_dict(), "samples": int(run.samples["t"].size),
                    "torque_jump_Nm": run.torque_jump}
     return record
@@ -353,13 +353,13 @@ def render_markdown(comparison: Comparison, figures: dict[str, dict], files: lis
                   f"*{info['caption']}* Data: {', '.join(f'`{d}`' for d in info['data'])}.", ""]
     lines += ["## Solver notes", "",
               "| layout | γ [deg] | profile | status | iterations | solve [ms] | start | objective | "
-              "∫(M1²+M2²)dt, solver's quadrature | heading error [rad] |",
+              "∫(M1²+M2²)dt, solver's quadrature | model error [N m] |",
               "|---|---|---|---|---:|---:|---|---:|---:|---:|"]
     for run in comparison.runs:
         if run.optimal is None:
             continue
         o = run.optimal
-        numbers = (f"{o.objective:.6g} | {o.energy_integral:.6g} | {o.heading_error:.2e}" if o.success
+        numbers = (f"{o.objective:.6g} | {o.energy_integral:.6g} | {o.model_error:.2e}" if o.success
                    else "- | - | -")
         lines.append(f"| {run.layout.value} | {math.degrees(run.gamma):.4g} | {run.profile} | {o.status} | "
                      f"{o.iterations} | {1e3 * o.solve_time:.0f} | {' then '.join(run.attempts)} | "

@@ -27,7 +27,7 @@ import numpy as np
 
 from .. import __version__
 from ..layout import Layout
-from ..ocp import OBJECTIVES, PathDynamics, Scheme, VelocityProfileProblem
+from ..ocp import DEFAULT_SCHEME, OBJECTIVES, PathDynamics, Scheme, VelocityProfileProblem
 from ..ocp.result import OptimalProfile
 from ..output import check_out_dir, write_files
 from ..paper_case import CSV_COLUMNS, CaseResult, PaperSettings, check_feasible, integrate, run_layout
@@ -87,10 +87,11 @@ def register(sub) -> None:
     parser.add_argument("--friction", metavar="MU", default=None,
                         help="no-slip limit |lambda| <= MU (N1 + N2) (friction coefficient; default none)")
     parser.add_argument("--intervals", metavar="N", default="100",
-                        help="collocation intervals, evenly spaced in p (>= 2, default 100)")
-    parser.add_argument("--scheme", metavar="NAME", default="radau-3",
+                        help="collocation intervals, evenly spaced in p within each path segment "
+                             "(at least one per segment, default 100)")
+    parser.add_argument("--scheme", metavar="NAME", default=DEFAULT_SCHEME,
                         help="collocation scheme: trapezoidal, hermite-simpson, legendre-2..5, "
-                             "radau-2..5 (default radau-3)")
+                             f"radau-2..5 (default {DEFAULT_SCHEME})")
     for dest, flag, metavar, text in _PATH_OPTIONS:
         parser.add_argument(flag, dest=dest, metavar=metavar, default=None, help=text)
     add_params_option(parser)
@@ -118,7 +119,7 @@ class OptimizeSettings:
     weight: float | None = None
     friction: float | None = None
     intervals: int = 100
-    scheme: str = "radau-3"
+    scheme: str = DEFAULT_SCHEME
 
     def limits(self) -> dict:
         return {"torque_limit": self.torque_limit, "wheel_speed_limit": self.wheel_speed_limit,
@@ -259,7 +260,7 @@ def _case_record(outcome: CaseOutcome, csv: str | None, figure: str | None) -> d
             "iterations": int(pr.iterations), "solve_time_s": float(pr.solve_time), "start": outcome.start,
             "peaks": pr.peaks, "overshoot": pr.overshoot.as_dict(),
             "energy_integral_N2m2s": _finite(pr.energy_integral),
-            "heading_error_rad": _finite(pr.heading_error), "limits": pr.limits,
+            "model_error_Nm": _finite(pr.model_error), "limits": pr.limits,
             "figure": figure, "paper": _paper_record(outcome.paper)}
 
 

@@ -13,7 +13,7 @@ from __future__ import annotations
 import math
 import sys
 
-from ..ocp.collocation import SCHEME_NAMES
+from ..ocp.collocation import DEFAULT_SCHEME, SCHEME_NAMES
 from ..ocp.problem import OBJECTIVES
 from ..sweep.points import SweepDefinition
 from ..sweep.progress import format_duration
@@ -61,8 +61,8 @@ def register(sub) -> None:
     for dest, flag, metavar, text in _NUMBERS:
         parser.add_argument(flag, dest=dest, metavar=metavar, default=None, help=text)
     parser.add_argument("--intervals", default="100", metavar="N", help="collocation intervals (default 100)")
-    parser.add_argument("--scheme", default="radau-3", metavar="NAME",
-                        help=f"collocation scheme: {', '.join(SCHEME_NAMES)} (default radau-3)")
+    parser.add_argument("--scheme", default=DEFAULT_SCHEME, metavar="NAME",
+                        help=f"collocation scheme: {', '.join(SCHEME_NAMES)} (default {DEFAULT_SCHEME})")
     add_params_option(parser)
     parser.add_argument("--scheduler", default=None, metavar="ADDRESS",
                         help="address of an existing Dask scheduler (default: an embedded LocalCluster)")

@@ -33,10 +33,14 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-__all__ = ["Scheme", "Collocation", "SCHEME_NAMES"]
+__all__ = ["Scheme", "Collocation", "SCHEME_NAMES", "DEFAULT_SCHEME"]
 
 SCHEME_NAMES = ("trapezoidal", "hermite-simpson",
                 *(f"{family}-{d}" for family in ("legendre", "radau") for d in range(2, 6)))
+# On a grid of nodes at fixed p, the trapezoidal scheme evaluates the dynamics
+# at the nodes only, where they are known exactly: the cheapest NLP, and the
+# model exact (ocp/problem.py). The others add points inside the intervals.
+DEFAULT_SCHEME = "trapezoidal"
 
 
 @dataclass(frozen=True)

@@ -30,9 +30,10 @@ import numpy as np
 
 from ..inverse_kinematics import inverse_kinematics
 from ..params import RobotParams
-from .collocation import Collocation, Scheme
+from .collocation import DEFAULT_SCHEME, Collocation, Scheme
 from .histories import motion_histories
 from .path_dynamics import PathDynamics
+from .path_model import PathModel, path_nodes
 from .result import OptimalProfile, Overshoot
 
 __all__ = ["VelocityProfileProblem", "OBJECTIVES"]
@@ -45,6 +46,10 @@ _WARM = {"warm_start_init_point": "yes", "warm_start_bound_push": 1e-9,
          "warm_start_bound_frac": 1e-9, "warm_start_slack_bound_push": 1e-9,
          "warm_start_slack_bound_frac": 1e-9, "warm_start_mult_bound_push": 1e-9,
          "mu_init": 1e-7}
+# Degrees tried for the per-interval polynomials of the dynamics, and what they
+# must meet (PathModel.check, relative): degree 5 does at N = 200 on the paper's path.
+MODEL_DEGREES = range(4, 13)
+MODEL_TOLERANCE = 1e-9
 _H_MIN = 1e-4  # s, shortest interval: keeps the durations away from zero
 
 
@@ -72,7 +77,7 @@ class VelocityProfileProblem:
         which makes each iteration about three times cheaper.
     """
 
-    def __init__(self, dynamics: PathDynamics, objective: str, scheme: str = "radau-3",
+    def __init__(self, dynamics: PathDynamics, objective: str, scheme: str = DEFAULT_SCHEME,
                  intervals: int = 100, torque_limit: bool | None = None,
                  wheel_speed_limit: bool | None = None, friction: bool = False,
                  vary_design: bool = False):
@@ -102,41 +107,40 @@ class VelocityProfileProblem:
     def _build(self) -> None:
         opti = self.opti = ca.Opti()
         dyn, N = self.dynamics, self.intervals
+        # ---- the grid follows the path: nodes at fixed p, the path's joints among them
+        self.p_nodes = path_nodes(dyn.tracking.path.breakpoints, N)
+        outputs = ("M1", "M2") + (("dalpha1", "dalpha2") if self.has["wheel_speed"] else ()) \
+            + (("lam1", "lam2", "N1", "N2") if self.has["friction"] else ())
+        # Which evaluation points are nodes (p known) and which lie inside an interval.
+        self._interior = self.scheme.family != "trapezoidal"
+        self._designs: dict[bytes, dict] = {}
+        self.model = self._path_model(outputs)
         # ---- parameters (declaration order = order in opti.p)
         self.p_gamma = opti.parameter()
-        self.p_params = opti.parameter(dyn.function.size1_in(5)) if self.vary_design else None
+        self.p_node_model = opti.parameter(self.model.n_columns, N + 1)
+        self.p_model = opti.parameter(self.model.rows, N) if self._interior else None
         self.p_T = opti.parameter() if self.objective == "min-torque" else None
         self.p_torque = opti.parameter() if self.has["torque"] else None
         self.p_speed = opti.parameter() if self.has["wheel_speed"] else None
         self.p_mu = opti.parameter() if self.has["friction"] else None
         self.p_weight = opti.parameter() if self.objective == "time-energy" else None
-        self._parameters = [par for par in (self.p_gamma, self.p_params, self.p_T, self.p_torque,
-                                            self.p_speed, self.p_mu, self.p_weight) if par is not None]
-        # ---- variables: interval durations, states and controls
+        # ---- variables: interval durations, states (p, dp/dt) and the control d2p/dt2
         h = self.h = opti.variable(1, N)
         T = self.T = ca.sum2(h)
-        x, u = ca.SX.sym("x", 3), ca.SX.sym("u", 1)
-        ode = ca.Function("path_ode", [x, u],
-                          [ca.vertcat(x[1], u, x[1] * dyn.heading_rate(x[0], x[2]))],
-                          ["x", "u"], ["xdot"])
+        x, u = ca.SX.sym("x", 2), ca.SX.sym("u", 1)
+        ode = ca.Function("path_ode", [x, u], [ca.vertcat(x[1], u)], ["x", "u"], ["xdot"])
         col = self.collocation = Collocation(opti, self.scheme, N, ode, h)
-        if self.vary_design:
-            along = dyn.function.map(col.n_points)
-            design = [self.p_params]
-        else:
-            along = dyn.bound_function(self.params.vector()).map(col.n_points)
-            design = []
-        out = along(col.x[0, :], col.x[1, :], col.u[0, :], col.x[2, :], self.p_gamma, *design)
-        M1, M2 = out[:2]
-        self.effort = col.integral(M1**2 + M2**2)
+        out = self._outputs(col.interval, col.fraction, col.x, col.u)
+        self.effort = col.integral(out["M1"] ** 2 + out["M2"] ** 2)
+        torques_at_points = {"M1": out["M1"], "M2": out["M2"]}
         # Limits hold at the evaluation points and at the nodes they miss.
         extra = col.boundary_points()
-        if extra is not None:
+        if extra is not None and any(self.has.values()):
             xb, ub = extra
-            fb = dyn.function if self.vary_design else dyn.bound_function(self.params.vector())
-            out_b = fb.map(xb.shape[1])(xb[0, :], xb[1, :], ub[0, :], xb[2, :], self.p_gamma, *design)
-            out = [ca.horzcat(a, b) for a, b in zip(out, out_b, strict=True)]
-        M1, M2, lam1, lam2, N1, N2, da1, da2 = out[:8]
+            nodes = np.arange(xb.shape[1])
+            out_b = self.model.at_nodes(self.p_node_model, nodes, xb[1, :], ub[0, :], self.p_gamma)
+            out = {k: ca.horzcat(out[k], out_b[k]) for k in out}
+        M1, M2 = out["M1"], out["M2"]
         # ---- objective
         if self.objective == "min-torque":
             opti.minimize(self.effort)
@@ -144,11 +148,8 @@ class VelocityProfileProblem:
             opti.minimize(T)
         else:
             opti.minimize(T + self.p_weight * self.effort)
-        # ---- the grid follows the path: nodes at fixed p (this includes p(0) = 0, p(T) = p_end)
-        self.p_nodes = np.linspace(0.0, dyn.p_end, N + 1)
-        opti.subject_to(col.X[0, :] == ca.DM(self.p_nodes).T)
-        # ---- rest to rest, starting aligned with the path
-        opti.subject_to(col.X[1:, 0] == ca.vertcat(0, dyn.tracking.initial_heading))
+        # ---- rest to rest (the nodes' p, p(0) = 0 and p(T) = p_end among them, are bounds below)
+        opti.subject_to(col.X[1, 0] == 0)
         opti.subject_to(col.X[1, -1] == 0)
         # never backwards; each time once, the ends excluded (fixed by the conditions above)
         opti.subject_to(ca.vec(col.interior_states()[1, :]) >= 0)
@@ -157,9 +158,11 @@ class VelocityProfileProblem:
         if self.has["torque"]:
             opti.subject_to(opti.bounded(-self.p_torque, ca.vec(ca.horzcat(M1, M2)), self.p_torque))
         if self.has["wheel_speed"]:
-            opti.subject_to(opti.bounded(-self.p_speed, ca.vec(ca.horzcat(da1, da2)), self.p_speed))
+            wheels = ca.vec(ca.horzcat(out["dalpha1"], out["dalpha2"]))
+            opti.subject_to(opti.bounded(-self.p_speed, wheels, self.p_speed))
         if self.has["friction"]:
-            opti.subject_to(ca.vec(lam1**2 + lam2**2 - self.p_mu**2 * (N1 + N2) ** 2) <= 0)
+            opti.subject_to(ca.vec(out["lam1"] ** 2 + out["lam2"] ** 2
+                                   - self.p_mu**2 * (out["N1"] + out["N2"]) ** 2) <= 0)
         # ---- the NLP, taken out of Opti so that cold and warm solvers share it
         self._nlp = {"x": opti.x, "p": opti.p, "f": opti.f, "g": opti.g}
         self._bounds = ca.Function("bounds", [opti.p], [opti.lbg, opti.ubg])
@@ -171,6 +174,8 @@ class VelocityProfileProblem:
 
         self._lbx, self._ubx = np.full(opti.nx, -np.inf), np.full(opti.nx, np.inf)
         self._lbx[index(h)] = _H_MIN
+        # The nodes' p as equal bounds: IPOPT takes fixed variables out of the problem.
+        self._lbx[index(col.X[0, :])] = self._ubx[index(col.X[0, :])] = self.p_nodes
         if self.scheme.family == "hermite-simpson":
             # The midpoints stay between their nodes' p: dp >= 0 at the points alone let
             # the cubic of p run back past p = 0 (off the path) in a slow first interval
@@ -179,8 +184,9 @@ class VelocityProfileProblem:
             k = np.arange(N)
             self._lbx[index(col.Xm[0, :])] = self.p_nodes[k]
             self._ubx[index(col.Xm[0, :])] = self.p_nodes[k + 1]
-        self._pack = ca.Function("pack", self._parameters, [opti.p])
-        extract = {"X": col.X, "U": col.U, "h": h, "T": T, "effort": self.effort, "f": opti.f}
+        self._pack = ca.Function("pack", [par for _, par in self._named_parameters()], [opti.p])
+        extract = {"X": col.X, "U": col.U, "h": h, "T": T, "effort": self.effort, "f": opti.f,
+                   **torques_at_points}
         if self.scheme.family == "hermite-simpson":
             extract["Xm"] = col.Xm
         elif self.scheme.family != "trapezoidal":
@@ -202,7 +208,7 @@ class VelocityProfileProblem:
         traj, _ = inverse_kinematics(self.dynamics.tracking, n=2001)
         return traj.duration, traj
 
-    def _guess_from(self, t, p, dp, ddp, beta, T: float):
+    def _guess_from(self, t, p, dp, ddp, T: float):
         """Initial primal vector from a profile sampled at times ``t`` (duration ``T``)."""
         col, opti = self.collocation, self.opti
         # Node times where the profile passes the fixed p nodes.
@@ -210,8 +216,7 @@ class VelocityProfileProblem:
         t_nodes[0], t_nodes[-1] = 0.0, T
         h = np.maximum(np.diff(t_nodes), 10 * _H_MIN)
         h *= T / h.sum()
-        col.set_initial(opti, lambda tq: np.vstack([np.interp(tq, t, p), np.interp(tq, t, dp),
-                                                    np.interp(tq, t, beta)]),
+        col.set_initial(opti, lambda tq: np.vstack([np.interp(tq, t, p), np.interp(tq, t, dp)]),
                         lambda tq: np.interp(tq, t, ddp)[None, :], h)
         # The nodes' p are fixed: start them exactly there.
         opti.set_initial(col.X[0, :], self.p_nodes[None, :])
@@ -252,7 +257,9 @@ class VelocityProfileProblem:
         refused = self._precheck(values)
         if refused is not None:
             return refused
-        pvec = np.asarray(self._pack(*[values[k] for k in self._parameter_keys()]), dtype=float).ravel()
+        values |= self._design_model(values["params"])
+        pvec = np.asarray(self._pack(*[values[k] for k, _ in self._named_parameters()]),
+                          dtype=float).ravel()
         lbg, ubg = (np.asarray(b).ravel() for b in self._bounds(pvec))
         options = dict(IPOPT_DEFAULTS) | (ipopt or {})
         args = {"p": pvec, "lbg": lbg, "ubg": ubg, "lbx": self._lbx, "ubx": self._ubx}
@@ -275,10 +282,57 @@ class VelocityProfileProblem:
                       "lam_x": np.asarray(sol["lam_x"]).ravel()}
         return self._result(x, pvec, status, iterations, solve_time, values)
 
-    def _parameter_keys(self):
-        return [("gamma", "params", "T", "torque", "speed", "mu", "weight")[i]
-                for i, par in enumerate((self.p_gamma, self.p_params, self.p_T, self.p_torque,
-                                         self.p_speed, self.p_mu, self.p_weight)) if par is not None]
+    def _path_model(self, outputs) -> PathModel:
+        """The path model, its polynomials of the least degree that meets
+        MODEL_TOLERANCE for the design at build (only schemes with points
+        inside the intervals use them)."""
+        params = self.params.vector()
+        for degree in MODEL_DEGREES:
+            model = PathModel(self.dynamics, self.p_nodes, outputs, degree=degree)
+            if not self._interior:
+                break
+            polynomials = model.polynomials(params)
+            if model.check(params, polynomials) <= MODEL_TOLERANCE:
+                break
+        numbers = {"node_model": model.node_values(params)}
+        if self._interior:
+            numbers["model"] = polynomials
+        self._designs[params.tobytes()] = numbers
+        return model
+
+    def _design_model(self, params: np.ndarray) -> dict:
+        """The path model's numbers for a design, computed once per design."""
+        key = np.asarray(params, dtype=float).tobytes()
+        if key not in self._designs:
+            if len(self._designs) >= 16:  # a sweep walks through designs: keep the latest
+                self._designs.pop(next(iter(self._designs)))
+            numbers = {"node_model": self.model.node_values(params)}
+            if self._interior:
+                numbers["model"] = self.model.polynomials(params)
+            self._designs[key] = numbers
+        return self._designs[key]
+
+    def _named_parameters(self):
+        named = (("gamma", self.p_gamma), ("node_model", self.p_node_model), ("model", self.p_model),
+                 ("T", self.p_T), ("torque", self.p_torque), ("speed", self.p_speed),
+                 ("mu", self.p_mu), ("weight", self.p_weight))
+        # Opti keeps only the parameters the problem uses (a Legendre min-torque
+        # problem has no node outputs, for instance).
+        return [(key, par) for key, par in named if par is not None and ca.depends_on(self.opti.p, par)]
+
+    def _outputs(self, interval, fraction, x, u) -> dict:
+        """Model outputs at evaluation points: exact node values where a point
+        is a node, the interval's polynomials where it lies inside."""
+        at_node = (fraction == 0.0) | (fraction == 1.0)
+        inner = np.flatnonzero(~at_node).tolist()
+        nodes = np.flatnonzero(at_node).tolist()
+        parts = [(nodes, self.model.at_nodes(self.p_node_model, interval[nodes] + (fraction[nodes] == 1.0),
+                                             x[1, nodes], u[0, nodes], self.p_gamma))]
+        if inner:
+            parts.append((inner, self.model.inside(self.p_model, interval[inner], x[0, inner], x[1, inner],
+                                                   u[0, inner], self.p_gamma)))
+        order = np.argsort(np.concatenate([np.asarray(i, dtype=int) for i, _ in parts])).tolist()
+        return {k: ca.horzcat(*[o[k] for _, o in parts])[:, order] for k in parts[0][1]}
 
     def _check_values(self, gamma, duration, torque_limit, wheel_speed_limit, weight, friction,
                       params) -> dict:
@@ -346,11 +400,11 @@ class VelocityProfileProblem:
             T = guess.duration
             t = np.linspace(0.0, T, 20 * self.intervals + 1)
             g = guess.sample(t)
-            return self._guess_from(t, g["p"], g["dp"], g["ddp"], g["beta"], T)
+            return self._guess_from(t, g["p"], g["dp"], g["ddp"], T)
         T0, traj = self.paper_guess
         T = values.get("T", T0)
         s = T0 / T  # the paper's profile stretched to the duration asked for
-        return self._guess_from(traj.t / s, traj.p, s * traj.dp, s**2 * traj.ddp, traj.beta, T)
+        return self._guess_from(traj.t / s, traj.p, s * traj.dp, s**2 * traj.ddp, T)
 
     def _unpack(self, x, pvec) -> dict:
         return {k: np.asarray(v) for k, v in zip(self._extract_names, self._extract(x, pvec), strict=True)}
@@ -367,7 +421,7 @@ class VelocityProfileProblem:
         col = self.collocation
         t = col.point_times(h)
         xs, us = col.dense(self._states(parts), t, h)
-        out = self.dynamics.evaluate(xs[0], xs[1], us[0], values["gamma"], values["params"], beta=xs[2])
+        out = self.dynamics.evaluate(xs[0], xs[1], us[0], values["gamma"], values["params"])
         worst = []
         if self.has["torque"]:
             m = np.maximum(np.abs(out["M1"]), np.abs(out["M2"]))
@@ -401,11 +455,15 @@ class VelocityProfileProblem:
 
         def sampler(t):
             xs, us = col.dense(states, t, h)
-            return motion_histories(self.dynamics, t, xs[0], xs[1], us[0], gamma, params, beta=xs[2])
+            return motion_histories(self.dynamics, t, xs[0], xs[1], us[0], gamma, params)
 
         grid = np.unique(np.r_[0.0, np.cumsum(h), col.point_times(h)])
         histories = sampler(grid)
-        heading_error = float(np.max(np.abs(histories["beta"] - self.dynamics.beta_of(histories["p"]))))
+        # What the NLP's torques (interpolated coefficient functions) missed of the full model.
+        points = np.r_[0.0, np.cumsum(h)][col.interval] + col.fraction * h[col.interval]
+        exact = sampler(points)
+        model_error = float(max(np.max(np.abs(parts[k].ravel()[:points.size] - exact[k]))
+                                for k in ("M1", "M2")))
         # Dense check between the nodes: the limits where the NLP did not look.
         fine_t = np.unique(np.concatenate([np.linspace(a, a + hk, 21) for a, hk in
                                            zip(np.r_[0.0, np.cumsum(h)[:-1]], h, strict=True)]))
@@ -426,7 +484,7 @@ class VelocityProfileProblem:
                               objective=objective, duration=T, gamma=gamma,
                               limits=self._limits_of(values), histories=histories,
                               overshoot=overshoot, energy_integral=float(parts["effort"].item()),
-                              heading_error=heading_error, _sampler=sampler)
+                              model_error=model_error, p_nodes=self.p_nodes, _sampler=sampler)
 
 
 def _excess(h, keys, limit) -> float:

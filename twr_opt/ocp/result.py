@@ -55,9 +55,13 @@ class OptimalProfile:
     overshoot : Overshoot
     energy_integral : float
         ``int (M1^2 + M2^2) dt`` (N^2 m^2 s).
-    heading_error : float
-        Largest distance of the collocated heading from the exact ``beta(p)``
-        on the solution grid (rad): the discretisation error of the tracking law.
+    model_error : float
+        Largest difference (N m) between the torques the NLP saw (its
+        polynomial coefficient functions, ``path_model.py``) and the full
+        inverse dynamics of the solution, at the evaluation points.
+    p_nodes : ndarray (N+1,)
+        The interval boundaries in ``p`` (fixed by the problem: evenly spaced
+        within each path segment).
     """
 
     success: bool
@@ -75,7 +79,8 @@ class OptimalProfile:
     histories: dict = field(default_factory=dict, repr=False)
     overshoot: Overshoot = field(default_factory=Overshoot)
     energy_integral: float = float("nan")
-    heading_error: float = float("nan")
+    model_error: float = float("nan")
+    p_nodes: np.ndarray | None = field(default=None, repr=False, compare=False)
     _sampler: object = field(default=None, repr=False, compare=False)
 
     def sample(self, t) -> dict[str, np.ndarray]:

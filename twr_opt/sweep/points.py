@@ -34,7 +34,7 @@ import math
 from dataclasses import dataclass, field
 
 from ..layout import Layout
-from ..ocp.collocation import Scheme
+from ..ocp.collocation import DEFAULT_SCHEME, Scheme
 from ..ocp.problem import OBJECTIVES
 from ..params import PARAM_NAMES, RobotParams
 from ..path import paper_path
@@ -123,12 +123,12 @@ class SweepDefinition:
     specs: tuple[VarySpec, ...]
     params: RobotParams
     fixed: dict = field(default_factory=dict)
-    scheme: str = "radau-3"
+    scheme: str = DEFAULT_SCHEME
     intervals: int = 100
 
     @classmethod
     def create(cls, objective: str, specs, layouts=tuple(Layout), params: RobotParams | None = None,
-               scheme: str = "radau-3", intervals: int = 100, **fixed) -> SweepDefinition:
+               scheme: str = DEFAULT_SCHEME, intervals: int = 100, **fixed) -> SweepDefinition:
         """Check everything and fill in the defaults; ValueError on any fault.
 
         ``fixed`` takes the ``INPUT_FIELDS`` as keywords (None or absent:
