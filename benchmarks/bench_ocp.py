@@ -92,15 +92,16 @@ def min_torque(params: RobotParams, intervals: int, repeats: int, build_repeats:
               (("cold", cold), ("gamma", warm_gamma), ("T", warm_T))}
         it = {k: median(r.iterations for r in v) for k, v in
               (("cold", cold), ("gamma", warm_gamma), ("T", warm_T))}
-        print(f"   {layout.value:<11} {scheme:<12} {median(builds):>8.2f} {ms['cold']:>9.0f} {it['cold']:>5.0f} "
-              f"{ms['gamma']:>15.1f} {it['gamma']:>5.0f} {ms['T']:>11.1f} {it['T']:>5.0f} "
+        print(f"   {layout.value:<11} {scheme:<12} {median(builds):>8.2f} {ms['cold']:>9.0f} "
+              f"{it['cold']:>5.0f} {ms['gamma']:>15.1f} {it['gamma']:>5.0f} {ms['T']:>11.1f} {it['T']:>5.0f} "
               f"{cold[0].objective:>11.6f}")
     print(f"   targets ({DEFAULT_SCHEME}, the default): cold < 100 ms, warm < 25 ms, < 100 iterations "
           "(dgamma: pi/24 <-> pi/24 + 0.01 rad; dT: 20 <-> 20.5 s)")
 
 
 def robustness(params: RobotParams, intervals: int, scheme: str) -> None:
-    print(f"2. robustness: min-torque, {scheme}, N = {intervals}, each instance cold from the paper's profile")
+    print(f"2. robustness: min-torque, {scheme}, N = {intervals}, "
+          "each instance cold from the paper's profile")
     records, failures = [], []
     clock = time.perf_counter()
     for layout, amplitude, (d_name, d) in itertools.product(

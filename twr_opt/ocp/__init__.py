@@ -5,5 +5,6 @@ from .path_dynamics import PathDynamics
 from .problem import OBJECTIVES, VelocityProfileProblem
 from .result import OptimalProfile, Overshoot
 
-__all__ = ["Collocation", "Scheme", "SCHEME_NAMES", "DEFAULT_SCHEME", "PathDynamics", "VelocityProfileProblem",
+__all__ = ["Collocation", "Scheme", "SCHEME_NAMES", "DEFAULT_SCHEME",
+           "PathDynamics", "VelocityProfileProblem",
            "OBJECTIVES", "OptimalProfile", "Overshoot"]
