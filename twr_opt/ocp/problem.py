@@ -1,18 +1,23 @@
 """Optimal velocity profiles along a fixed path: min-torque, min-time, time-energy.
 
-Formulation. The state is ``(p, dp/dt, beta)``, the control ``d2p/dt2``. The
-heading is not free: it follows the tracking law
-``dbeta/dt = dp/dt * dbeta_dp(p, beta)`` from the path's start heading, so
-``beta(p)`` is fixed by the geometry and the torques are
-``a(p) ddp + b(p) dp^2 + c(p)`` (MODEL.md). The interval boundaries sit at
-fixed, evenly spaced values of ``p`` and the interval *durations* are the
-decision variables: the grid follows the path, not the clock. (With a
-uniform time grid the nodes slide along the path as the speed profile
-changes; on a slope the min-torque optimum lingers where holding the robot
-is cheap, and IPOPT then needed hundreds of iterations or failed.)
-Carrying ``beta`` as a collocated state, not a spline, keeps the whole NLP
-in SX, which IPOPT's derivatives evaluate fast; each result reports how far
-the collocated heading is from the exact one.
+Formulation. The state is ``(p, dp/dt)``, the control ``d2p/dt2``. The
+heading is not a state: following the path with ``H`` fixes ``beta(p)`` by
+the geometry (MODEL.md), so every output of the inverse dynamics is
+``A(p) ddp + B(p) dp^2 + Cc(p) cos(gamma) + Cs(p) sin(gamma)`` with
+coefficient functions of the path and the design only (``path_model.py``).
+The interval boundaries sit at fixed values of ``p``, evenly spaced within
+each path segment, and the interval *durations* are the decision variables:
+the grid follows the path, not the clock. (With a uniform time grid the
+nodes slide along the path as the speed profile changes; on a slope the
+min-torque optimum lingers where holding the robot is cheap, and IPOPT then
+needed hundreds of iterations or failed.)
+
+At the nodes the coefficients are numbers computed by the full model, so the
+trapezoidal scheme, whose points are the nodes, sees the dynamics exactly and
+its NLP is small and cheap. Points inside an interval (Hermite-Simpson,
+Legendre, Radau) have a variable ``p``: there the coefficients are polynomials
+in ``p`` per interval, of the least degree that meets ``MODEL_TOLERANCE``;
+each result reports what that missed (``model_error``).
 
 The structure (objective, scheme, grid, which limits exist) is fixed when the
 problem is built; the numbers sweeps change (``gamma``, ``T``, limit values,
@@ -71,10 +76,10 @@ class VelocityProfileProblem:
         ``|dalpha_i| <= wheel_speed_limit`` and ``|lambda| <= mu (N1 + N2)``.
         The time objectives have the first two by default (and need them).
     vary_design : bool
-        Make the robot parameters a parameter of the NLP, so that
-        ``solve(params=...)`` re-solves another design warm (design sweeps).
-        Otherwise they are fixed to ``dynamics.tracking.params`` at build,
-        which makes each iteration about three times cheaper.
+        Accept ``solve(params=...)``: another design on the same path and
+        tracked point, re-solved warm (design sweeps); its coefficient
+        functions are computed on its first solve. Otherwise the design is
+        ``dynamics.tracking.params`` and another is refused.
     """
 
     def __init__(self, dynamics: PathDynamics, objective: str, scheme: str = DEFAULT_SCHEME,
