@@ -11,7 +11,7 @@ enters through ``g sin(gamma)`` in the plane and ``g cos(gamma)`` across it).
 The coefficient functions depend on the path and the design only, so they are
 computed once, outside the NLP, by the full model; inside the NLP each
 interval carries them as a polynomial in ``s = (p - p_k) / (p_{k+1} - p_k)``
-through Chebyshev-Lobatto points. The NLP then holds a few multiplications
+through Chebyshev points. The NLP then holds a few multiplications
 per point instead of the geometry and the Lagrangian dynamics, and one build
 serves every ``gamma``.
 
@@ -53,7 +53,7 @@ def path_nodes(breakpoints, intervals: int) -> np.ndarray:
     share = extents / extents.sum() * intervals
     counts = np.maximum(1, np.floor(share).astype(int))
     while counts.sum() > intervals:  # the minimum of one each took too many
-        counts[np.argmax(counts - share)] -= 1
+        counts[np.argmax(np.where(counts > 1, counts - share, -np.inf))] -= 1
     while counts.sum() < intervals:  # largest remainders first
         counts[np.argmax(share - counts)] += 1
     pieces = [np.linspace(a, b, n + 1)[:-1] for a, b, n in zip(breakpoints[:-1], breakpoints[1:], counts,
@@ -85,8 +85,11 @@ class PathModel:
         self.degree = int(degree)
         self.outputs = tuple(outputs)
         self.widths = np.diff(self.p_nodes)
-        # Chebyshev-Lobatto points include both ends: the nodes are matched exactly.
-        self.s_points = (1 - np.cos(np.pi * np.arange(self.degree + 1) / self.degree)) / 2
+        # Chebyshev points inside the interval, not at its ends: where the curvature
+        # jumps at a joint the coefficients jump too, and a node belongs to one side.
+        # (The nodes themselves use node_values, exact.)
+        m = self.degree + 1
+        self.s_points = (1 - np.cos(np.pi * (np.arange(m) + 0.5) / m)) / 2
         self._to_monomial = np.linalg.inv(np.vander(self.s_points, increasing=True))
         # Column layout of one output: A, B, Cc, Cs for affine outputs, D for speeds.
         self.columns = {}

@@ -1,0 +1,103 @@
+"""``twr_opt.ocp.path_model``: the path dynamics as numbers for the optimiser.
+
+The model's claim is that along a fixed path every output of the inverse
+dynamics is affine in ``(ddp, dp^2, cos gamma, sin gamma)`` with coefficient
+functions of ``p``; its coefficients are read off the full model at four
+settings, so here it is checked against the full model at *other* settings.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from twr_opt import Layout, RobotParams
+from twr_opt.ocp import PathDynamics, VelocityProfileProblem
+from twr_opt.ocp.path_model import AFFINE_OUTPUTS, SPEED_OUTPUTS, PathModel, path_nodes
+from twr_opt.path import CircularArc, Line, Path, paper_path
+from twr_opt.tracking import PathTracking
+
+PARAMS = RobotParams.paper()
+OUTPUTS = AFFINE_OUTPUTS + SPEED_OUTPUTS
+
+
+def dynamics(layout, path=None) -> PathDynamics:
+    return PathDynamics(PathTracking(path or paper_path(), PARAMS, layout))
+
+
+@pytest.fixture(scope="module", params=[x.value for x in Layout])
+def paper_dynamics(request):
+    return dynamics(request.param)
+
+
+def test_node_values_reproduce_the_full_model_at_any_motion(paper_dynamics):
+    nodes = path_nodes(paper_dynamics.tracking.path.breakpoints, 60)
+    model = PathModel(paper_dynamics, nodes, OUTPUTS)
+    values = model.node_values(PARAMS.vector())
+    rng = np.random.default_rng(1)
+    dp, ddp = rng.uniform(0.0, 1.5, nodes.size), rng.uniform(-3.0, 3.0, nodes.size)
+    for gamma in (-0.4, 0.0, math.pi / 24, 1.2):
+        full = paper_dynamics.evaluate(nodes, dp, ddp, gamma, PARAMS.vector())
+        ours = model.at_nodes(values, np.arange(nodes.size), dp, ddp, gamma)
+        for name in OUTPUTS:
+            scale = np.max(np.abs(full[name]))
+            assert np.max(np.abs(ours[name] - full[name])) <= 1e-12 * scale, name
+
+
+def test_polynomials_inside_the_intervals_meet_the_check(paper_dynamics):
+    nodes = path_nodes(paper_dynamics.tracking.path.breakpoints, 100)
+    model = PathModel(paper_dynamics, nodes, OUTPUTS, degree=6)
+    poly = model.polynomials(PARAMS.vector())
+    bound = model.check(PARAMS.vector(), poly)
+    assert bound < 1e-8  # measured 1.5e-10
+    rng = np.random.default_rng(2)
+    k = rng.integers(0, model.N, 400)
+    p = nodes[k] + rng.uniform(0.0, 1.0, k.size) * np.diff(nodes)[k]
+    dp, ddp = rng.uniform(0.0, 1.0, k.size), rng.uniform(-2.0, 2.0, k.size)
+    full = paper_dynamics.evaluate(p, dp, ddp, 0.3, PARAMS.vector())
+    ours = model.inside(poly, k, p[None, :], dp[None, :], ddp[None, :], 0.3)
+    for name in OUTPUTS:
+        # Each output is a sum of up to four columns, each within the bound of its output's size.
+        scale = np.max(np.abs(full[name])) * (1 + dp.max() ** 2 + np.abs(ddp).max())
+        assert np.max(np.abs(np.ravel(ours[name]) - full[name])) <= 4 * bound * scale, name
+
+
+def test_nodes_hold_every_joint_and_are_even_within_segments():
+    bp = np.array([0.0, 0.2, 2.6, 2.8])
+    nodes = path_nodes(bp, 50)
+    assert nodes.size == 51 and np.all(np.diff(nodes) > 0)
+    assert np.all(np.isin(bp, nodes))
+    for a, b in zip(bp[:-1], bp[1:], strict=True):
+        inside = nodes[(nodes >= a) & (nodes <= b)]
+        np.testing.assert_allclose(np.diff(inside), (b - a) / (inside.size - 1), rtol=1e-12)
+    np.testing.assert_array_equal(path_nodes(bp, 3), bp)  # one interval per segment
+    with pytest.raises(ValueError, match="at least the number of path segments"):
+        path_nodes(bp, 2)
+
+
+def test_an_interval_across_a_curvature_jump_is_what_the_joint_nodes_avoid():
+    """A line into an arc: the curvature jumps at the joint, the coefficient
+    functions kink there. With the joint as a node the polynomials converge;
+    straddling it they do not."""
+    path = Path([Line(start=(0.0, 0.0), heading=0.0, length=0.6, speed=1.0),
+                 CircularArc(start=(0.6, 0.0), heading=0.0, radius=0.8, sweep=1.2)])
+    assert path.curvature_jumps
+    dyn = dynamics("dragging", path)
+    joint = PathModel(dyn, path_nodes(path.breakpoints, 40), OUTPUTS, degree=6)
+    uniform = PathModel(dyn, np.linspace(0.0, path.p_end, 41), OUTPUTS, degree=6)
+    assert not np.any(np.isclose(uniform.p_nodes, path.breakpoints[1]))
+    good, bad = joint.check(PARAMS.vector()), uniform.check(PARAMS.vector())
+    assert good < 1e-7 and bad > 1e3 * good
+
+
+@pytest.mark.parametrize("scheme, bound", [("trapezoidal", 1e-12), ("radau-3", 1e-8)])
+def test_results_report_what_the_model_missed(scheme, bound):
+    problem = VelocityProfileProblem(dynamics("propelling"), "min-torque", scheme=scheme, intervals=60)
+    result = problem.solve(gamma=math.pi / 24, duration=20.0)
+    assert result.success
+    assert 0.0 <= result.model_error < bound  # trapezoidal: the nodes, exact; radau-3: polynomials
+
+
+def test_unknown_output_is_refused(paper_dynamics):
+    with pytest.raises(ValueError, match="unknown path-model outputs"):
+        PathModel(paper_dynamics, [0.0, 1.0], ("M1", "torque3"))
