@@ -56,6 +56,22 @@ def solve(layout: str, scheme: str, N: int) -> dict:
 
 @pytest.mark.parametrize("layout", LAYOUTS)
 @pytest.mark.parametrize("gamma", GAMMAS, ids=["pi_24", "0"])
+def test_default_scheme_approaches_radau_as_N_doubles(layout, gamma):
+    """The default (trapezoidal) ladder against the finest radau-3 solution: its
+    error shrinks with every doubling and is below 1e-4 at N = 400 (measured
+    3.2e-5 on the slope, 9e-6 on level ground)."""
+    reference = solve(layout, "radau-3", max(LADDER))[gamma].objective
+    J = np.array([solve(layout, "trapezoidal", N)[gamma].objective for N in LADDER])
+    error = np.abs(J - reference) / reference
+    print(f"\n{layout}, trapezoidal, gamma = {gamma:.4f}: " + ", ".join(
+        f"N = {N}: {j:.8f}" for N, j in zip(LADDER, J, strict=True))
+        + "; relative to radau-3 N = 400: " + ", ".join(f"{e:.2e}" for e in error))
+    assert np.all(np.diff(error) < 0), error
+    assert error[-1] < 1e-4
+
+
+@pytest.mark.parametrize("layout", LAYOUTS)
+@pytest.mark.parametrize("gamma", GAMMAS, ids=["pi_24", "0"])
 def test_objective_converges_as_N_doubles(layout, gamma):
     J = np.array([solve(layout, "radau-3", N)[gamma].objective for N in LADDER])
     steps = np.abs(np.diff(J))
