@@ -62,7 +62,7 @@ def main() -> int:
     specs = [parse_vary(f"l2=0.0:0.14:{args.count}"), parse_vary("gamma=0,pi/24")]
     definition = SweepDefinition.create(args.objective, specs, intervals=args.intervals)
     n = definition.size
-    print(f"{args.objective}, {n} points (2 layouts x {args.count} l2 x 2 gamma), radau-3 N = "
+    print(f"{args.objective}, {n} points (2 layouts x {args.count} l2 x 2 gamma), {definition.scheme} N = "
           f"{args.intervals}; {os.cpu_count()} cores, load average {os.getloadavg()[0]:.2f}")
 
     results = {}
