@@ -116,7 +116,7 @@ class VelocityProfileProblem:
         self.p_nodes = path_nodes(dyn.tracking.path.breakpoints, N)
         outputs = ("M1", "M2") + (("dalpha1", "dalpha2") if self.has["wheel_speed"] else ()) \
             + (("lam1", "lam2", "N1", "N2") if self.has["friction"] else ())
-        # Which evaluation points are nodes (p known) and which lie inside an interval.
+        # Whether the scheme has evaluation points inside the intervals (at a variable p).
         self._interior = self.scheme.family != "trapezoidal"
         self._designs: dict[bytes, dict] = {}
         self.model = self._path_model(outputs)
@@ -465,9 +465,8 @@ class VelocityProfileProblem:
         grid = np.unique(np.r_[0.0, np.cumsum(h), col.point_times(h)])
         histories = sampler(grid)
         # What the NLP's torques (interpolated coefficient functions) missed of the full model.
-        points = np.r_[0.0, np.cumsum(h)][col.interval] + col.fraction * h[col.interval]
-        exact = sampler(points)
-        model_error = float(max(np.max(np.abs(parts[k].ravel()[:points.size] - exact[k]))
+        exact = sampler(col.point_times(h))
+        model_error = float(max(np.max(np.abs(parts[k].ravel() - exact[k]))
                                 for k in ("M1", "M2")))
         # Dense check between the nodes: the limits where the NLP did not look.
         fine_t = np.unique(np.concatenate([np.linspace(a, a + hk, 21) for a, hk in
