@@ -5,8 +5,8 @@ The instance: the paper's path and parameters, d = l5, T = 20 s, each layout,
 gamma in {pi/24, 0}. One problem per (layout, scheme, N), solved for both
 inclinations; each finer grid starts from the solution on the coarser one
 (``guess=``: a solution seeds a solve on another grid or scheme), as a user
-refining a grid would. The builds dominate the cost (about 5 s per problem at
-N = 400 on the reference machine).
+refining a grid would. The builds dominate the cost (about 3.5 s per radau-3
+problem at N = 400 on the reference machine).
 """
 
 import math

@@ -2,12 +2,12 @@
 
 TOPP-RA (``toppra``, a test-only dependency) discretises differently: the path
 acceleration constant between grid points, the constraints at the grid
-points. "Comparable grids": our N = 100 intervals with radau-3 impose the
-limits at 3 points per interval (300 in all); TOPP-RA gets 301 grid points.
-Both converge to the same T as the grids are refined (0.08-0.10 % apart at
-these grids, 0.01-0.02 % at N = 200 / 601 points; benchmarks/bench_ocp.py),
-so 0.5 % leaves no room for either to be wrong by more than the
-discretisation.
+points. "Comparable grids": TOPP-RA gets as many grid points as our scheme
+imposes the limits at: N + 1 for the trapezoidal scheme (the default), whose
+points are the nodes, and 3 N + 1 for radau-3 (three points per interval).
+Both converge to the same T as the grids are refined (0.01-0.05 % apart at
+N = 200; benchmarks/bench_ocp.py), so 0.5 % leaves no room for either to be
+wrong by more than the discretisation.
 """
 
 import builtins
@@ -28,7 +28,8 @@ pytest.importorskip("toppra")
 PARAMS = RobotParams.paper()
 TORQUE, WHEEL_SPEED = 2.0, 15.0
 GAMMAS = (math.pi / 24, 0.0)
-N, GRIDPOINTS = 100, 301
+N = 100
+GRIDPOINTS = {"trapezoidal": N + 1, "radau-3": 3 * N + 1}
 
 
 @cache
@@ -37,8 +38,8 @@ def dynamics(layout: str) -> PathDynamics:
 
 
 @cache
-def ours(layout: str) -> dict:
-    problem = VelocityProfileProblem(dynamics(layout), "min-time", intervals=N)
+def ours(layout: str, scheme: str) -> dict:
+    problem = VelocityProfileProblem(dynamics(layout), "min-time", scheme=scheme, intervals=N)
     out, warm = {}, False
     for gamma in GAMMAS:
         out[gamma] = problem.solve(gamma=gamma, torque_limit=TORQUE, wheel_speed_limit=WHEEL_SPEED,
@@ -48,15 +49,17 @@ def ours(layout: str) -> dict:
     return out
 
 
+@pytest.mark.parametrize("scheme", list(GRIDPOINTS))
 @pytest.mark.parametrize("layout", [x.value for x in Layout])
 @pytest.mark.parametrize("gamma", GAMMAS, ids=["pi_24", "0"])
-def test_min_time_agrees_with_toppra(layout, gamma):
-    ref = topp_min_time(dynamics(layout), gamma, TORQUE, WHEEL_SPEED, gridpoints=GRIDPOINTS)
+def test_min_time_agrees_with_toppra(layout, gamma, scheme):
+    points = GRIDPOINTS[scheme]
+    ref = topp_min_time(dynamics(layout), gamma, TORQUE, WHEEL_SPEED, gridpoints=points)
     assert ref.success, ref.status
-    assert ref.gridpoints == GRIDPOINTS and ref.p.size == GRIDPOINTS
-    T = ours(layout)[gamma].duration
-    print(f"\n{layout}, gamma = {gamma:.4f}: T = {T:.5f} s (radau-3, N = {N}), "
-          f"TOPP-RA {ref.duration:.5f} s ({GRIDPOINTS} points); ratio {T / ref.duration:.5f}")
+    assert ref.gridpoints == points and ref.p.size == points
+    T = ours(layout, scheme)[gamma].duration
+    print(f"\n{layout}, gamma = {gamma:.4f}: T = {T:.5f} s ({scheme}, N = {N}), "
+          f"TOPP-RA {ref.duration:.5f} s ({points} points); ratio {T / ref.duration:.5f}")
     assert T == pytest.approx(ref.duration, rel=5e-3)
 
 
