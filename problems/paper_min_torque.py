@@ -6,7 +6,9 @@ y = A0 sin(2 pi x / L), a line) in T = 20 s; find the motion that minimises
 
     int_0^T (M1^2 + M2^2) dt
 
-for each layout and gamma in {pi/24, 0}. The problem is written out here in
+for each layout and gamma in {pi/24, 0}. The robot may wait at rest at either
+end (on the slope the optimum waits seconds at the start, where holding it is
+cheap); the wait costs the holding torques. The problem is written out here in
 CasADi's Opti, from the package's model (the inverse dynamics along the path)
 and transcription (direct collocation on a grid of N intervals evenly spaced
 in the path parameter p within each path segment, their durations free);
@@ -90,11 +92,16 @@ def main(argv: list[str] | None = None) -> int:
         opti = ca.Opti()
         gamma = opti.parameter()
         h = opti.variable(1, N)  # interval durations (s)
+        wait = opti.variable(2)  # at rest at the start and at the end (s)
         col = Collocation(opti, args.scheme, N, ode, h)  # states X (3, N+1) and points, controls U
 
         # -------------------------------------------------------------- objective
         M = along.map(col.n_points)(col.x[0, :], col.x[1, :], col.u[0, :], col.x[2, :], gamma)
         effort = col.integral(M[0] ** 2 + M[1] ** 2)  # int (M1^2 + M2^2) dt, N^2 m^2 s
+        # Waiting at rest costs the torques that hold the robot there (gravity, rolling resistance).
+        beta_ends = ca.vertcat(tracking.initial_heading, col.X[2, -1])
+        hold = along.map(2)(ca.DM([[0.0, path.p_end]]), 0, 0, beta_ends.T, gamma)
+        effort += ca.dot(wait, (hold[0] ** 2 + hold[1] ** 2).T)
         opti.minimize(effort)
 
         # -------------------------------------------------------------- dynamics
@@ -103,7 +110,8 @@ def main(argv: list[str] | None = None) -> int:
         # -------------------------------------------------------------- constraints
         p_nodes = path_nodes(path.breakpoints, N)  # evenly spaced within each segment
         opti.subject_to(col.X[0, :] == ca.DM(p_nodes).T)  # the grid follows the path
-        opti.subject_to(ca.sum2(h) == T)
+        opti.subject_to(ca.sum2(h) + ca.sum1(wait) == T)
+        opti.subject_to(wait >= 0)
         opti.subject_to(ca.vec(h) >= 1e-4)
         opti.subject_to(ca.vec(col.interior_states()[1, :]) >= 0)  # never backwards
 

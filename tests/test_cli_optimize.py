@@ -60,8 +60,12 @@ def test_min_torque_run_writes_everything(min_torque_run):
         lines = (out / c["csv"]).read_text().splitlines()
         assert lines[0] == ",".join(CSV_COLUMNS)
         data = np.loadtxt(out / c["csv"], delimiter=",", skiprows=1)
-        # The solution grid of the default (trapezoidal) scheme: the 20 intervals' nodes.
-        assert data.shape == (20 + 1, len(CSV_COLUMNS)) and np.all(np.isfinite(data))
+        # The solution grid of the default (trapezoidal) scheme: the 20 intervals' nodes,
+        # and a sample at rest before and after the motion where the robot waits.
+        waits = (c["wait_s"]["start"] > 0) + (c["wait_s"]["end"] > 0)
+        assert data.shape == (20 + 1 + waits, len(CSV_COLUMNS)) and np.all(np.isfinite(data))
+        if c["gamma"] > 0:  # on the slope min-torque waits at the start, where holding is cheap
+            assert c["wait_s"]["start"] > 1.0
         assert c["peaks"]["M1"] == pytest.approx(np.max(np.abs(data[:, CSV_COLUMNS.index("M1")])))
         assert data[-1, 0] == pytest.approx(c["duration"], rel=1e-12)
         assert (out / c["figure"]).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

@@ -84,14 +84,19 @@ def on_paper_path(x, y, extended=False, amplitude=1.0, period=2.45, lead_in=0.5,
 
 
 def node_times(result, scheme: Scheme) -> np.ndarray:
-    """The interval boundaries, read off the solution grid (nodes plus each
-    scheme's points per interval, in order)."""
+    """The interval boundaries, read off the solution grid (the samples at rest
+    before and after the motion, then its nodes plus each scheme's points per
+    interval, in order), checked against ``result.node_times``."""
     t = result.histories["t"]
+    start, end = result.dwell
+    moving = t[(t >= start - 1e-12) & (t <= result.duration - end + 1e-9)]
+    assert t.size == moving.size + (start > 0) + (end > 0)
     per_interval = {"trapezoidal": 1, "hermite-simpson": 2}.get(scheme.family)
     if per_interval is None:
         per_interval = scheme.degree + (1 if scheme.family == "legendre" else 0)
-    assert t.size == N * per_interval + 1
-    return t[::per_interval]
+    assert moving.size == N * per_interval + 1
+    np.testing.assert_allclose(moving[::per_interval], result.node_times, rtol=0, atol=1e-9)
+    return moving[::per_interval]
 
 
 def collocation_points(result, scheme_name: str) -> tuple[np.ndarray, np.ndarray]:
@@ -144,20 +149,20 @@ def test_path_constraint(objective, layout, scheme):
         assert np.max(np.abs(np.hypot(h["x_H"] - h["x_A"], h["y_H"] - h["y_A"]) - d)) < TOL
 
 
-# With dp >= 0 imposed at the points only, the polynomials of p may run back
-# between them; where the points themselves are not bounded to [p_k, p_k+1],
-# the solution grid leaves the path: in the slow first interval on a slope the
-# min-torque optimum creeps back past p = 0 (radau-3 -2.3e-4 m, legendre-2
-# -7.3e-3 m at N = 30; -3.7e-5 m at N = 200). Hermite-Simpson's midpoints are
-# bounded (problem.py); bounding the Gauss points too raised the iterations
-# on the 72-instance robustness set (max 97 -> 156), so it is left open.
-GAUSS_CREEPS_BACK = pytest.mark.xfail(
-    strict=True, reason="Gauss points not bounded to their interval's p range: the min-torque "
-                        "optimum on a slope runs back past p = 0 in the first interval")
+# With dp >= 0 imposed at the points only, the polynomials of p could run back
+# between them, and the Gauss points are not bounded to [p_k, p_k+1]. Before the
+# min-torque problem could wait at rest (problem.py, ``dwell``), its optimum on a
+# slope crawled through the first interval instead, and there the Gauss points
+# ran back past p = 0 (radau-3 -2.3e-4 m, legendre-2 -7.3e-3 m at N = 30). Now
+# radau-3 stays on the path; legendre-2 (quadratic states) still runs back as it
+# sets off after the wait (-3.5e-3 / -7.0e-3 m at N = 30).
+LEGENDRE2_RUNS_BACK = pytest.mark.xfail(
+    strict=True, reason="legendre-2 points are not bounded to their interval's p range: "
+                        "setting off after the wait on a slope, the quadratic p runs back past 0")
 
 
 @pytest.mark.parametrize("objective, layout, scheme", [
-    pytest.param(o, lay, s, marks=GAUSS_CREEPS_BACK) if o == "min-torque" and s in ("radau-3", "legendre-2")
+    pytest.param(o, lay, s, marks=LEGENDRE2_RUNS_BACK) if (o, s) == ("min-torque", "legendre-2")
     else (o, lay, s) for o, lay, s in CASES])
 def test_solution_grid_stays_within_the_path(objective, layout, scheme):
     """On the solution grid p stays within [0, p_end] and never decreases (to

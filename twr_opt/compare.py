@@ -230,21 +230,22 @@ def paper_samples(case: CaseResult) -> dict[str, np.ndarray]:
 
 
 def node_times(profile: OptimalProfile, p_end: float) -> np.ndarray:
-    """Times (s) of the collocation interval boundaries of ``profile``, shape (N+1,).
-
-    The problem puts the boundaries at fixed ``p`` (``profile.p_nodes``), and
-    the solution grid holds them: each is read off the sample whose ``p`` is
-    the node's.
-    """
-    p, t = profile.histories["p"], profile.histories["t"]
-    nodes = profile.p_nodes
-    k = np.argmin(np.abs(p[None, :] - nodes[:, None]), axis=1)
-    miss = float(np.max(np.abs(p[k] - nodes)))
+    """Times (s) of the collocation interval boundaries of ``profile``, shape (N+1,),
+    checked against the solution grid: it holds each node's ``p`` at its time."""
+    out = np.asarray(profile.node_times, dtype=float)
+    t, p = profile.histories["t"], profile.histories["p"]
+    k = np.clip(np.searchsorted(t, out), 0, t.size - 1)
+    miss = float(np.max(np.abs(p[k] - profile.p_nodes)))
     if miss > 1e-6 * max(p_end, 1.0):
         raise ValueError(f"the solution grid does not hold the interval boundaries (off by {miss:.3g} in p)")
-    out = t[k].copy()
-    out[0], out[-1] = 0.0, profile.duration
     return out
+
+
+def segment_times(profile: OptimalProfile, p_end: float) -> np.ndarray:
+    """The node times with the waits at rest before and after the motion as
+    segments of their own: ``[0, t_0, ..., t_N, T]`` without empty ones."""
+    nodes = node_times(profile, p_end)
+    return np.r_[[0.0] if profile.dwell[0] else [], nodes, [profile.duration] if profile.dwell[1] else []]
 
 
 def _left_limits(t_nodes: np.ndarray, duration: float) -> np.ndarray:
@@ -258,7 +259,7 @@ def optimal_samples(profile: OptimalProfile, p_end: float, points: int = 8) -> d
     """The samples of an optimal profile (module notes), sorted by time."""
     if not profile.success:
         raise ValueError(f"no samples of a failed solve: {profile.message}")
-    t_nodes = node_times(profile, p_end)
+    t_nodes = segment_times(profile, p_end)
     h = np.diff(t_nodes)
     x, wx = np.polynomial.legendre.leggauss(points)
     t_gauss = (t_nodes[:-1, None] + 0.5 * (x[None, :] + 1.0) * h[:, None]).ravel()

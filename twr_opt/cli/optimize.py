@@ -261,6 +261,7 @@ def _case_record(outcome: CaseOutcome, csv: str | None, figure: str | None) -> d
             "peaks": pr.peaks, "overshoot": pr.overshoot.as_dict(),
             "energy_integral_N2m2s": _finite(pr.energy_integral),
             "model_error_Nm": _finite(pr.model_error), "limits": pr.limits,
+            "wait_s": {"start": float(pr.dwell[0]), "end": float(pr.dwell[1])},
             "figure": figure, "paper": _paper_record(outcome.paper)}
 
 
@@ -305,6 +306,7 @@ def format_comparison(outcomes: list[CaseOutcome]) -> str:
         ("status", lambda o: "ok" if o.profile.success else "FAILED"),
         ("objective", ok(lambda p: f"{p.objective:.6g}")),
         ("T [s]", ok(lambda p: f"{p.duration:.4f}")),
+        ("wait start/end [s]", ok(lambda p: f"{p.dwell[0]:.3f}/{p.dwell[1]:.3f}")),
         ("int M^2 dt [N^2 m^2 s]", ok(lambda p: f"{p.energy_integral:.5g}")),
         ("|M1| max [N m]", ok(lambda p: f"{p.peaks['M1']:.4f}")),
         ("|M2| max [N m]", ok(lambda p: f"{p.peaks['M2']:.4f}")),

@@ -12,6 +12,12 @@ nodes slide along the path as the speed profile changes; on a slope the
 min-torque optimum lingers where holding the robot is cheap, and IPOPT then
 needed hundreds of iterations or failed.)
 
+Min-torque may also wait at rest at either end of the path, for durations
+that are variables too (``dwell``; the wait costs the holding torques). On a
+slope the optimum does wait, seconds at the start where holding the robot is
+cheap; without the wait a grid fixed in ``p`` can only crawl through its first
+interval instead, and the objective converged at first order in ``N``.
+
 At the nodes the coefficients are numbers computed by the full model, so the
 trapezoidal scheme, whose points are the nodes, sees the dynamics exactly and
 its NLP is small and cheap. Points inside an interval (Hermite-Simpson,
@@ -45,8 +51,10 @@ __all__ = ["VelocityProfileProblem", "OBJECTIVES"]
 
 OBJECTIVES = ("min-torque", "min-time", "time-energy")
 
+# bound_relax_factor 0: IPOPT's default lets a bound slip by 1e-8, and an inactive
+# wait then ends a hair below zero, giving the motion time the problem does not have.
 IPOPT_DEFAULTS = {"print_level": 0, "sb": "yes", "tol": 1e-9, "acceptable_tol": 1e-6,
-                  "max_iter": 300, "mu_strategy": "adaptive"}
+                  "bound_relax_factor": 0.0, "max_iter": 300, "mu_strategy": "adaptive"}
 _WARM = {"warm_start_init_point": "yes", "warm_start_bound_push": 1e-9,
          "warm_start_bound_frac": 1e-9, "warm_start_slack_bound_push": 1e-9,
          "warm_start_slack_bound_frac": 1e-9, "warm_start_mult_bound_push": 1e-9,
@@ -131,12 +139,19 @@ class VelocityProfileProblem:
         self.p_weight = opti.parameter() if self.objective == "time-energy" else None
         # ---- variables: interval durations, states (p, dp/dt) and the control d2p/dt2
         h = self.h = opti.variable(1, N)
-        T = self.T = ca.sum2(h)
+        # Min-torque may wait at rest at the start and the end (where holding the robot
+        # is cheap, on a slope it does, for seconds): with the nodes at fixed p only
+        # a wait of its own represents that, not a crawl through the first interval.
+        self.dwell = opti.variable(2) if self.objective == "min-torque" else None
+        T = self.T = ca.sum2(h) + (ca.sum1(self.dwell) if self.dwell is not None else 0)
         x, u = ca.SX.sym("x", 2), ca.SX.sym("u", 1)
         ode = ca.Function("path_ode", [x, u], [ca.vertcat(x[1], u)], ["x", "u"], ["xdot"])
         col = self.collocation = Collocation(opti, self.scheme, N, ode, h)
         out = self._outputs(col.interval, col.fraction, col.x, col.u)
         self.effort = col.integral(out["M1"] ** 2 + out["M2"] ** 2)
+        if self.dwell is not None:
+            hold = self.model.at_nodes(self.p_node_model, np.array([0, N]), 0.0, 0.0, self.p_gamma)
+            self.effort = self.effort + ca.dot(self.dwell, (hold["M1"] ** 2 + hold["M2"] ** 2).T)
         torques_at_points = {"M1": out["M1"], "M2": out["M2"]}
         # Limits hold at the evaluation points and at the nodes they miss.
         extra = col.boundary_points()
@@ -179,6 +194,8 @@ class VelocityProfileProblem:
 
         self._lbx, self._ubx = np.full(opti.nx, -np.inf), np.full(opti.nx, np.inf)
         self._lbx[index(h)] = _H_MIN
+        if self.dwell is not None:
+            self._lbx[index(self.dwell)] = 0.0
         # The nodes' p as equal bounds: IPOPT takes fixed variables out of the problem.
         self._lbx[index(col.X[0, :])] = self._ubx[index(col.X[0, :])] = self.p_nodes
         if self.scheme.family == "hermite-simpson":
@@ -191,7 +208,7 @@ class VelocityProfileProblem:
             self._ubx[index(col.Xm[0, :])] = self.p_nodes[k + 1]
         self._pack = ca.Function("pack", [par for _, par in self._named_parameters()], [opti.p])
         extract = {"X": col.X, "U": col.U, "h": h, "T": T, "effort": self.effort, "f": opti.f,
-                   **torques_at_points}
+                   "dwell": self.dwell if self.dwell is not None else ca.DM.zeros(2), **torques_at_points}
         if self.scheme.family == "hermite-simpson":
             extract["Xm"] = col.Xm
         elif self.scheme.family != "trapezoidal":
@@ -454,23 +471,34 @@ class VelocityProfileProblem:
         col = self.collocation
         parts = self._unpack(x, pvec)
         h = parts["h"].ravel()
-        T = float(parts["T"].item())
         states = self._states(parts)
         gamma, params = values["gamma"], values["params"]
+        # The waits at rest (an inactive one ends a hair above its bound: none), and
+        # the node times of the motion between them.
+        dwell = np.asarray(parts["dwell"], dtype=float).ravel()
+        start, end = (float(w) if w > 1e-9 * float(parts["T"].item()) else 0.0 for w in dwell)
+        moving = float(h.sum())
+        T = start + moving + end
+        node_times = start + np.r_[0.0, np.cumsum(h)]
 
         def sampler(t):
-            xs, us = col.dense(states, t, h)
+            t = np.asarray(t, dtype=float)
+            xs, us = col.dense(states, t - start, h)  # clipped to the motion: at rest outside
+            slack = 1e-12 * T  # the point times and the node times round differently
+            at_rest = (t < start - slack) | (t > start + moving + slack)
+            xs[1, at_rest], us[0, at_rest] = 0.0, 0.0
             return motion_histories(self.dynamics, t, xs[0], xs[1], us[0], gamma, params)
 
-        grid = np.unique(np.r_[0.0, np.cumsum(h), col.point_times(h)])
+        points = start + col.point_times(h)
+        grid = np.unique(np.r_[[0.0] if start else [], node_times, points, [T] if end else []])
         histories = sampler(grid)
         # What the NLP's torques (interpolated coefficient functions) missed of the full model.
-        exact = sampler(col.point_times(h))
+        exact = sampler(points)
         model_error = float(max(np.max(np.abs(parts[k].ravel() - exact[k]))
                                 for k in ("M1", "M2")))
         # Dense check between the nodes: the limits where the NLP did not look.
         fine_t = np.unique(np.concatenate([np.linspace(a, a + hk, 21) for a, hk in
-                                           zip(np.r_[0.0, np.cumsum(h)[:-1]], h, strict=True)]))
+                                           zip(node_times[:-1], h, strict=True)]))
         fine = sampler(fine_t)
         friction = 0.0
         if self.has["friction"]:
@@ -488,7 +516,8 @@ class VelocityProfileProblem:
                               objective=objective, duration=T, gamma=gamma,
                               limits=self._limits_of(values), histories=histories,
                               overshoot=overshoot, energy_integral=float(parts["effort"].item()),
-                              model_error=model_error, p_nodes=self.p_nodes, _sampler=sampler)
+                              model_error=model_error, p_nodes=self.p_nodes, node_times=node_times,
+                              dwell=(start, end), _sampler=sampler)
 
 
 def _excess(h, keys, limit) -> float:

@@ -62,6 +62,11 @@ class OptimalProfile:
     p_nodes : ndarray (N+1,)
         The interval boundaries in ``p`` (fixed by the problem: evenly spaced
         within each path segment).
+    node_times : ndarray (N+1,)
+        When the motion passes them (s).
+    dwell : (float, float)
+        How long the robot waits at rest at the start and at the end (s),
+        part of ``duration`` (min-torque only; 0 otherwise).
     """
 
     success: bool
@@ -81,10 +86,13 @@ class OptimalProfile:
     energy_integral: float = float("nan")
     model_error: float = float("nan")
     p_nodes: np.ndarray | None = field(default=None, repr=False, compare=False)
+    node_times: np.ndarray | None = field(default=None, repr=False, compare=False)
+    dwell: tuple[float, float] = (0.0, 0.0)
     _sampler: object = field(default=None, repr=False, compare=False)
 
     def sample(self, t) -> dict[str, np.ndarray]:
-        """Every history column at the times ``t`` (s), from the collocation polynomials."""
+        """Every history column at the times ``t`` (s), from the collocation polynomials
+        (at rest during the waits, ``dwell``)."""
         if not self.success or self._sampler is None:
             raise ValueError(f"no solution to sample: {self.message}")
         return self._sampler(np.asarray(t, dtype=float))
