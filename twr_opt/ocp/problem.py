@@ -55,10 +55,14 @@ OBJECTIVES = ("min-torque", "min-time", "time-energy")
 # wait then ends a hair below zero, giving the motion time the problem does not have.
 IPOPT_DEFAULTS = {"print_level": 0, "sb": "yes", "tol": 1e-9, "acceptable_tol": 1e-6,
                   "bound_relax_factor": 0.0, "max_iter": 300, "mu_strategy": "adaptive"}
-_WARM = {"warm_start_init_point": "yes", "warm_start_bound_push": 1e-9,
-         "warm_start_bound_frac": 1e-9, "warm_start_slack_bound_push": 1e-9,
-         "warm_start_slack_bound_frac": 1e-9, "warm_start_mult_bound_push": 1e-9,
-         "mu_init": 1e-7}
+# Warm starts from the previous optimum: as it is (pushes 1e-9, barrier 1e-7) for
+# the time objectives; a little inside the bounds at a moderate barrier for
+# min-torque, where a small change of gamma moves the wait: 14 iterations the
+# first way, 4-5 the second (the time objectives: 2-3 against 4-6; bench_ocp.py).
+_WARM = {push: {"warm_start_init_point": "yes", "warm_start_bound_push": push,
+                "warm_start_bound_frac": push, "warm_start_slack_bound_push": push,
+                "warm_start_slack_bound_frac": push, "warm_start_mult_bound_push": push,
+                "mu_init": mu} for push, mu in ((1e-9, 1e-7), (1e-3, 1e-2))}
 # Degrees tried for the per-interval polynomials of the dynamics, and what they
 # must meet (PathModel.check, relative): degree 5 does at N = 200 on the paper's path.
 MODEL_DEGREES = range(4, 13)
@@ -286,7 +290,7 @@ class VelocityProfileProblem:
         options = dict(IPOPT_DEFAULTS) | (ipopt or {})
         args = {"p": pvec, "lbg": lbg, "ubg": ubg, "lbx": self._lbx, "ubx": self._ubx}
         if warm and self._last is not None:
-            solver = self._solver(options | _WARM)
+            solver = self._solver(options | _WARM[1e-3 if self.dwell is not None else 1e-9])
             args |= {"x0": self._last["x"], "lam_g0": self._last["lam_g"], "lam_x0": self._last["lam_x"]}
         else:
             solver = self._solver(options)
