@@ -147,6 +147,14 @@ def findings(comparison: Comparison) -> list[str]:
                    f"by {' / '.join(savings)} ({layouts}) against the paper's motion; its peak torque is "
                    f"{_pair(comparison, gamma, 'min-torque', 'peak_M1', '{:.3f}')} N m (M1) against "
                    f"{_pair(comparison, gamma, 'paper', 'peak_M1', '{:.3f}')} N m for the paper's motion.")
+        waits = [comparison.run(layout, gamma, "min-torque") for layout in settings.layouts]
+        waits = [(run.layout.value, run.optimal.dwell) for run in waits if run.success]
+        if any(sum(w) > 1e-2 for _, w in waits):
+            out.append(f"{g} the min-torque profile waits at rest before it moves: "
+                       + ", ".join(f"{name} {w[0]:.2f} s at the start and {w[1]:.2f} s at the end"
+                                   for name, w in waits)
+                       + " (holding the robot there costs less than spreading the motion over the "
+                         "whole time).")
         out.append(f"{g} the min-time profile (|M_i| ≤ {settings.torque_limit:g} N m, "
                    f"|dα_i| ≤ {settings.wheel_speed_limit:g} rad/s) takes "
                    f"{_pair(comparison, gamma, 'min-time', 'duration', '{:.3f}')} s ({layouts}) and needs "
@@ -189,8 +197,8 @@ def findings(comparison: Comparison) -> list[str]:
         value, run = max(jumps, key=lambda x: x[0])
         out.append(f"The torques of the min-torque profiles, smooth at the optimum, jump at the collocation "
                    f"interval boundaries by up to {value:.3g} N m ({run.layout.value}, "
-                   f"γ = {math.degrees(run.gamma):.4g}°; {settings.scheme} holds d²p/dt² constant over each "
-                   "interval): their peaks carry a discretisation error of that order, which more "
+                   f"γ = {math.degrees(run.gamma):.4g}°; {settings.scheme}'s states meet only in value "
+                   "there): their peaks carry a discretisation error of that order, which more "
                    "intervals shrink (--intervals).")
     mu = [(run.figures.friction_needed, run) for run in comparison.runs if run.success]
     if mu:
@@ -224,6 +232,7 @@ def _solver_record(run: ProfileRun) -> dict:
     if o.success:
         record |= {"objective": o.objective, "duration_s": o.duration,
                    "effort_solver_quadrature": o.energy_integral, "model_error_Nm": o.model_error,
+                   "wait_s": {"start": o.dwell[0], "end": o.dwell[1]},
                    "overshoot": o.overshoot.as_dict(), "samples": int(run.samples["t"].size),
                    "torque_jump_Nm": run.torque_jump}
     return record
@@ -353,14 +362,14 @@ def render_markdown(comparison: Comparison, figures: dict[str, dict], files: lis
                   f"*{info['caption']}* Data: {', '.join(f'`{d}`' for d in info['data'])}.", ""]
     lines += ["## Solver notes", "",
               "| layout | γ [deg] | profile | status | iterations | solve [ms] | start | objective | "
-              "∫(M1²+M2²)dt, solver's quadrature | model error [N m] |",
-              "|---|---|---|---|---:|---:|---|---:|---:|---:|"]
+              "∫(M1²+M2²)dt, solver's quadrature | model error [N m] | wait at start/end [s] |",
+              "|---|---|---|---|---:|---:|---|---:|---:|---:|---:|"]
     for run in comparison.runs:
         if run.optimal is None:
             continue
         o = run.optimal
-        numbers = (f"{o.objective:.6g} | {o.energy_integral:.6g} | {o.model_error:.2e}" if o.success
-                   else "- | - | -")
+        numbers = (f"{o.objective:.6g} | {o.energy_integral:.6g} | {o.model_error:.2e} | "
+                   f"{o.dwell[0]:.3f} / {o.dwell[1]:.3f}" if o.success else "- | - | - | -")
         lines.append(f"| {run.layout.value} | {math.degrees(run.gamma):.4g} | {run.profile} | {o.status} | "
                      f"{o.iterations} | {1e3 * o.solve_time:.0f} | {' then '.join(run.attempts)} | "
                      f"{numbers} |")
