@@ -295,6 +295,7 @@ def test_cli_invalid_vary_is_one_line_before_any_work(vary, tmp_path, monkeypatc
     (["--objective", "fastest"], "--objective must be one of"),
     (["--layout", "sideways"], "--layout must be"),
     (["--intervals", "1"], "--intervals must be at least 2"),
+    (["--intervals", "2"], "intervals must be at least the number of path segments (3)"),
     (["--torque-limit", "-1"], "--torque-limit must be a positive number"),
     (["--workers", "0"], "--workers must be at least 1"),
     (["--workers", "2", "--scheduler", "tcp://127.0.0.1:1"], "--workers applies to the embedded"),

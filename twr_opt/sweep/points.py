@@ -35,6 +35,7 @@ from dataclasses import dataclass, field
 
 from ..layout import Layout
 from ..ocp.collocation import DEFAULT_SCHEME, Scheme
+from ..ocp.path_model import path_nodes
 from ..ocp.problem import OBJECTIVES
 from ..params import PARAM_NAMES, RobotParams
 from ..path import paper_path
@@ -257,7 +258,8 @@ class SweepDefinition:
         for combo in itertools.product(*(s.values for s in path_specs)):
             geometry = {name: self.fixed[name] for name in PATH_FIELDS}
             geometry |= dict(zip((s.field for s in path_specs), combo, strict=True))
-            paper_path(**geometry)  # ValueError names the field
+            path = paper_path(**geometry)  # ValueError names the field
+            path_nodes(path.breakpoints, self.intervals)  # at least one interval per segment
 
     # ------------------------------------------------------------------ solving
     def structure_key(self, inputs: PointInputs) -> tuple:
