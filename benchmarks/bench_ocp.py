@@ -69,14 +69,19 @@ def min_torque(params: RobotParams, intervals: int, repeats: int, build_repeats:
     print(f"1. paper min-torque, N = {intervals}, T = {T:g} s, gamma = pi/24 "
           f"(medians of {repeats}; builds of {build_repeats})")
     print(f"   {'layout':<11} {'scheme':<12} {'build[s]':>8} {'cold[ms]':>9} {'iter':>5} "
-          f"{'warm dgamma[ms]':>15} {'iter':>5} {'warm dT[ms]':>11} {'iter':>5} {'objective':>11}")
+          f"{'warm dgamma[ms]':>15} {'iter':>5} {'warm dT[ms]':>11} {'iter':>5} {'objective':>11} "
+          f"{'cold call[ms]':>13}")
     for layout, scheme in itertools.product(Layout, dict.fromkeys((DEFAULT_SCHEME, "radau-3"))):
         dyn = PathDynamics(PathTracking(paper_path(), params, layout))
         builds = []
         for _ in range(build_repeats):
             problem = VelocityProfileProblem(dyn, "min-torque", scheme=scheme, intervals=intervals)
             builds.append(problem.build_time)
-        cold = [problem.solve(gamma=GAMMA, duration=T) for _ in range(repeats)]
+        cold, walls = [], []
+        for _ in range(repeats):
+            clock = time.perf_counter()
+            cold.append(problem.solve(gamma=GAMMA, duration=T))
+            walls.append(time.perf_counter() - clock)
         assert all(r.success for r in cold), [r.message for r in cold if not r.success]
         # Warm: alternate between two nearby values, so that every solve has work to do.
         warm_gamma, warm_T = [], []
@@ -94,9 +99,11 @@ def min_torque(params: RobotParams, intervals: int, repeats: int, build_repeats:
               (("cold", cold), ("gamma", warm_gamma), ("T", warm_T))}
         print(f"   {layout.value:<11} {scheme:<12} {median(builds):>8.2f} {ms['cold']:>9.0f} "
               f"{it['cold']:>5.0f} {ms['gamma']:>15.1f} {it['gamma']:>5.0f} {ms['T']:>11.1f} {it['T']:>5.0f} "
-              f"{cold[0].objective:>11.6f}")
+              f"{cold[0].objective:>11.6f} {median(walls) * 1e3:>13.0f}")
     print(f"   targets ({DEFAULT_SCHEME}, the default): cold < 100 ms, warm < 25 ms, < 100 iterations "
           "(dgamma: pi/24 <-> pi/24 + 0.01 rad; dT: 20 <-> 20.5 s)")
+    print("   cold/warm: IPOPT's solve (OptimalProfile.solve_time); cold call: the whole solve() a user "
+          "waits for, histories and dense check included")
 
 
 def robustness(params: RobotParams, intervals: int, scheme: str) -> None:

@@ -17,7 +17,7 @@ import casadi as ca
 import numpy as np
 
 from ..params import PARAM_NAMES
-from ..robot import model_functions
+from ..robot import MappedEvaluator, model_functions
 from ..tracking import PathTracking
 
 __all__ = ["PathDynamics", "ALONG_PATH_OUTPUTS"]
@@ -45,6 +45,7 @@ class PathDynamics:
         # others only the reported histories.
         self.splines = {name: ca.interpolant(name, "bspline", grid, getattr(self.profile, name))
                         for name in ("beta", "psi", "alpha1", "alpha2", "alpha3")}
+        self._evaluators: dict[bytes, MappedEvaluator] = {}
 
     @property
     def p_end(self) -> float:
@@ -117,7 +118,19 @@ class PathDynamics:
         by default the exact heading ``beta_of(p)``)."""
         p, dp, ddp = (np.atleast_1d(np.asarray(x, dtype=float)) for x in (p, dp, ddp))
         beta = self.beta_of(p) if beta is None else np.atleast_1d(np.asarray(beta, dtype=float))
-        n = p.size
-        out = self.function.map(n)(p[None], dp[None], ddp[None], beta[None], gamma, params)
+        out = self._evaluator(params)(("p", "dp", "ddp", "beta", "gamma"),
+                                      (p, dp, ddp, beta, float(gamma)))
         named = zip(ALONG_PATH_OUTPUTS, out, strict=True)
         return {"beta": beta} | {k: np.asarray(v).ravel() for k, v in named}
+
+    def _evaluator(self, params) -> MappedEvaluator:
+        """A zero-copy evaluator of ``bound_function(params)``, one per design (the
+        latest few kept): the buffer interface spares the DM conversions that cost
+        more than the evaluation, and it compiles to native code once much used."""
+        key = np.asarray(params, dtype=float).tobytes()
+        found = self._evaluators.get(key)
+        if found is None:
+            found = self._evaluators[key] = MappedEvaluator(self.bound_function(params))
+            if len(self._evaluators) > 8:
+                self._evaluators.pop(next(iter(self._evaluators)))
+        return found

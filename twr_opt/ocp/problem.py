@@ -485,25 +485,29 @@ class VelocityProfileProblem:
         T = start + moving + end
         node_times = start + np.r_[0.0, np.cumsum(h)]
 
-        def sampler(t):
-            t = np.asarray(t, dtype=float)
+        def motion(t):
+            """(p, dp, ddp) at the times t."""
             xs, us = col.dense(states, t - start, h)  # clipped to the motion: at rest outside
             slack = 1e-12 * T  # the point times and the node times round differently
             at_rest = (t < start - slack) | (t > start + moving + slack)
             xs[1, at_rest], us[0, at_rest] = 0.0, 0.0
-            return motion_histories(self.dynamics, t, xs[0], xs[1], us[0], gamma, params)
+            return xs[0], xs[1], us[0]
+
+        def sampler(t):
+            t = np.asarray(t, dtype=float)
+            return motion_histories(self.dynamics, t, *motion(t), gamma, params)
 
         points = start + col.point_times(h)
         grid = np.unique(np.r_[[0.0] if start else [], node_times, points, [T] if end else []])
         histories = sampler(grid)
         # What the NLP's torques (interpolated coefficient functions) missed of the full model.
-        exact = sampler(points)
-        model_error = float(max(np.max(np.abs(parts[k].ravel() - exact[k]))
+        at_points = np.clip(np.searchsorted(grid, points), 0, grid.size - 1)  # the grid holds them
+        model_error = float(max(np.max(np.abs(parts[k].ravel() - histories[k][at_points]))
                                 for k in ("M1", "M2")))
         # Dense check between the nodes: the limits where the NLP did not look.
         fine_t = np.unique(np.concatenate([np.linspace(a, a + hk, 21) for a, hk in
                                            zip(node_times[:-1], h, strict=True)]))
-        fine = sampler(fine_t)
+        fine = self.dynamics.evaluate(*motion(fine_t), gamma, params)  # the loads, not the geometry
         friction = 0.0
         if self.has["friction"]:
             friction = float(max(0.0, np.max(np.hypot(fine["lam1"], fine["lam2"])
