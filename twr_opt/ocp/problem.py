@@ -313,6 +313,7 @@ class VelocityProfileProblem:
         MODEL_TOLERANCE for the design at build (only schemes with points
         inside the intervals use them)."""
         params = self.params.vector()
+        polynomials = None
         for degree in MODEL_DEGREES:
             model = PathModel(self.dynamics, self.p_nodes, outputs, degree=degree)
             if not self._interior:
@@ -320,13 +321,11 @@ class VelocityProfileProblem:
             polynomials = model.polynomials(params)
             if model.check(params, polynomials) <= MODEL_TOLERANCE:
                 break
-        numbers = {"node_model": model.node_values(params)}
-        if self._interior:
-            numbers["model"] = polynomials
-        self._designs[params.tobytes()] = numbers
+        self.model = model
+        self._design_model(params, polynomials)  # the build design's, checked above: keep them
         return model
 
-    def _design_model(self, params: np.ndarray) -> dict:
+    def _design_model(self, params: np.ndarray, polynomials: np.ndarray | None = None) -> dict:
         """The path model's numbers for a design, computed once per design."""
         key = np.asarray(params, dtype=float).tobytes()
         if key not in self._designs:
@@ -334,7 +333,7 @@ class VelocityProfileProblem:
                 self._designs.pop(next(iter(self._designs)))
             numbers = {"node_model": self.model.node_values(params)}
             if self._interior:
-                numbers["model"] = self.model.polynomials(params)
+                numbers["model"] = self.model.polynomials(params) if polynomials is None else polynomials
             self._designs[key] = numbers
         return self._designs[key]
 
