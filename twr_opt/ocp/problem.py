@@ -444,8 +444,9 @@ class VelocityProfileProblem:
         if not np.all(np.isfinite(h)) or np.any(h <= 0):
             return "the solver stopped at an unusable iterate"
         col = self.collocation
-        t = col.point_times(h)
-        xs, us = col.dense(self._states(parts), t, h)
+        motion_t = col.point_times(h)
+        xs, us = col.dense(self._states(parts), motion_t, h)
+        t = motion_t + max(float(np.ravel(parts["dwell"])[0]), 0.0)  # after the wait at the start
         out = self.dynamics.evaluate(xs[0], xs[1], us[0], values["gamma"], values["params"])
         worst = []
         if self.has["torque"]:
