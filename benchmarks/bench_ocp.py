@@ -36,8 +36,8 @@ import numpy as np
 
 from twr_opt import Layout, RobotParams
 from twr_opt.ocp import DEFAULT_SCHEME, PathDynamics, Scheme, VelocityProfileProblem
-from twr_opt.path import paper_path
-from twr_opt.tracking import PathTracking
+from twr_opt.path.geometry import paper_path
+from twr_opt.path.tracking import PathTracking
 
 GAMMA = math.pi / 24
 T = 20.0

@@ -8,7 +8,7 @@
    the figures, as a user runs it (a fresh process; target < 10 s).
 
 The inverse dynamics is timed three ways: CasADi's virtual machine, the
-native sample loop (``twr_opt.native``, compiled with the shell's C compiler)
+native sample loop (``twr_opt.model.native``, compiled with the shell's C compiler)
 and ``Robot.inverse_dynamics`` as users call it (which switches to the native
 loop once an evaluator has seen ``MappedEvaluator.NATIVE_AFTER`` samples).
 
@@ -30,10 +30,10 @@ import time
 import numpy as np
 
 from twr_opt import Layout, Robot, RobotParams
-from twr_opt.inverse_kinematics import inverse_kinematics
-from twr_opt.path import paper_path
-from twr_opt.robot import MappedEvaluator
-from twr_opt.tracking import PathTracking
+from twr_opt.model.robot import MappedEvaluator
+from twr_opt.path.geometry import paper_path
+from twr_opt.path.inverse_kinematics import inverse_kinematics
+from twr_opt.path.tracking import PathTracking
 
 GAMMA = math.pi / 24
 

@@ -24,8 +24,8 @@ import sys
 
 import numpy as np
 
-from twr_opt.layout import Layout
-from twr_opt.params import RobotParams
+from twr_opt.model.layout import Layout
+from twr_opt.model.params import RobotParams
 from twr_opt.sweep import SweepDefinition, parse_vary, run_sweep
 
 

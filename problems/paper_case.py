@@ -21,13 +21,13 @@ import time
 import numpy as np
 
 from twr_opt import Layout, RobotParams
-from twr_opt.claims import crest_changes, straight_line_rates
-from twr_opt.inverse_kinematics import inverse_kinematics
-from twr_opt.output import write_results
-from twr_opt.paper_case import CaseResult, PaperResults, PaperSettings, check_propelling_claim
-from twr_opt.robot import Robot
-from twr_opt.round_trip import RoundTrip
-from twr_opt.tracking import PathTracking
+from twr_opt.model.robot import Robot
+from twr_opt.output.paper_files import write_results
+from twr_opt.paper.case import CaseResult, PaperResults, PaperSettings, check_propelling_claim
+from twr_opt.paper.claims import crest_changes, straight_line_rates
+from twr_opt.paper.round_trip import RoundTrip
+from twr_opt.path.inverse_kinematics import inverse_kinematics
+from twr_opt.path.tracking import PathTracking
 
 
 def main(argv: list[str] | None = None) -> int:

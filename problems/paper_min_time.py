@@ -34,12 +34,12 @@ import casadi as ca
 import numpy as np
 
 from twr_opt import Layout, RobotParams
-from twr_opt.inverse_kinematics import inverse_kinematics
 from twr_opt.ocp import Collocation, PathDynamics, VelocityProfileProblem
 from twr_opt.ocp.path_model import path_nodes
 from twr_opt.ocp.topp_reference import topp_min_time
-from twr_opt.path import paper_path
-from twr_opt.tracking import PathTracking
+from twr_opt.path.geometry import paper_path
+from twr_opt.path.inverse_kinematics import inverse_kinematics
+from twr_opt.path.tracking import PathTracking
 
 AGREE = 5e-5  # measured: <= 1e-5 at N = 30
 

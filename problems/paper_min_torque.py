@@ -37,12 +37,12 @@ import casadi as ca
 import numpy as np
 
 from twr_opt import Layout, RobotParams
-from twr_opt.inverse_kinematics import inverse_kinematics
 from twr_opt.ocp import Collocation, PathDynamics, VelocityProfileProblem
 from twr_opt.ocp.path_model import path_nodes
-from twr_opt.paper_case import integrate, run_case
-from twr_opt.path import paper_path
-from twr_opt.tracking import PathTracking
+from twr_opt.paper.case import integrate, run_case
+from twr_opt.path.geometry import paper_path
+from twr_opt.path.inverse_kinematics import inverse_kinematics
+from twr_opt.path.tracking import PathTracking
 
 AGREE = 5e-5  # measured: <= 1.2e-5 at N = 30
 

@@ -1,12 +1,12 @@
-"""The checks of the paper's statements (``twr_opt.claims``) on the paper's case."""
+"""The checks of the paper's statements (``twr_opt.paper.claims``) on the paper's case."""
 
 import math
 
 import pytest
 
 from twr_opt import Layout, RobotParams
-from twr_opt.claims import crest_changes, straight_line_rates
-from twr_opt.paper_case import PaperSettings, run_paper
+from twr_opt.paper.case import PaperSettings, run_paper
+from twr_opt.paper.claims import crest_changes, straight_line_rates
 
 
 @pytest.fixture(scope="module")
@@ -45,7 +45,7 @@ def test_rates_change_most_at_the_crests(results):
 
 
 def test_crest_positions():
-    from twr_opt.claims import crest_positions
+    from twr_opt.paper.claims import crest_positions
     case = run_paper(RobotParams.paper(), PaperSettings(samples=201, gammas=(0.0,),
                                                         layouts=("dragging",)), round_trip=False).cases[0]
     assert crest_positions(case) == pytest.approx([2.45 / 4, 3 * 2.45 / 4])

@@ -15,8 +15,8 @@ import pytest
 from twr_opt import RobotParams
 from twr_opt.cli import main
 from twr_opt.ocp import PathDynamics, VelocityProfileProblem
-from twr_opt.paper_case import CSV_COLUMNS, PaperSettings, run_case
-from twr_opt.tracking import PathTracking
+from twr_opt.paper.case import CSV_COLUMNS, PaperSettings, run_case
+from twr_opt.path.tracking import PathTracking
 
 FAST = ["--intervals", "20"]
 CASE_KEYS = {"layout", "gamma", "csv", "success", "status", "message", "objective", "duration",

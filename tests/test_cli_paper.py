@@ -8,10 +8,10 @@ import math
 import numpy as np
 import pytest
 
-from twr_opt import output
 from twr_opt.cli import main
 from twr_opt.cli.paper import parse_angle
-from twr_opt.paper_case import CSV_COLUMNS
+from twr_opt.output import paper_files as output
+from twr_opt.paper.case import CSV_COLUMNS
 
 EXPECTED_HEADER = ("t,p,x_A,y_A,x_H,y_H,beta,dbeta,ddbeta,psi,dpsi,alpha1,alpha2,alpha3,"
                    "dalpha1,dalpha2,dalpha3,v_A,dv_A,M1,M2,lam1,lam2,N1,N2")

@@ -19,12 +19,12 @@ import pytest
 
 from twr_opt import Layout, RobotParams
 from twr_opt.cli import main
-from twr_opt.compare import SAMPLE_COLUMNS, CompareSettings, figures_of, simpson_weights
 from twr_opt.ocp import PathDynamics, VelocityProfileProblem
-from twr_opt.paper_case import PaperSettings, integrate, run_paper
-from twr_opt.path import paper_path
-from twr_opt.plots import gamma_label
-from twr_opt.tracking import PathTracking
+from twr_opt.paper.case import PaperSettings, integrate, run_paper
+from twr_opt.path.geometry import paper_path
+from twr_opt.path.tracking import PathTracking
+from twr_opt.plots.paper import gamma_label
+from twr_opt.studies.comparison import SAMPLE_COLUMNS, CompareSettings, figures_of, simpson_weights
 
 QUICK = CompareSettings.quick()
 GAMMAS = (math.pi / 24, 0.0)

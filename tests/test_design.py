@@ -1,4 +1,4 @@
-"""Design studies (``twr_opt.design``): the parametric sweep against fixed-design solves,
+"""Design studies (``twr_opt.studies.design_studies``): the parametric sweep against fixed-design solves,
 and the shape a weighted-sum front must have."""
 
 import math
@@ -7,10 +7,10 @@ import numpy as np
 import pytest
 
 from twr_opt import Layout, RobotParams
-from twr_opt.design import l2_gamma_sweep, pareto_front
 from twr_opt.ocp import PathDynamics, VelocityProfileProblem
-from twr_opt.path import paper_path
-from twr_opt.tracking import PathTracking
+from twr_opt.path.geometry import paper_path
+from twr_opt.path.tracking import PathTracking
+from twr_opt.studies.design_studies import l2_gamma_sweep, pareto_front
 
 N = 20  # intervals: coarse, the comparison is at equal discretisation
 

@@ -1,4 +1,4 @@
-"""Tests of ``twr_opt.dynamics`` and ``Robot``: the AD-derived equations of motion.
+"""Tests of ``twr_opt.model.dynamics`` and ``Robot``: the AD-derived equations of motion.
 
 Every check compares the derived model with a reference built here, not with
 the implementation:
@@ -31,11 +31,11 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from twr_opt.kinematics import build_kinematics
-from twr_opt.layout import Layout
-from twr_opt.paper_equations import build_paper_residuals
-from twr_opt.params import RobotParams
-from twr_opt.robot import Robot, model_functions
+from twr_opt.model.kinematics import build_kinematics
+from twr_opt.model.layout import Layout
+from twr_opt.model.params import RobotParams
+from twr_opt.model.robot import Robot, model_functions
+from twr_opt.paper.equations import build_paper_residuals
 
 LAYOUTS = list(Layout)
 N = 300

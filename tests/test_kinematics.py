@@ -1,4 +1,4 @@
-"""Tests of ``twr_opt.kinematics``: the points and rates of eqs. (1)-(10).
+"""Tests of ``twr_opt.model.kinematics``: the points and rates of eqs. (1)-(10).
 
 References
 ----------
@@ -27,10 +27,10 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from twr_opt.kinematics import build_kinematics, wheel_spin_angles
-from twr_opt.layout import Layout
-from twr_opt.params import RobotParams
-from twr_opt.robot import Robot
+from twr_opt.model.kinematics import build_kinematics, wheel_spin_angles
+from twr_opt.model.layout import Layout
+from twr_opt.model.params import RobotParams
+from twr_opt.model.robot import Robot
 
 N = 300
 ATOL = 1e-12

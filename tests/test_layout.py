@@ -1,4 +1,4 @@
-"""Tests of ``twr_opt.layout.Layout``: parsing and the geometric signs.
+"""Tests of ``twr_opt.model.layout.Layout``: parsing and the geometric signs.
 
 References
 ----------
@@ -13,11 +13,11 @@ from __future__ import annotations
 
 import pytest
 
-from twr_opt.dynamics import build_dynamics
-from twr_opt.kinematics import build_kinematics
-from twr_opt.layout import Layout
-from twr_opt.params import RobotParams
-from twr_opt.robot import Robot
+from twr_opt.model.dynamics import build_dynamics
+from twr_opt.model.kinematics import build_kinematics
+from twr_opt.model.layout import Layout
+from twr_opt.model.params import RobotParams
+from twr_opt.model.robot import Robot
 
 
 @pytest.mark.parametrize("value, expected", [

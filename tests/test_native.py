@@ -1,4 +1,4 @@
-"""The optional native sample loop (twr_opt.native) against CasADi's virtual machine."""
+"""The optional native sample loop (twr_opt.model.native) against CasADi's virtual machine."""
 
 import shutil
 
@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from twr_opt import Layout, Robot, RobotParams
-from twr_opt.native import NativeUnavailable, compile_loop, native_allowed
-from twr_opt.robot import MappedEvaluator
+from twr_opt.model.native import NativeUnavailable, compile_loop, native_allowed
+from twr_opt.model.robot import MappedEvaluator
 
 needs_cc = pytest.mark.skipif(shutil.which("cc") is None, reason="no C compiler")
 

@@ -17,9 +17,9 @@ import pytest
 
 from twr_opt import Layout, RobotParams
 from twr_opt.ocp import PathDynamics, VelocityProfileProblem
-from twr_opt.paper_case import integrate, run_case
-from twr_opt.path import paper_path
-from twr_opt.tracking import PathTracking
+from twr_opt.paper.case import integrate, run_case
+from twr_opt.path.geometry import paper_path
+from twr_opt.path.tracking import PathTracking
 
 PARAMS = RobotParams.paper()
 T = 20.0

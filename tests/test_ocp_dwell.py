@@ -16,8 +16,8 @@ import pytest
 
 from twr_opt import RobotParams
 from twr_opt.ocp import PathDynamics, VelocityProfileProblem
-from twr_opt.path import Line, Path, paper_path
-from twr_opt.tracking import PathTracking
+from twr_opt.path.geometry import Line, Path, paper_path
+from twr_opt.path.tracking import PathTracking
 
 PARAMS = RobotParams.paper()
 GAMMA = math.pi / 24

@@ -32,8 +32,8 @@ import pytest
 
 from twr_opt import Layout, RobotParams
 from twr_opt.ocp import PathDynamics, VelocityProfileProblem
-from twr_opt.path import Line, Path
-from twr_opt.tracking import PathTracking
+from twr_opt.path.geometry import Line, Path
+from twr_opt.path.tracking import PathTracking
 
 PARAMS = RobotParams.paper()
 LENGTH, DURATION = 2.0, 3.0

@@ -14,8 +14,8 @@ import pytest
 from twr_opt import Layout, RobotParams
 from twr_opt.ocp import PathDynamics, VelocityProfileProblem
 from twr_opt.ocp.path_model import AFFINE_OUTPUTS, SPEED_OUTPUTS, PathModel, path_nodes
-from twr_opt.path import CircularArc, Line, Path, paper_path
-from twr_opt.tracking import PathTracking
+from twr_opt.path.geometry import CircularArc, Line, Path, paper_path
+from twr_opt.path.tracking import PathTracking
 
 PARAMS = RobotParams.paper()
 OUTPUTS = AFFINE_OUTPUTS + SPEED_OUTPUTS

@@ -18,8 +18,8 @@ import pytest
 
 from twr_opt import Layout, Robot, RobotParams
 from twr_opt.ocp import PathDynamics, Scheme, VelocityProfileProblem
-from twr_opt.path import paper_path
-from twr_opt.tracking import PathTracking
+from twr_opt.path.geometry import paper_path
+from twr_opt.path.tracking import PathTracking
 
 PARAMS = RobotParams.paper()
 GAMMA = math.pi / 24

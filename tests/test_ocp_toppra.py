@@ -20,8 +20,8 @@ import pytest
 from twr_opt import Layout, RobotParams
 from twr_opt.ocp import PathDynamics, VelocityProfileProblem
 from twr_opt.ocp.topp_reference import TOPP_INSTALL_HINT, topp_min_time
-from twr_opt.path import paper_path
-from twr_opt.tracking import PathTracking
+from twr_opt.path.geometry import paper_path
+from twr_opt.path.tracking import PathTracking
 
 pytest.importorskip("toppra")
 

@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 
 from twr_opt import Layout, RobotParams
-from twr_opt.output import case_csv_name, write_results
-from twr_opt.paper_case import (
+from twr_opt.output.paper_files import case_csv_name, write_results
+from twr_opt.paper.case import (
     CSV_COLUMNS,
     ClaimCheck,
     PaperSettings,
@@ -21,9 +21,9 @@ from twr_opt.paper_case import (
     run_case,
     run_paper,
 )
-from twr_opt.paper_equations import build_paper_residuals
-from twr_opt.round_trip import RoundTrip, distance_to_path
-from twr_opt.tracking import PathTracking
+from twr_opt.paper.equations import build_paper_residuals
+from twr_opt.paper.round_trip import RoundTrip, distance_to_path
+from twr_opt.path.tracking import PathTracking
 
 PARAMS = RobotParams.paper()
 SETTINGS = PaperSettings()  # the paper's case: both layouts, gamma = pi/24 and 0, 2001 samples

@@ -1,4 +1,4 @@
-"""Tests of ``twr_opt.params``: the paper's table, validation and N0 modes.
+"""Tests of ``twr_opt.model.params``: the paper's table, validation and N0 modes.
 
 References
 ----------
@@ -18,7 +18,7 @@ import math
 
 import pytest
 
-from twr_opt.params import PARAM_NAMES, RobotParams
+from twr_opt.model.params import PARAM_NAMES, RobotParams
 
 # The table (Noga, §6), with g = 9.81 for the gravity terms (MODEL.md).
 TABLE = dict(m1=1.5, m4=5.67, Ix1=0.00255, Iz1=0.0051, Iz4=0.154, N0=43.35, f1=0.01,

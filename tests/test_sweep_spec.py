@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from twr_opt.cli import main
-from twr_opt.layout import Layout
-from twr_opt.params import RobotParams
+from twr_opt.model.layout import Layout
+from twr_opt.model.params import RobotParams
 from twr_opt.sweep import SweepDefinition, SweepStore, parse_vary, read_rows
 from twr_opt.sweep.blocks import BlockDispatcher
 from twr_opt.sweep.spec import check_specs

@@ -4,9 +4,9 @@ After S. Noga, *Kinematics and dynamics of some selected two-wheeled mobile
 robots*. Conventions: ``MODEL.md`` and the README.
 """
 
-from .layout import Layout
-from .params import PARAM_NAMES, RobotParams
-from .robot import ForwardDynamics, InverseDynamics, Robot
+from .model.layout import Layout
+from .model.params import PARAM_NAMES, RobotParams
+from .model.robot import ForwardDynamics, InverseDynamics, Robot
 
 __all__ = ["Layout", "RobotParams", "PARAM_NAMES", "Robot", "InverseDynamics", "ForwardDynamics"]
 __version__ = "0.1.0"

@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-from ..audit import audit_layout
-from ..layout import Layout
+from ..model.layout import Layout
+from ..paper.audit import audit_layout
 from .common import add_params_option, load_params
 
 TOLERANCE = 1e-9

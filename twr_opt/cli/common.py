@@ -6,8 +6,8 @@ import argparse
 import math
 import re
 
-from ..layout import Layout
-from ..params import RobotParams
+from ..model.layout import Layout
+from ..model.params import RobotParams
 
 __all__ = ["add_params_option", "load_params", "parse_layouts", "parse_number", "parse_angle",
            "parse_integer", "path_option_specs", "NON_NEGATIVE_PATH_OPTIONS"]

@@ -12,11 +12,11 @@ from __future__ import annotations
 import sys
 import time
 
-from ..compare import CompareSettings, run_comparison
 from ..ocp import SCHEME_NAMES
-from ..output import check_out_dir
-from ..paper_case import check_feasible
-from ..report import format_table, write_report
+from ..output.paper_files import check_out_dir
+from ..output.report import format_table, write_report
+from ..paper.case import check_feasible
+from ..studies.comparison import CompareSettings, run_comparison
 from .common import add_params_option, load_params
 from .common import parse_integer as _integer
 from .common import parse_number as _number

@@ -8,7 +8,7 @@ figures, and it gives the default duration of the min-torque objective.
 
 As for ``twr-opt paper``: every option is checked before anything is
 computed, and the writing is all or nothing (a temporary directory moved into
-place, ``twr_opt.output``): an invalid option leaves ``--out`` as it was. A
+place, ``twr_opt.output.paper_files``): an invalid option leaves ``--out`` as it was. A
 failed solve is a *failed case* in ``summary.json`` (``success`` false, the
 solver's status and which limit binds where), never a CSV; the command then
 exits with 1 after writing everything else.
@@ -26,15 +26,15 @@ from functools import partial
 import numpy as np
 
 from .. import __version__
-from ..layout import Layout
+from ..model.layout import Layout
+from ..model.params import PARAM_NAMES, RobotParams
 from ..ocp import DEFAULT_SCHEME, OBJECTIVES, PathDynamics, Scheme, VelocityProfileProblem
 from ..ocp.result import OptimalProfile
-from ..output import check_out_dir, write_files
-from ..paper_case import CSV_COLUMNS, CaseResult, PaperSettings, check_feasible, integrate, run_layout
-from ..params import PARAM_NAMES, RobotParams
-from ..plots import gamma_label, save_figure
-from ..plots_optimal import optimal_figure, optimal_figure_name
-from ..tracking import PathTracking
+from ..output.paper_files import check_out_dir, write_files
+from ..paper.case import CSV_COLUMNS, CaseResult, PaperSettings, check_feasible, integrate, run_layout
+from ..path.tracking import PathTracking
+from ..plots.optimal import optimal_figure, optimal_figure_name
+from ..plots.paper import gamma_label, save_figure
 from .common import (
     NON_NEGATIVE_PATH_OPTIONS,
     add_params_option,

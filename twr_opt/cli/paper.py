@@ -2,7 +2,7 @@
 
 Every value is checked before anything is computed, everything is computed
 before anything is written, and the writing is all or nothing
-(``twr_opt.output``): an invalid option or a failure leaves ``--out`` as it was.
+(``twr_opt.output.paper_files``): an invalid option or a failure leaves ``--out`` as it was.
 """
 
 from __future__ import annotations
@@ -10,8 +10,8 @@ from __future__ import annotations
 import sys
 import time
 
-from ..output import check_out_dir, write_results
-from ..paper_case import PaperResults, PaperSettings, check_feasible, run_paper
+from ..output.paper_files import check_out_dir, write_results
+from ..paper.case import PaperResults, PaperSettings, check_feasible, run_paper
 from .common import (
     NON_NEGATIVE_PATH_OPTIONS,
     add_params_option,

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from ..params import PARAM_NAMES, RobotParams
+from ..model.params import PARAM_NAMES, RobotParams
 from .common import add_params_option, load_params
 
 

@@ -16,9 +16,9 @@ from functools import cached_property
 import casadi as ca
 import numpy as np
 
-from ..params import PARAM_NAMES
-from ..robot import MappedEvaluator, model_functions
-from ..tracking import PathTracking
+from ..model.params import PARAM_NAMES
+from ..model.robot import MappedEvaluator, model_functions
+from ..path.tracking import PathTracking
 
 __all__ = ["PathDynamics", "ALONG_PATH_OUTPUTS"]
 

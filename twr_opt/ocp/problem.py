@@ -39,8 +39,8 @@ from functools import cached_property
 import casadi as ca
 import numpy as np
 
-from ..inverse_kinematics import inverse_kinematics
-from ..params import RobotParams
+from ..model.params import RobotParams
+from ..path.inverse_kinematics import inverse_kinematics
 from .collocation import DEFAULT_SCHEME, Collocation, Scheme
 from .histories import motion_histories
 from .path_dynamics import PathDynamics

@@ -21,8 +21,8 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from ..layout import Layout
-from ..plots import save_figure
+from ..model.layout import Layout
+from ..plots.paper import save_figure
 from .points import SweepDefinition
 from .spec import FIELD_UNITS
 from .store import atomic_write

@@ -33,12 +33,12 @@ import json
 import math
 from dataclasses import dataclass, field
 
-from ..layout import Layout
+from ..model.layout import Layout
+from ..model.params import PARAM_NAMES, RobotParams
 from ..ocp.collocation import DEFAULT_SCHEME, Scheme
 from ..ocp.path_model import path_nodes
 from ..ocp.problem import OBJECTIVES
-from ..params import PARAM_NAMES, RobotParams
-from ..path import paper_path
+from ..path.geometry import paper_path
 from .spec import PATH_FIELDS, SWEEP_FIELDS, VarySpec, check_specs
 
 __all__ = ["SweepDefinition", "SweepPoint", "PointInputs", "FIXED_DEFAULTS", "INPUT_FIELDS",

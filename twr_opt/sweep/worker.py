@@ -29,8 +29,8 @@ from dataclasses import dataclass
 from datetime import UTC, datetime
 
 from ..ocp import PathDynamics, VelocityProfileProblem
-from ..path import paper_path
-from ..tracking import PathTracking
+from ..path.geometry import paper_path
+from ..path.tracking import PathTracking
 from .points import PointInputs, SweepDefinition, SweepPoint
 
 __all__ = ["solve_point", "clear_cache", "cache_info", "CACHE_SIZE"]

@@ -15,8 +15,8 @@ from dataclasses import dataclass, fields
 import casadi as ca
 import numpy as np
 
-from .motion import PhaseProfile
-from .symbols import e
+from ..model.symbols import e
+from .phases import PhaseProfile
 from .tracking import PathTracking
 
 __all__ = ["Trajectory", "inverse_kinematics", "KINEMATIC_COLUMNS"]

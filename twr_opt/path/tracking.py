@@ -16,11 +16,11 @@ from functools import cached_property
 import casadi as ca
 import numpy as np
 
-from .layout import Layout
-from .params import RobotParams
-from .path import Path
-from .robot import model_functions
-from .symbols import e, e_perp
+from ..model.layout import Layout
+from ..model.params import RobotParams
+from ..model.robot import model_functions
+from ..model.symbols import e, e_perp
+from .geometry import Path
 
 __all__ = ["PathTracking", "GeometryProfile"]
 

@@ -27,11 +27,11 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from .motion import PhaseProfile
-from .params import RobotParams
-from .path import Path
-from .robot import Robot
-from .tracking import PathTracking
+from ..model.params import RobotParams
+from ..model.robot import Robot
+from ..path.geometry import Path
+from ..path.phases import PhaseProfile
+from ..path.tracking import PathTracking
 
 __all__ = ["RoundTrip", "RoundTripResult", "distance_to_path"]
 

@@ -39,12 +39,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .layout import Layout
-from .ocp import OptimalProfile, PathDynamics, Scheme, VelocityProfileProblem
-from .ocp.histories import HISTORY_COLUMNS
-from .paper_case import CaseResult, PaperResults, PaperSettings, check_feasible, run_layout
-from .params import RobotParams
-from .tracking import PathTracking
+from ..model.layout import Layout
+from ..model.params import RobotParams
+from ..ocp import OptimalProfile, PathDynamics, Scheme, VelocityProfileProblem
+from ..ocp.histories import HISTORY_COLUMNS
+from ..paper.case import CaseResult, PaperResults, PaperSettings, check_feasible, run_layout
+from ..path.tracking import PathTracking
 
 __all__ = ["PROFILES", "LAYOUT_QUANTITIES", "SAMPLE_COLUMNS", "CompareSettings", "Figures", "ProfileRun",
            "Comparison", "figures_of", "simpson_weights", "paper_samples", "optimal_samples", "node_times",

@@ -13,8 +13,8 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from .claims import RATE_QUANTITIES, crest_positions, straight_line_rates
-from .paper_case import CaseResult
+from ..paper.case import CaseResult
+from ..paper.claims import RATE_QUANTITIES, crest_positions, straight_line_rates
 
 __all__ = ["straight_lines_figure", "crests_figure"]
 

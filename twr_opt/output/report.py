@@ -25,12 +25,12 @@ from pathlib import Path
 
 import numpy as np
 
-from . import __version__
-from .compare import LAYOUT_QUANTITIES, PROFILES, SAMPLE_COLUMNS, Comparison, ProfileRun
-from .output import write_files
-from .params import PARAM_NAMES, RobotParams
-from .plots import gamma_label, save_figure
-from .plots_compare import profiles_figure, profiles_figure_name, summary_figure
+from .. import __version__
+from ..model.params import PARAM_NAMES, RobotParams
+from ..plots.comparison import profiles_figure, profiles_figure_name, summary_figure
+from ..plots.paper import gamma_label, save_figure
+from ..studies.comparison import LAYOUT_QUANTITIES, PROFILES, SAMPLE_COLUMNS, Comparison, ProfileRun
+from .paper_files import write_files
 
 __all__ = ["TABLE_COLUMNS", "table_cells", "format_table", "markdown_table", "findings", "run_csv_name",
            "report_json", "render_markdown", "write_report", "CSV_FIELDS"]

@@ -15,14 +15,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .inverse_kinematics import KINEMATIC_COLUMNS, Trajectory, inverse_kinematics
-from .layout import Layout
-from .motion import PhaseProfile
-from .params import RobotParams
-from .path import Path, paper_path
-from .robot import InverseDynamics, Robot
+from ..model.layout import Layout
+from ..model.params import RobotParams
+from ..model.robot import InverseDynamics, Robot
+from ..path.geometry import Path, paper_path
+from ..path.inverse_kinematics import KINEMATIC_COLUMNS, Trajectory, inverse_kinematics
+from ..path.phases import PhaseProfile
+from ..path.tracking import PathTracking
 from .round_trip import RoundTrip, RoundTripResult
-from .tracking import PathTracking
 
 __all__ = ["PaperSettings", "CaseResult", "PaperResults", "ClaimCheck", "run_layout", "run_case",
            "run_paper", "check_feasible", "check_propelling_claim", "CSV_COLUMNS", "DYNAMIC_COLUMNS",

@@ -18,8 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .paper_case import CaseResult, ClaimCheck
-from .path import Line
+from ..path.geometry import Line
+from .case import CaseResult, ClaimCheck
 
 __all__ = ["StraightLineRates", "straight_line_rates", "CrestChanges", "crest_changes", "crest_positions",
            "RATE_QUANTITIES", "straight_lines_table", "crest_table", "claim_table"]

@@ -6,10 +6,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .layout import Layout
-from .paper_equations import build_paper_residuals
-from .params import RobotParams
-from .robot import Robot
+from ..model.layout import Layout
+from ..model.params import RobotParams
+from ..model.robot import Robot
+from .equations import build_paper_residuals
 
 __all__ = ["AuditResult", "audit_layout", "random_states"]
 

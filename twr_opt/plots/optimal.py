@@ -16,9 +16,9 @@ import math
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from .ocp.result import OptimalProfile
-from .paper_case import CaseResult
-from .plots import gamma_label
+from ..ocp.result import OptimalProfile
+from ..paper.case import CaseResult
+from .paper import gamma_label
 
 __all__ = ["optimal_figure", "optimal_figure_name"]
 

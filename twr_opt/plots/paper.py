@@ -19,8 +19,8 @@ from pathlib import Path as FilePath
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from .layout import Layout
-from .paper_case import CaseResult
+from ..model.layout import Layout
+from ..paper.case import CaseResult
 
 __all__ = ["wheels_figure", "chassis_figure", "dynamics_figure", "overlay_figure", "figure_set",
            "save_figure", "gamma_label"]

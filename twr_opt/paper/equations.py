@@ -11,9 +11,9 @@ from __future__ import annotations
 
 import casadi as ca
 
-from .dynamics import wheel_loads
-from .layout import Layout
-from .symbols import param_symbols
+from ..model.dynamics import wheel_loads
+from ..model.layout import Layout
+from ..model.symbols import param_symbols
 
 __all__ = ["build_paper_residuals"]
 

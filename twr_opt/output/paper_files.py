@@ -22,10 +22,10 @@ from pathlib import Path
 
 import numpy as np
 
-from . import __version__
-from .paper_case import CSV_COLUMNS, CaseResult, PaperResults
-from .params import PARAM_NAMES
-from .plots import figure_set, gamma_label, save_figure
+from .. import __version__
+from ..model.params import PARAM_NAMES
+from ..paper.case import CSV_COLUMNS, CaseResult, PaperResults
+from ..plots.paper import figure_set, gamma_label, save_figure
 
 __all__ = ["case_csv_name", "summary_dict", "write_case_csv", "write_results", "check_out_dir",
            "write_files"]

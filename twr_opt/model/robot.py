@@ -53,7 +53,7 @@ class MappedEvaluator:
     the evaluation itself). Maps are cached per sample count.
 
     ``native``: ``"auto"`` compiles the function to a native sample loop
-    (``twr_opt.native``: same results, ~10x faster) once this evaluator has
+    (``twr_opt.model.native``: same results, ~10x faster) once this evaluator has
     seen ``NATIVE_AFTER`` samples in all, so that the compile time (~0.15 s,
     once per function and parameter set; cached on disk) is only paid where
     it is won back; ``True`` compiles at the first call; ``False`` never.

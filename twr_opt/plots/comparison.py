@@ -15,9 +15,9 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from .compare import PROFILES, Comparison
-from .layout import Layout
-from .plots import gamma_label
+from ..model.layout import Layout
+from ..studies.comparison import PROFILES, Comparison
+from .paper import gamma_label
 
 __all__ = ["PROFILE_COLOURS", "LAYOUT_COLOURS", "profiles_figure", "summary_figure", "pareto_figure",
            "sweep_figure", "speed_figure", "profiles_figure_name", "SUMMARY_QUANTITIES"]

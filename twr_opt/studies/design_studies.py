@@ -17,12 +17,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .compare import figures_of, optimal_samples
-from .layout import Layout
-from .ocp import DEFAULT_SCHEME, OptimalProfile, PathDynamics, VelocityProfileProblem
-from .params import RobotParams
-from .path import Path, paper_path
-from .tracking import PathTracking
+from ..model.layout import Layout
+from ..model.params import RobotParams
+from ..ocp import DEFAULT_SCHEME, OptimalProfile, PathDynamics, VelocityProfileProblem
+from ..path.geometry import Path, paper_path
+from ..path.tracking import PathTracking
+from .comparison import figures_of, optimal_samples
 
 __all__ = ["DesignPoint", "DesignSweep", "l2_gamma_sweep", "ParetoFront", "pareto_front"]
 

@@ -1,0 +1,1 @@
+"""Files: all-or-nothing writing, the paper's case files, the comparison report."""
