@@ -1,4 +1,4 @@
-"""Benchmark of the optimal velocity profiles (issue 4): prints its figures, medians of repeats.
+"""Benchmark of the optimal velocity profiles: prints its figures, medians of repeats.
 
 1. *Paper min-torque*, N = 200 (paper path and parameters, d = l5,
    T = 20 s, gamma = pi/24), each layout, the default scheme (trapezoidal)

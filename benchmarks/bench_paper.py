@@ -1,4 +1,4 @@
-"""Benchmark of the paper's case (issue 3): prints figures, medians of repeats.
+"""Benchmark of the paper's case: prints figures, medians of repeats.
 
 1. One inverse-dynamics evaluation over a 4000-sample run of the paper's case
    (``Robot.inverse_dynamics``, one mapped call; target < 5 ms).

@@ -1,4 +1,4 @@
-"""Benchmark of sweeps (issue 5): points per second, distributed against serial.
+"""Benchmark of sweeps: points per second, distributed against serial.
 
 One grid (both layouts x ``l2`` x ``gamma = 0, pi/24``, min-torque by
 default) solved three ways:

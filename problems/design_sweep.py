@@ -44,7 +44,7 @@ def main(argv: list[str] | None = None) -> int:
 
     # ------------------------------------------------------------------ model
     # Both layouts on the paper's path, the tracked point H at d = l5 = 0.27 m ahead of A
-    # (MODEL.md): beta(p) is fixed by the geometry, the torques are
+    # (docs/conventions.md): beta(p) is fixed by the geometry, the torques are
     # M = a(p) ddp + b(p) dp^2 + c(p) with the design as a parameter of the NLP.
     layouts = tuple(Layout)
 

@@ -66,7 +66,7 @@ def main(argv: list[str] | None = None) -> int:
     # H on the path is checked after the round trip below.
 
     # ------------------------------------------------------------------ boundary conditions
-    # At rest at both ends; beta(0) = path heading, psi(0) = 0 (MODEL.md).
+    # At rest at both ends; beta(0) = path heading, psi(0) = 0 (docs/conventions.md).
     for layout, (trajectory, _) in motions.items():
         at_rest = trajectory.v_A[0] == 0.0 and abs(trajectory.v_A[-1]) < 1e-12
         aligned = abs(trajectory.beta[0] - trackings[layout].initial_heading) < 1e-15

@@ -1,4 +1,4 @@
-"""Paper min-time (issue 4): the fastest rest-to-rest run along the paper's path.
+"""Paper min-time: the fastest rest-to-rest run along the paper's path.
 
 The tracked point H (d = l5 = 0.27 m ahead of the axle midpoint A) moves from
 rest to rest along the paper's path; find the motion of least duration T with

@@ -1,4 +1,4 @@
-"""Paper min-torque (issue 4): the least-effort speed profile along the paper's path.
+"""Paper min-torque: the least-effort speed profile along the paper's path.
 
 The tracked point H (d = l5 = 0.27 m ahead of the axle midpoint A) moves from
 rest to rest along the paper's path (a tangent line, one period of

@@ -1,7 +1,7 @@
 """twr_opt: kinematics, dynamics and optimal motion of two-wheeled mobile robots.
 
 After S. Noga, *Kinematics and dynamics of some selected two-wheeled mobile
-robots*. Conventions: ``MODEL.md`` and the README.
+robots*. Conventions: ``docs/conventions.md`` and the README.
 """
 
 from .model.layout import Layout

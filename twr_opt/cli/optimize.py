@@ -1,4 +1,4 @@
-"""``twr-opt optimize``: optimal velocity profiles along the path (issue 4).
+"""``twr-opt optimize``: optimal velocity profiles along the path.
 
 For each layout one ``VelocityProfileProblem`` is built and solved for every
 inclination, each solve warm from the one before (a warm solve that fails is

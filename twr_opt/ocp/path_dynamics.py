@@ -3,7 +3,7 @@
 With the configuration along the path fixed by the geometry (``tracking.py``),
 every quantity of the inverse dynamics is a function of the path parameter
 and its first two time derivatives; the torques take the form
-``M = a(p) ddp + b(p) dp^2 + c(p)`` (MODEL.md). The heading ``beta(p)`` is
+``M = a(p) ddp + b(p) dp^2 + c(p)`` (docs/conventions.md). The heading ``beta(p)`` is
 integrated once at tight tolerance and held as a B-spline; its derivatives
 come from the exact tracking law evaluated on it, not from the spline.
 This module knows nothing of collocation.
@@ -90,7 +90,7 @@ class PathDynamics:
 
     @cached_property
     def heading_rate(self) -> ca.Function:
-        """``heading_rate(p, beta) -> dbeta_dp``: the tracking law (MODEL.md), SX."""
+        """``heading_rate(p, beta) -> dbeta_dp``: the tracking law (docs/conventions.md), SX."""
         p, beta = ca.SX.sym("p"), ca.SX.sym("beta")
         return ca.Function("heading_rate", [p, beta], [self._geometry(p, beta)[0]],
                            ["p", "beta"], ["dbeta_dp"])

@@ -6,7 +6,7 @@ Along a fixed path every output of the inverse dynamics is affine in
     Y(p) = A(p) ddp + B(p) dp^2 + Cc(p) cos(gamma) + Cs(p) sin(gamma)
 
 for the torques, multipliers and wheel loads, and ``dalpha_i = D_i(p) dp``
-for the wheel speeds (MODEL.md: ``beta(p)`` is fixed by the geometry, gravity
+for the wheel speeds (docs/conventions.md: ``beta(p)`` is fixed by the geometry, gravity
 enters through ``g sin(gamma)`` in the plane and ``g cos(gamma)`` across it).
 The coefficient functions depend on the path and the design only, so they are
 computed once, outside the NLP, by the full model; inside the NLP each

@@ -2,7 +2,7 @@
 
 Formulation. The state is ``(p, dp/dt)``, the control ``d2p/dt2``. The
 heading is not a state: following the path with ``H`` fixes ``beta(p)`` by
-the geometry (MODEL.md), so every output of the inverse dynamics is
+the geometry (docs/conventions.md), so every output of the inverse dynamics is
 ``A(p) ddp + B(p) dp^2 + Cc(p) cos(gamma) + Cs(p) sin(gamma)`` with
 coefficient functions of the path and the design only (``path_model.py``).
 The interval boundaries sit at fixed values of ``p``, evenly spaced within

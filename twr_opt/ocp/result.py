@@ -1,4 +1,4 @@
-"""Result of an optimal velocity profile (STYLE.md #4)."""
+"""Result of an optimal velocity profile."""
 
 from __future__ import annotations
 

@@ -3,7 +3,7 @@
 TOPP-RA (Pham and Pham, 2018; the ``toppra`` package, a test-only
 dependency) finds the time-optimal parameterisation of a fixed path under
 constraints of the second-order form ``a(s) sdd + b(s) sd^2 + c(s) = w``,
-``F w <= g``. Our robot on its path is exactly that (MODEL.md): the path is
+``F w <= g``. Our robot on its path is exactly that (docs/conventions.md): the path is
 a one-dimensional "joint" ``q = p`` (the identity, ``q' = 1``, ``q'' = 0``),
 the inverse dynamics ``inv_dyn(q, qd, qdd) -> (M1, M2)`` is
 ``PathDynamics.function`` at ``(p, dp, ddp)`` with the exact heading

@@ -37,7 +37,7 @@ Progress = Callable[[str], None]
 
 @dataclass(frozen=True)
 class PaperSettings:
-    """Settings of the paper's case (§6; defaults from MODEL.md).
+    """Settings of the paper's case (§6; defaults from docs/conventions.md).
 
     Parameters
     ----------

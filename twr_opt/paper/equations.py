@@ -2,7 +2,7 @@
 
 They exist to audit the derived model (``dynamics.py``), never as the model.
 Typed as printed, with the misprint of eq. (19), third line, read as
-``N2 f2`` (MODEL.md). They hold for the symmetric robot only
+``N2 f2`` (docs/conventions.md). They hold for the symmetric robot only
 (``m1 = m2``, ``Iz1 = Iz2``, ``Ix1 = Ix2``, ``f1 = f2``). The first two lines
 define ``lambda1, lambda2``; the fourth has the multipliers eliminated.
 """

@@ -11,7 +11,7 @@ path are compared:
   ``|M_i| <= 2 N m`` and ``|dalpha_i| <= 15 rad/s``.
 
 One optimisation problem is built per layout and objective and re-solved warm
-across the inclinations (STYLE.md #5).
+across the inclinations.
 
 Every figure of merit is computed in one place (``figures_of``) and the same
 way for all three, from their time histories: *samples*, a dict of arrays of
@@ -124,7 +124,7 @@ class CompareSettings:
         return cls(**({"intervals": 40, "samples": 501, "round_trip": False} | changes))
 
     def paper_settings(self) -> PaperSettings:
-        """The paper's case (MODEL.md defaults) on this grid, layouts and inclinations."""
+        """The paper's case (defaults of docs/conventions.md) on this grid, layouts and inclinations."""
         return PaperSettings(samples=self.samples, layouts=self.layouts, gammas=self.gammas)
 
     def describe(self) -> dict:
