@@ -34,7 +34,7 @@ import casadi as ca
 import numpy as np
 
 from twr_opt import Layout, RobotParams
-from twr_opt.ocp import Collocation, PathDynamics, VelocityProfileProblem
+from twr_opt.ocp import PathDynamics, VelocityProfileProblem, make_collocation
 from twr_opt.ocp.path_model import path_nodes
 from twr_opt.ocp.topp_reference import topp_min_time
 from twr_opt.path.geometry import paper_path
@@ -46,7 +46,7 @@ AGREE = 5e-5  # measured: <= 1e-5 at N = 30
 
 def stretched(paper, s: float):
     """The paper's profile slowed down by ``s`` (time t/s, speed s dp, acceleration s^2 ddp)
-    as functions of time for ``Collocation.set_initial``: states (3, n), control (1, n)."""
+    as functions of time for ``make_collocation(...).set_initial``: states (3, n), control (1, n)."""
     t = paper.t / s
 
     def states(tq):
@@ -89,7 +89,7 @@ def main(argv: list[str] | None = None) -> int:
         opti = ca.Opti()
         gamma = opti.parameter()
         h = opti.variable(1, N)  # interval durations (s)
-        col = Collocation(opti, args.scheme, N, ode, h)
+        col = make_collocation(opti, args.scheme, N, ode, h)
         T = ca.sum2(h)
 
         # -------------------------------------------------------------- objective

@@ -37,7 +37,7 @@ import casadi as ca
 import numpy as np
 
 from twr_opt import Layout, RobotParams
-from twr_opt.ocp import Collocation, PathDynamics, VelocityProfileProblem
+from twr_opt.ocp import PathDynamics, VelocityProfileProblem, make_collocation
 from twr_opt.ocp.path_model import path_nodes
 from twr_opt.paper.case import integrate, run_case
 from twr_opt.path.geometry import paper_path
@@ -49,7 +49,7 @@ AGREE = 5e-5  # measured: <= 1.2e-5 at N = 30
 
 def stretched(paper, s: float):
     """The paper's profile slowed down by ``s`` (time t/s, speed s dp, acceleration s^2 ddp)
-    as functions of time for ``Collocation.set_initial``: states (3, n), control (1, n)."""
+    as functions of time for ``make_collocation(...).set_initial``: states (3, n), control (1, n)."""
     t = paper.t / s
 
     def states(tq):
@@ -93,7 +93,7 @@ def main(argv: list[str] | None = None) -> int:
         gamma = opti.parameter()
         h = opti.variable(1, N)  # interval durations (s)
         wait = opti.variable(2)  # at rest at the start and at the end (s)
-        col = Collocation(opti, args.scheme, N, ode, h)  # states X (3, N+1) and points, controls U
+        col = make_collocation(opti, args.scheme, N, ode, h)  # states X (3, N+1) and points, controls U
 
         # -------------------------------------------------------------- objective
         M = along.map(col.n_points)(col.x[0, :], col.x[1, :], col.u[0, :], col.x[2, :], gamma)

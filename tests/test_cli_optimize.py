@@ -117,7 +117,7 @@ def test_time_objectives(tmp_path, objective, extra):
     assert np.max(torque) <= 2.0 + 1e-6  # on the solution grid, where the NLP imposes it
     if objective == "time-energy":
         assert summary["limits"]["weight"] == 0.1
-        assert case["objective"] == pytest.approx(case["duration"] + 0.1 * case["energy_integral_N2m2s"])
+        assert case["objective"] == pytest.approx(case["duration"] + 0.1 * case["effort_N2m2s"])
 
 
 def test_failed_cases_are_written_as_failures(tmp_path):

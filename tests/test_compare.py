@@ -199,7 +199,7 @@ def test_optimal_rows_equal_independent_solves(report, independent):
         assert row["objective"] == pytest.approx(result.objective, rel=1e-6)
         assert row["duration"] == pytest.approx(result.duration, rel=1e-6)
         # The effort from the histories against the solver's own quadrature of it.
-        assert row["effort"] == pytest.approx(result.energy_integral, rel=1e-4)
+        assert row["effort"] == pytest.approx(result.effort, rel=1e-4)
         assert row["saving"] == pytest.approx(1 - row["effort"] / reference["effort"], rel=1e-12)
         # The work of the drives is fixed by the path (loads depend on the position only).
         assert row["energy"] == pytest.approx(paper.case(layout, gamma).energy, rel=1e-5)

@@ -64,7 +64,7 @@ def test_the_wait_is_in_the_histories():
     fine = np.linspace(0.0, result.duration, 200001)
     s = result.sample(fine)
     dense = np.trapezoid(s["M1"] ** 2 + s["M2"] ** 2, fine)
-    assert dense == pytest.approx(result.energy_integral, rel=2e-3)  # trapezoidal scheme at N = 60
+    assert dense == pytest.approx(result.effort, rel=2e-3)  # trapezoidal scheme at N = 60
 
 
 def test_no_wait_where_moving_all_along_is_cheaper():
@@ -81,4 +81,4 @@ def test_no_wait_where_moving_all_along_is_cheaper():
 def test_the_time_objectives_never_wait():
     problem = VelocityProfileProblem(dynamics("dragging"), "min-time", intervals=40)
     result = problem.solve(gamma=GAMMA, torque_limit=2.0, wheel_speed_limit=15.0)
-    assert result.success and result.dwell == (0.0, 0.0) and problem.dwell is None
+    assert result.success and result.dwell == (0.0, 0.0) and problem.nlp.dwell is None

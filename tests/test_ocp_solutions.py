@@ -244,7 +244,7 @@ def test_boundary_conditions_and_limits(objective, layout, scheme):
         np.testing.assert_allclose(np.diff(inside), (b - a) / (inside.size - 1), rtol=1e-12)
     if objective == "min-torque":
         assert result.duration == pytest.approx(20.0, rel=1e-9)
-        assert result.objective == pytest.approx(result.energy_integral, rel=1e-12)
+        assert result.objective == pytest.approx(result.effort, rel=1e-12)
         return
     # The limits hold where the NLP imposes them, the collocation points (IPOPT
     # relaxes bounds by 1e-8 relative; INSIDE moves a point by < 1e-8). Elsewhere
@@ -257,5 +257,5 @@ def test_boundary_conditions_and_limits(objective, layout, scheme):
     assert np.max(speed) <= 15.0 * (1 + 1e-8) + 1e-7
     assert max(np.max(torque) / 2.0, np.max(speed) / 15.0) > 1 - 1e-6  # a limit binds
     assert result.overshoot.torque >= 0 and result.overshoot.wheel_speed >= 0
-    expected = result.duration + (0.1 * result.energy_integral if objective == "time-energy" else 0)
+    expected = result.duration + (0.1 * result.effort if objective == "time-energy" else 0)
     assert result.objective == pytest.approx(expected, rel=1e-9)

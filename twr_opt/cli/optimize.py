@@ -217,9 +217,8 @@ def solve_layout(params: RobotParams, layout: Layout, settings: OptimizeSettings
     dynamics = PathDynamics(tracking)
     problem = VelocityProfileProblem(dynamics, settings.objective, scheme=settings.scheme,
                                      intervals=settings.intervals,
-                                     torque_limit=settings.torque_limit is not None,
-                                     wheel_speed_limit=settings.wheel_speed_limit is not None,
-                                     friction=settings.friction is not None)
+                                     limits=[name for name, value in settings.limits().items()
+                                             if value is not None and name != "weight"])
     progress(f"{layout.value}: {settings.objective}, {settings.scheme}, N = {settings.intervals} "
              f"built in {problem.build_time:.2f} s")
     values = {"torque_limit": settings.torque_limit, "wheel_speed_limit": settings.wheel_speed_limit,
@@ -259,7 +258,7 @@ def _case_record(outcome: CaseOutcome, csv: str | None, figure: str | None) -> d
             "objective": _finite(pr.objective), "duration": _finite(pr.duration),
             "iterations": int(pr.iterations), "solve_time_s": float(pr.solve_time), "start": outcome.start,
             "peaks": pr.peaks, "overshoot": pr.overshoot.as_dict(),
-            "energy_integral_N2m2s": _finite(pr.energy_integral),
+            "effort_N2m2s": _finite(pr.effort),
             "model_error_Nm": _finite(pr.model_error), "limits": pr.limits,
             "wait_s": {"start": float(pr.dwell[0]), "end": float(pr.dwell[1])},
             "figure": figure, "paper": _paper_record(outcome.paper)}
@@ -307,7 +306,7 @@ def format_comparison(outcomes: list[CaseOutcome]) -> str:
         ("objective", ok(lambda p: f"{p.objective:.6g}")),
         ("T [s]", ok(lambda p: f"{p.duration:.4f}")),
         ("wait start/end [s]", ok(lambda p: f"{p.dwell[0]:.3f}/{p.dwell[1]:.3f}")),
-        ("int M^2 dt [N^2 m^2 s]", ok(lambda p: f"{p.energy_integral:.5g}")),
+        ("int M^2 dt [N^2 m^2 s]", ok(lambda p: f"{p.effort:.5g}")),
         ("|M1| max [N m]", ok(lambda p: f"{p.peaks['M1']:.4f}")),
         ("|M2| max [N m]", ok(lambda p: f"{p.peaks['M2']:.4f}")),
         ("|lam| max [N]", ok(lambda p: f"{max(p.peaks['lam1'], p.peaks['lam2']):.4f}")),

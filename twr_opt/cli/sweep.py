@@ -14,7 +14,7 @@ import math
 import sys
 
 from ..ocp.collocation import DEFAULT_SCHEME, SCHEME_NAMES
-from ..ocp.problem import OBJECTIVES
+from ..ocp.spec import OBJECTIVES
 from ..sweep.points import SweepDefinition
 from ..sweep.progress import format_duration
 from ..sweep.runner import require_dask, run_sweep

@@ -1,4 +1,4 @@
-"""Result of an optimal velocity profile."""
+"""Result of an optimal velocity profile: success, status, named arrays, a sampler."""
 
 from __future__ import annotations
 
@@ -53,8 +53,8 @@ class OptimalProfile:
         The paper's CSV columns on the solution grid (nodes and collocation
         points); empty on failure.
     overshoot : Overshoot
-    energy_integral : float
-        ``int (M1^2 + M2^2) dt`` (N^2 m^2 s).
+    effort : float
+        ``int (M1^2 + M2^2) dt`` (N^2 m^2 s), by the scheme's quadrature.
     model_error : float
         Largest difference (N m) between the torques the NLP saw (its
         polynomial coefficient functions, ``path_model.py``) and the full
@@ -67,6 +67,9 @@ class OptimalProfile:
     dwell : (float, float)
         How long the robot waits at rest at the start and at the end (s),
         part of ``duration`` (min-torque only; 0 otherwise).
+    start : str
+        How the solve started: ``"cold"``, ``"warm"`` or ``"warm then cold"``
+        (a warm start that failed, repeated cold).
     """
 
     success: bool
@@ -83,11 +86,12 @@ class OptimalProfile:
     limits: dict = field(default_factory=dict)
     histories: dict = field(default_factory=dict, repr=False)
     overshoot: Overshoot = field(default_factory=Overshoot)
-    energy_integral: float = float("nan")
+    effort: float = float("nan")
     model_error: float = float("nan")
     p_nodes: np.ndarray | None = field(default=None, repr=False, compare=False)
     node_times: np.ndarray | None = field(default=None, repr=False, compare=False)
     dwell: tuple[float, float] = (0.0, 0.0)
+    start: str = "cold"
     _sampler: object = field(default=None, repr=False, compare=False)
 
     def sample(self, t) -> dict[str, np.ndarray]:

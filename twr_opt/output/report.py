@@ -231,7 +231,7 @@ def _solver_record(run: ProfileRun) -> dict:
               "solve_time_s": o.solve_time, "attempts": list(run.attempts), "limits": o.limits}
     if o.success:
         record |= {"objective": o.objective, "duration_s": o.duration,
-                   "effort_solver_quadrature": o.energy_integral, "model_error_Nm": o.model_error,
+                   "effort_solver_quadrature": o.effort, "model_error_Nm": o.model_error,
                    "wait_s": {"start": o.dwell[0], "end": o.dwell[1]},
                    "overshoot": o.overshoot.as_dict(), "samples": int(run.samples["t"].size),
                    "torque_jump_Nm": run.torque_jump}
@@ -368,7 +368,7 @@ def render_markdown(comparison: Comparison, figures: dict[str, dict], files: lis
         if run.optimal is None:
             continue
         o = run.optimal
-        numbers = (f"{o.objective:.6g} | {o.energy_integral:.6g} | {o.model_error:.2e} | "
+        numbers = (f"{o.objective:.6g} | {o.effort:.6g} | {o.model_error:.2e} | "
                    f"{o.dwell[0]:.3f} / {o.dwell[1]:.3f}" if o.success else "- | - | - | -")
         lines.append(f"| {run.layout.value} | {math.degrees(run.gamma):.4g} | {run.profile} | {o.status} | "
                      f"{o.iterations} | {1e3 * o.solve_time:.0f} | {' then '.join(run.attempts)} | "

@@ -37,7 +37,7 @@ from ..model.layout import Layout
 from ..model.params import PARAM_NAMES, RobotParams
 from ..ocp.collocation import DEFAULT_SCHEME, Scheme
 from ..ocp.path_model import path_nodes
-from ..ocp.problem import OBJECTIVES
+from ..ocp.spec import OBJECTIVES
 from ..path.geometry import paper_path
 from .spec import PATH_FIELDS, SWEEP_FIELDS, VarySpec, check_specs
 

@@ -78,8 +78,7 @@ def _entry(definition: SweepDefinition, inputs: PointInputs) -> tuple[_Entry, fl
         has = definition.has
         problem = VelocityProfileProblem(
             PathDynamics(tracking), definition.objective, scheme=definition.scheme,
-            intervals=definition.intervals, torque_limit=has["torque_limit"],
-            wheel_speed_limit=has["wheel_speed_limit"], friction=has["friction"],
+            intervals=definition.intervals, limits=[name for name, on in has.items() if on],
             vary_design=definition.vary_design)
         entry = _Entry(problem, None)
     except ValueError as exc:  # a geometry the tracking refuses: every point of it fails alike
@@ -163,7 +162,7 @@ def solve_point(definition: SweepDefinition, point: SweepPoint, warm: bool = Tru
                 "solve_time": solve_time, "start": start}
         if result.success:
             peaks = result.peaks
-            row |= {"objective": result.objective, "T": result.duration, "effort": result.energy_integral}
+            row |= {"objective": result.objective, "T": result.duration, "effort": result.effort}
             row |= {f"peak_{k}": peaks[k] for k in ("M1", "M2", "lam1", "lam2")}
     except Exception as exc:  # any failure of a point is recorded, never raised
         row |= {"success": False, "status": "error", "message": _one_line(f"{type(exc).__name__}: {exc}")}

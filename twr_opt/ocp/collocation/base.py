@@ -1,0 +1,165 @@
+"""What every collocation scheme offers a caller: variables, evaluation points, quadrature, dense output.
+
+A transcription knows nothing of wheels: it makes the decision variables of
+a ``casadi.Opti``, imposes the collocation (defect) equations, and offers
+the *evaluation points* where a caller evaluates path constraints and the
+running cost, with a quadrature ``integral(L) ~ int L dt``. The interval
+durations ``h_k`` are given by the caller: ``T/N`` each for a uniform grid,
+or decision variables (so that, for instance, the nodes sit at fixed values
+of a state).
+
+In every scheme the control is continuous and piecewise linear, with its
+values at the nodes as the variables. A control polynomial through the
+collocation points oscillates between them where the optimum switches
+(min-time profiles are bang-bang) and the torque with it (24 % over the
+limit between points for Hermite-Simpson with a quadratic control); a control
+constant per interval makes the torque jump at every node (zig-zags of
+0.3 N m in min-torque profiles at N = 100). A linear interpolant can do
+neither: between two nodes it stays between their values.
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+
+from .scheme import Scheme
+
+__all__ = ["Collocation", "repeat_rows"]
+
+
+def repeat_rows(h, rows: int):
+    """Durations (1, N) repeated over ``rows`` state rows."""
+    return ca.repmat(h, rows, 1)
+
+
+class Collocation:
+    """Collocation of an ODE inside ``opti`` (one subclass per scheme family).
+
+    Parameters
+    ----------
+    opti : casadi.Opti
+    scheme : Scheme
+    intervals : int
+        ``N``.
+    ode : casadi.Function
+        ``(x, u) -> xdot``, ``x`` of size ``nx``, ``u`` of size ``nu``.
+    durations : casadi.MX (1, N)
+        Interval durations ``h_k`` (s): parameters, variables or expressions.
+
+    Attributes
+    ----------
+    X : MX (nx, N+1)
+        States at the nodes.
+    U : MX (nu, N+1)
+        Controls at the nodes (continuous, piecewise linear in between).
+    x, u : MX (nx, M), (nu, M)
+        States and controls at the ``M`` evaluation points.
+    interval, fraction : ndarray (M,)
+        Interval index and position within it (0..1) of each evaluation point.
+    """
+
+    def __init__(self, opti: ca.Opti, scheme: Scheme, intervals: int, ode: ca.Function, durations):
+        if not (isinstance(intervals, (int, np.integer)) and intervals >= 1):
+            raise ValueError(f"the number of intervals must be a positive integer, got {intervals!r}")
+        self.scheme = scheme
+        self.N = int(intervals)
+        self.nx, self.nu = ode.size1_in(0), ode.size1_in(1)
+        self.ode = ode
+        self.h = durations
+        self.X = opti.variable(self.nx, self.N + 1)
+        self.U = opti.variable(self.nu, self.N + 1)
+        self._transcribe(opti)
+
+    # ------------------------------------------------------------ per family
+    def _transcribe(self, opti: ca.Opti) -> None:
+        """Point variables, defect equations, ``x, u, interval, fraction``."""
+        raise NotImplementedError
+
+    def point_variables(self) -> dict[str, ca.MX]:
+        """The state variables other than the nodes' (name -> MX (nx, n))."""
+        return {}
+
+    def _set_point_initial(self, opti: ca.Opti, x_of_t, t_points: np.ndarray) -> None:
+        """Initial values of ``point_variables`` from the states as a function of time."""
+
+    def interior_states(self) -> ca.MX:
+        """States at each distinct time strictly inside the horizon, each once:
+        for inequalities that must be neither duplicated nor met by the
+        boundary conditions (a rank-deficient constraint Jacobian stalls IPOPT)."""
+        raise NotImplementedError
+
+    def boundary_points(self) -> tuple[ca.MX, ca.MX] | None:
+        """States and controls at the nodes the evaluation points miss, for
+        path constraints (the control's extreme values sit at the nodes);
+        None where the evaluation points include every node."""
+        return None
+
+    def between_nodes(self) -> ca.MX | None:
+        """States inside the intervals that a caller should keep between their
+        nodes' states (one column per interval), or None."""
+        return None
+
+    def integral(self, values) -> ca.MX:
+        """``int L dt`` from ``L`` at the evaluation points (1 x M)."""
+        raise NotImplementedError
+
+    def _dense_states(self, values: dict, k: np.ndarray, s: np.ndarray, hk: np.ndarray) -> np.ndarray:
+        """States at fraction ``s`` of intervals ``k`` from the numeric variables ``values``."""
+        raise NotImplementedError
+
+    # ------------------------------------------------------------ common
+    @property
+    def n_points(self) -> int:
+        return self.interval.size
+
+    def variables(self) -> dict[str, ca.MX]:
+        """Every variable the scheme made: ``X``, ``U`` and ``point_variables``."""
+        return {"X": self.X, "U": self.U, **self.point_variables()}
+
+    def point_times(self, h_values) -> np.ndarray:
+        """Times (s) of the evaluation points for numeric durations ``h_values`` (N,)."""
+        h_values = self._durations(h_values)
+        t_nodes = np.r_[0.0, np.cumsum(h_values)]
+        return t_nodes[self.interval] + self.fraction * h_values[self.interval]
+
+    def set_initial(self, opti: ca.Opti, x_of_t, u_of_t, h_values) -> None:
+        """Initial guess from callables of time (arrays in, (n, len) out)."""
+        h_values = self._durations(h_values)
+        t_nodes = np.r_[0.0, np.cumsum(h_values)]
+        opti.set_initial(self.X, x_of_t(t_nodes))
+        opti.set_initial(self.U, u_of_t(t_nodes))
+        self._set_point_initial(opti, x_of_t, self.point_times(h_values))
+
+    def dense(self, values: dict, t_query, h_values) -> tuple[np.ndarray, np.ndarray]:
+        """States and controls at any times, from the interpolating polynomials.
+
+        Parameters
+        ----------
+        values : dict
+            Numeric values of ``variables()`` (``X``, ``U``, ...), as from ``values_of``.
+        t_query : array (n,)
+            Times (s) within the horizon (clipped to it).
+        h_values : array (N,)
+            Numeric interval durations (s).
+        """
+        h_values = self._durations(h_values)
+        t_nodes = np.r_[0.0, np.cumsum(h_values)]
+        tq = np.clip(np.asarray(t_query, dtype=float), 0.0, t_nodes[-1])
+        k = np.clip(np.searchsorted(t_nodes, tq, side="right") - 1, 0, self.N - 1)
+        hk = h_values[k]
+        s = (tq - t_nodes[k]) / hk
+        U = values["U"]
+        return self._dense_states(values, k, s, hk), U[:, k] * (1 - s) + U[:, k + 1] * s
+
+    def values_of(self, value) -> dict[str, np.ndarray]:
+        """Numeric values of ``variables()``; ``value`` maps an expression to
+        numbers (``OptiSol.value``, ``opti.debug.value`` or similar)."""
+        return {name: np.asarray(value(var), dtype=float).reshape(var.shape[0], -1, order="F")
+                for name, var in self.variables().items()}
+
+    def _durations(self, h_values) -> np.ndarray:
+        return np.broadcast_to(np.asarray(h_values, dtype=float).ravel(), (self.N,))
+
+    def _f(self, X, U) -> np.ndarray:
+        return np.asarray(self.ode.map(X.shape[1])(X, U))

@@ -1,0 +1,35 @@
+"""Trapezoidal collocation: states and controls at the nodes only."""
+
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+
+from .base import Collocation, repeat_rows
+
+__all__ = ["Trapezoidal"]
+
+
+class Trapezoidal(Collocation):
+    """``x_{k+1} = x_k + h_k (f_k + f_{k+1}) / 2``; its evaluation points are the nodes."""
+
+    def _transcribe(self, opti: ca.Opti) -> None:
+        N, X, U = self.N, self.X, self.U
+        f = self.ode.map(N + 1)(X, U)
+        hh = repeat_rows(self.h, self.nx)
+        opti.subject_to(ca.vec(X[:, 1:] - X[:, :-1] - 0.5 * hh * (f[:, :-1] + f[:, 1:])) == 0)
+        self.x, self.u = X, U
+        self.interval = np.minimum(np.arange(N + 1), N - 1)
+        self.fraction = np.r_[np.zeros(N), 1.0]
+
+    def interior_states(self) -> ca.MX:
+        return self.X[:, 1:-1]
+
+    def integral(self, values) -> ca.MX:
+        return ca.sum2(self.h * (values[:, :-1] + values[:, 1:]) / 2)
+
+    def _dense_states(self, values, k, s, hk) -> np.ndarray:
+        # The state's quadratic in each interval: its derivative is linear between the nodes.
+        X = values["X"]
+        f = self._f(X, values["U"])
+        return X[:, k] + hk * (s * f[:, k] + s**2 / 2 * (f[:, k + 1] - f[:, k]))

@@ -1,0 +1,125 @@
+"""From the NLP's solution to an ``OptimalProfile``: histories, the dense check, the diagnosis of a failure.
+
+Every result is checked where the NLP did not look: the limits on a dense
+grid between the nodes (``Overshoot``), and the torques the NLP saw (its
+interpolated coefficient functions) against the full model (``model_error``).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .histories import motion_histories
+from .path_dynamics import PathDynamics
+from .result import OptimalProfile, Overshoot
+from .transcription import Transcription
+
+__all__ = ["profile_of", "failure", "diagnose"]
+
+DENSE_PER_INTERVAL = 21  # samples per interval of the dense check
+
+
+def _header(tr: Transcription, values: dict, iterations: int, solve_time: float, start: str) -> dict:
+    """The fields every result has, success or not."""
+    return {"objective_name": tr.objective.name, "scheme": tr.scheme.name,
+            "intervals": tr.collocation.N, "iterations": iterations, "solve_time": solve_time,
+            "gamma": values["gamma"], "limits": limits_of(values), "start": start}
+
+
+def limits_of(values: dict) -> dict:
+    """The limits, weight and duration of a solve as the result reports them."""
+    return {k: v for k, v in values.items() if k not in ("gamma", "params")}
+
+
+def failure(tr: Transcription, status: str, message: str, values: dict, iterations: int,
+            solve_time: float, start: str) -> OptimalProfile:
+    """A failed solve: no histories, NaN figures, the reason in ``message``."""
+    return OptimalProfile(success=False, status=status, message=message, objective=float("nan"),
+                          duration=float("nan"), **_header(tr, values, iterations, solve_time, start))
+
+
+def diagnose(tr: Transcription, dynamics: PathDynamics, x, pvec, values: dict) -> str:
+    """Which limit binds where, at the last iterate of a failed solve."""
+    parts = tr.unpack(x, pvec)
+    h = parts["h"].ravel()
+    if not np.all(np.isfinite(h)) or np.any(h <= 0):
+        return "the solver stopped at an unusable iterate"
+    col = tr.collocation
+    motion_t = col.point_times(h)
+    xs, us = col.dense(tr.states(parts), motion_t, h)
+    t = motion_t + max(float(np.ravel(parts["dwell"])[0]), 0.0)  # after the wait at the start
+    out = dynamics.evaluate(xs[0], xs[1], us[0], values["gamma"], values["params"])
+    worst = []
+    for name, keys, unit, what in (("torque_limit", ("M1", "M2"), "N m", "torque"),
+                                   ("wheel_speed_limit", ("dalpha1", "dalpha2"), "rad/s", "wheel speed")):
+        if name in values:
+            m = np.maximum(np.abs(out[keys[0]]), np.abs(out[keys[1]]))
+            k = int(np.argmax(m))
+            worst.append((m[k] / values[name], f"{what} {m[k]:.4g} {unit} (limit {values[name]:g}) "
+                          f"at t = {t[k]:.4g} s, p = {xs[0, k]:.4g}"))
+    if not worst:
+        return f"the solver did not converge (T = {h.sum():.4g} s)"
+    worst.sort(reverse=True)
+    return "at the last iterate: " + "; ".join(w for _, w in worst)
+
+
+def profile_of(tr: Transcription, dynamics: PathDynamics, x, pvec, values: dict, status: str,
+               iterations: int, solve_time: float, start: str) -> OptimalProfile:
+    """The successful solve ``x`` as a result: histories on the solution grid,
+    a sampler for any time, the dense check and the model error."""
+    col = tr.collocation
+    parts = tr.unpack(x, pvec)
+    h = parts["h"].ravel()
+    states = tr.states(parts)
+    gamma, params = values["gamma"], values["params"]
+    # The waits at rest (an inactive one ends a hair above its bound: none), and
+    # the node times of the motion between them.
+    dwell = np.asarray(parts["dwell"], dtype=float).ravel()
+    wait_start, wait_end = (float(w) if w > 1e-9 * float(parts["T"].item()) else 0.0 for w in dwell)
+    moving = float(h.sum())
+    T = wait_start + moving + wait_end
+    node_times = wait_start + np.r_[0.0, np.cumsum(h)]
+
+    def motion(t):
+        """(p, dp, ddp) at the times t."""
+        xs, us = col.dense(states, t - wait_start, h)  # clipped to the motion: at rest outside
+        slack = 1e-12 * T  # the point times and the node times round differently
+        at_rest = (t < wait_start - slack) | (t > wait_start + moving + slack)
+        xs[1, at_rest], us[0, at_rest] = 0.0, 0.0
+        return xs[0], xs[1], us[0]
+
+    def sampler(t):
+        t = np.asarray(t, dtype=float)
+        return motion_histories(dynamics, t, *motion(t), gamma, params)
+
+    points = wait_start + col.point_times(h)
+    grid = np.unique(np.r_[[0.0] if wait_start else [], node_times, points, [T] if wait_end else []])
+    histories = sampler(grid)
+    # What the NLP's torques (interpolated coefficient functions) missed of the full model.
+    at_points = np.clip(np.searchsorted(grid, points), 0, grid.size - 1)  # the grid holds them
+    model_error = float(max(np.max(np.abs(parts[k].ravel() - histories[k][at_points])) for k in ("M1", "M2")))
+    # Dense check between the nodes: the limits where the NLP did not look.
+    fine_t = np.unique(np.concatenate([np.linspace(a, a + hk, DENSE_PER_INTERVAL)
+                                       for a, hk in zip(node_times[:-1], h, strict=True)]))
+    fine = dynamics.evaluate(*motion(fine_t), gamma, params)  # the loads, not the geometry
+    friction = 0.0
+    if "friction" in values:
+        friction = float(max(0.0, np.max(np.hypot(fine["lam1"], fine["lam2"])
+                                          - values["friction"] * (fine["N1"] + fine["N2"]))))
+    overshoot = Overshoot(torque=_excess(fine, ("M1", "M2"), values.get("torque_limit")),
+                          wheel_speed=_excess(fine, ("dalpha1", "dalpha2"), values.get("wheel_speed_limit")),
+                          friction=friction)
+    objective = float(parts["f"].item())
+    message = (f"{tr.objective.name}: objective {objective:.6g}, T = {T:.4g} s, "
+               f"{iterations} iterations, {solve_time * 1e3:.0f} ms")
+    return OptimalProfile(success=True, status=status, message=message, objective=objective, duration=T,
+                          histories=histories, overshoot=overshoot, effort=float(parts["effort"].item()),
+                          model_error=model_error, p_nodes=tr.model.p_nodes, node_times=node_times,
+                          dwell=(wait_start, wait_end), _sampler=sampler,
+                          **_header(tr, values, iterations, solve_time, start))
+
+
+def _excess(h, keys, limit) -> float:
+    if limit is None:
+        return 0.0
+    return float(max(0.0, max(np.max(np.abs(h[k])) for k in keys) - limit))

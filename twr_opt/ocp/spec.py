@@ -1,0 +1,120 @@
+"""What each objective needs and which limits exist: one vocabulary for the problem,
+the command line and the sweeps.
+
+A limit is named the same everywhere: the keyword of
+``VelocityProfileProblem.solve``, the sweep field and, with dashes, the
+command-line flag (``torque_limit``, ``--torque-limit``). An objective says
+whether it takes a duration or a weight and which limits it cannot do
+without; the time objectives need a torque and a wheel-speed limit (without
+them the fastest motion is unbounded), and callers that offer defaults for
+them take ``DEFAULT_LIMITS``, the paper min-time instance.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
+
+from ..util.checks import check_number
+
+__all__ = ["Objective", "Limit", "OBJECTIVES", "OBJECTIVE_SPECS", "LIMITS", "DEFAULT_LIMITS",
+           "objective_spec", "problem_limits", "solve_values", "with_default_limits"]
+
+
+@dataclass(frozen=True)
+class Limit:
+    """A limit on the motion: its name, unit and what it bounds."""
+
+    name: str
+    unit: str
+    bounds: str
+
+
+@dataclass(frozen=True)
+class Objective:
+    """An objective: its formula and what a solve of it must be given.
+
+    ``fixed_duration``: the duration ``T`` (s) is given, not found;
+    ``weighted``: a weight ``w`` (1/(N^2 m^2)) is given;
+    ``required_limits``: limits the problem cannot do without.
+    """
+
+    name: str
+    formula: str
+    fixed_duration: bool
+    weighted: bool
+    required_limits: tuple[str, ...]
+
+
+LIMITS: dict[str, Limit] = {
+    "torque_limit": Limit("torque_limit", "N m", "|M1|, |M2| <= torque_limit"),
+    "wheel_speed_limit": Limit("wheel_speed_limit", "rad/s", "|dalpha1|, |dalpha2| <= wheel_speed_limit"),
+    "friction": Limit("friction", "-", "|lambda| <= friction (N1 + N2)"),
+}
+# The paper min-time instance: what the time objectives use unless told otherwise.
+DEFAULT_LIMITS: dict[str, float] = {"torque_limit": 2.0, "wheel_speed_limit": 15.0}
+
+_TIMED = ("torque_limit", "wheel_speed_limit")
+OBJECTIVE_SPECS: dict[str, Objective] = {
+    "min-torque": Objective("min-torque", "int (M1^2 + M2^2) dt at a given T", True, False, ()),
+    "min-time": Objective("min-time", "T", False, False, _TIMED),
+    "time-energy": Objective("time-energy", "T + w int (M1^2 + M2^2) dt", False, True, _TIMED),
+}
+OBJECTIVES = tuple(OBJECTIVE_SPECS)
+
+
+def objective_spec(name: str) -> Objective:
+    """The objective called ``name``, or a ``ValueError`` listing the choices."""
+    if name not in OBJECTIVE_SPECS:
+        raise ValueError(f"unknown objective {name!r}: choose one of {', '.join(OBJECTIVES)}")
+    return OBJECTIVE_SPECS[name]
+
+
+def problem_limits(objective: Objective, limits: Iterable[str] | None = None) -> tuple[str, ...]:
+    """The limits a problem is built with: ``limits`` (names of ``LIMITS``), by
+    default those the objective requires; a required one missing is refused."""
+    names = objective.required_limits if limits is None else tuple(dict.fromkeys(limits))
+    for name in names:
+        if name not in LIMITS:
+            raise ValueError(f"unknown limit {name!r}: choose from {', '.join(LIMITS)}")
+    missing = [n for n in objective.required_limits if n not in names]
+    if missing:
+        raise ValueError(f"{objective.name} needs {' and '.join(n.replace('_', ' ') for n in missing)}")
+    return tuple(n for n in LIMITS if n in names)
+
+
+def solve_values(objective: Objective, limits: tuple[str, ...], duration=None, weight=None,
+                 limit_values: Mapping[str, object] | None = None) -> dict[str, float]:
+    """The checked numbers of one solve: ``duration``/``weight`` where the
+    objective takes them, one positive number per limit of the problem.
+
+    Returns a dict with keys among ``"duration"``, ``"weight"`` and the limit
+    names; anything given that the problem does not take is a ``ValueError``.
+    """
+    limit_values = dict(limit_values or {})
+    values: dict[str, float] = {}
+    if objective.fixed_duration:
+        values["duration"] = check_number("duration", duration, positive=True)
+    elif duration is not None:
+        raise ValueError(f"{objective.name} finds the duration; do not give one")
+    if objective.weighted:
+        values["weight"] = check_number("weight", weight, positive=True)
+    elif weight is not None:
+        raise ValueError(f"weight applies to the time-energy objective only, not {objective.name}")
+    for name, value in limit_values.items():
+        if name not in LIMITS:
+            raise ValueError(f"unknown limit {name!r}: choose from {', '.join(LIMITS)}")
+        if name not in limits and value is not None:
+            raise ValueError(f"this problem was built without a {name.replace('_', ' ')}")
+    for name in limits:
+        values[name] = check_number(name, limit_values.get(name), positive=True)
+    return values
+
+
+def with_default_limits(objective: Objective, limit_values: Mapping[str, float | None]) -> dict:
+    """``limit_values`` with ``DEFAULT_LIMITS`` filled in for the limits the
+    objective requires and the caller left out (None or absent)."""
+    out = {k: v for k, v in limit_values.items() if v is not None}
+    for name in objective.required_limits:
+        out.setdefault(name, DEFAULT_LIMITS[name])
+    return out

@@ -1,0 +1,206 @@
+"""The velocity-profile NLP: variables, objective and constraints on a grid that follows the path.
+
+The state is ``(p, dp/dt)``, the control ``d2p/dt2``. The heading is not a
+state: following the path with ``H`` fixes ``beta(p)`` by the geometry
+(docs/conventions.md), so every output of the inverse dynamics is
+``A(p) ddp + B(p) dp^2 + Cc(p) cos(gamma) + Cs(p) sin(gamma)`` with
+coefficient functions of the path and the design only (``path_model.py``).
+The interval boundaries sit at fixed values of ``p``, evenly spaced within
+each path segment, and the interval *durations* are the decision variables:
+the grid follows the path, not the clock. (With a uniform time grid the
+nodes slide along the path as the speed profile changes; on a slope the
+min-torque optimum lingers where holding the robot is cheap, and IPOPT then
+needed hundreds of iterations or failed.)
+
+Min-torque may also wait at rest at either end of the path, for durations
+that are variables too (``dwell``; the wait costs the holding torques). On a
+slope the optimum does wait, seconds at the start where holding the robot is
+cheap; without the wait a grid fixed in ``p`` can only crawl through its first
+interval instead, and the objective converged at first order in ``N``.
+
+The structure (objective, scheme, grid, which limits exist) is fixed here;
+the numbers sweeps change are ``opti.parameter``s.
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+
+from .collocation import Scheme, make_collocation
+from .path_model import PathModel
+from .spec import Objective
+
+__all__ = ["Transcription", "H_MIN"]
+
+H_MIN = 1e-4  # s, shortest interval: keeps the durations away from zero
+
+# Path-model outputs each limit needs.
+_LIMIT_OUTPUTS = {"torque_limit": (), "wheel_speed_limit": ("dalpha1", "dalpha2"),
+                  "friction": ("lam1", "lam2", "N1", "N2")}
+
+
+def model_outputs(limits: tuple[str, ...]) -> tuple[str, ...]:
+    """The path-model outputs a problem with ``limits`` evaluates (the torques always)."""
+    return tuple(dict.fromkeys(("M1", "M2") + sum((_LIMIT_OUTPUTS[n] for n in limits), ())))
+
+
+class Transcription:
+    """The NLP of one problem, built once, as plain CasADi objects.
+
+    Parameters
+    ----------
+    model : PathModel
+        The path dynamics as numbers (its nodes are the grid).
+    objective : Objective
+    scheme : Scheme
+    limits : tuple of str
+        Names of ``spec.LIMITS`` the problem has.
+
+    Attributes
+    ----------
+    nlp : dict
+        ``{"x", "p", "f", "g"}`` for ``casadi.nlpsol``.
+    bounds : casadi.Function
+        ``p -> (lbg, ubg)``.
+    lbx, ubx : ndarray (nx,)
+        Simple bounds (the nodes' p fixed, durations >= ``H_MIN``, waits >= 0).
+    pack : casadi.Function
+        The named parameters (``parameter_names``) -> ``p``.
+    extract : casadi.Function
+        ``(x, p) ->`` the arrays of ``extract_names``.
+    collocation : Collocation
+    """
+
+    def __init__(self, model: PathModel, objective: Objective, scheme: Scheme, limits: tuple[str, ...]):
+        opti = self.opti = ca.Opti()
+        self.model, self.objective, self.scheme, self.limits = model, objective, scheme, limits
+        p_nodes = model.p_nodes
+        N = p_nodes.size - 1
+        # ---- parameters (declaration order = order in opti.p)
+        par = {"gamma": opti.parameter(), "node_model": opti.parameter(model.n_columns, N + 1)}
+        if scheme.has_interior_points:
+            par["model"] = opti.parameter(model.rows, N)
+        if objective.fixed_duration:
+            par["duration"] = opti.parameter()
+        for name in limits:
+            par[name] = opti.parameter()
+        if objective.weighted:
+            par["weight"] = opti.parameter()
+        # ---- variables: interval durations, states (p, dp/dt) and the control d2p/dt2
+        h = opti.variable(1, N)
+        # Min-torque may wait at rest at the start and the end (where holding the robot
+        # is cheap, on a slope it does, for seconds): with the nodes at fixed p only
+        # a wait of its own represents that, not a crawl through the first interval.
+        dwell = opti.variable(2) if objective.fixed_duration else None
+        T = ca.sum2(h) + (ca.sum1(dwell) if dwell is not None else 0)
+        x, u = ca.SX.sym("x", 2), ca.SX.sym("u", 1)
+        ode = ca.Function("path_ode", [x, u], [ca.vertcat(x[1], u)], ["x", "u"], ["xdot"])
+        col = self.collocation = make_collocation(opti, scheme, N, ode, h)
+        out = self._outputs(par, col.interval, col.fraction, col.x, col.u)
+        effort = col.integral(out["M1"] ** 2 + out["M2"] ** 2)
+        if dwell is not None:
+            hold = model.at_nodes(par["node_model"], np.array([0, N]), 0.0, 0.0, par["gamma"])
+            effort = effort + ca.dot(dwell, (hold["M1"] ** 2 + hold["M2"] ** 2).T)
+        torques_at_points = {"M1": out["M1"], "M2": out["M2"]}
+        # Limits hold at the evaluation points and at the nodes they miss.
+        extra = col.boundary_points()
+        if extra is not None and limits:
+            xb, ub = extra
+            out_b = model.at_nodes(par["node_model"], np.arange(xb.shape[1]), xb[1, :], ub[0, :],
+                                   par["gamma"])
+            out = {k: ca.horzcat(out[k], out_b[k]) for k in out}
+        # ---- objective
+        if objective.name == "min-torque":
+            opti.minimize(effort)
+        elif objective.name == "min-time":
+            opti.minimize(T)
+        else:
+            opti.minimize(T + par["weight"] * effort)
+        # ---- rest to rest (the nodes' p, p(0) = 0 and p(T) = p_end among them, are bounds below)
+        opti.subject_to(col.X[1, 0] == 0)
+        opti.subject_to(col.X[1, -1] == 0)
+        # never backwards; each time once, the ends excluded (fixed by the conditions above)
+        opti.subject_to(ca.vec(col.interior_states()[1, :]) >= 0)
+        if objective.fixed_duration:
+            opti.subject_to(T == par["duration"])
+        self._limit_constraints(opti, par, out)
+        # ---- the NLP, taken out of Opti so that cold and warm solvers share it
+        self.nlp = {"x": opti.x, "p": opti.p, "f": opti.f, "g": opti.g}
+        self.bounds = ca.Function("bounds", [opti.p], [opti.lbg, opti.ubg])
+        self._simple_bounds(h, dwell, p_nodes)
+        # Opti keeps only the parameters the problem uses (a Legendre min-torque
+        # problem has no node outputs, for instance).
+        used = {k: v for k, v in par.items() if ca.depends_on(opti.p, v)}
+        self.parameter_names = list(used)
+        self.pack = ca.Function("pack", list(used.values()), [opti.p])
+        extract = {"h": h, "T": T, "effort": effort, "f": opti.f,
+                   "dwell": dwell if dwell is not None else ca.DM.zeros(2),
+                   **torques_at_points, **col.variables()}
+        self.extract_names = list(extract)
+        self.extract = ca.Function("extract", [opti.x, opti.p], list(extract.values()))
+        self.h, self.dwell = h, dwell
+
+    def _outputs(self, par, interval, fraction, x, u) -> dict:
+        """Model outputs at evaluation points: exact node values where a point
+        is a node, the interval's polynomials where it lies inside."""
+        at_node = (fraction == 0.0) | (fraction == 1.0)
+        inner = np.flatnonzero(~at_node).tolist()
+        nodes = np.flatnonzero(at_node).tolist()
+        parts = [(nodes, self.model.at_nodes(par["node_model"], interval[nodes] + (fraction[nodes] == 1.0),
+                                             x[1, nodes], u[0, nodes], par["gamma"]))]
+        if inner:
+            parts.append((inner, self.model.inside(par["model"], interval[inner], x[0, inner], x[1, inner],
+                                                   u[0, inner], par["gamma"])))
+        order = np.argsort(np.concatenate([np.asarray(i, dtype=int) for i, _ in parts])).tolist()
+        return {k: ca.horzcat(*[o[k] for _, o in parts])[:, order] for k in parts[0][1]}
+
+    def _limit_constraints(self, opti, par, out) -> None:
+        if "torque_limit" in self.limits:
+            tau = par["torque_limit"]
+            opti.subject_to(opti.bounded(-tau, ca.vec(ca.horzcat(out["M1"], out["M2"])), tau))
+        if "wheel_speed_limit" in self.limits:
+            w = par["wheel_speed_limit"]
+            opti.subject_to(opti.bounded(-w, ca.vec(ca.horzcat(out["dalpha1"], out["dalpha2"])), w))
+        if "friction" in self.limits:
+            mu = par["friction"]
+            opti.subject_to(ca.vec(out["lam1"] ** 2 + out["lam2"] ** 2
+                                   - mu**2 * (out["N1"] + out["N2"]) ** 2) <= 0)
+
+    def _simple_bounds(self, h, dwell, p_nodes) -> None:
+        opti, col = self.opti, self.collocation
+
+        def index(expr):  # positions of plain variables in opti.x
+            return np.asarray(ca.Function("index", [opti.x], [ca.vec(expr)])(np.arange(opti.nx)),
+                              dtype=float).ravel().astype(int)
+
+        # h >= H_MIN as simple bounds, not constraints: IPOPT keeps every iterate inside
+        # them, so a failed solve still ends at positive durations that can be diagnosed.
+        self.lbx, self.ubx = np.full(opti.nx, -np.inf), np.full(opti.nx, np.inf)
+        self.lbx[index(h)] = H_MIN
+        if dwell is not None:
+            self.lbx[index(dwell)] = 0.0
+        # The nodes' p as equal bounds: IPOPT takes fixed variables out of the problem.
+        self.lbx[index(col.X[0, :])] = self.ubx[index(col.X[0, :])] = p_nodes
+        inside = col.between_nodes()
+        if inside is not None:
+            # (The same bounds on the Gauss points cost robustness: IPOPT needed up
+            # to 300 iterations on the benchmark set, and they were not needed.)
+            self.lbx[index(inside[0, :])] = p_nodes[:-1]
+            self.ubx[index(inside[0, :])] = p_nodes[1:]
+
+    def initial_point(self, x_of_t, u_of_t, h_values) -> np.ndarray:
+        """The primal vector of a guess given as callables of time and node durations."""
+        opti, col = self.opti, self.collocation
+        col.set_initial(opti, x_of_t, u_of_t, h_values)
+        opti.set_initial(col.X[0, :], self.model.p_nodes[None, :])  # the nodes' p are fixed
+        opti.set_initial(self.h, np.asarray(h_values, dtype=float)[None, :])
+        return np.asarray(opti.value(opti.x, opti.initial())).ravel()
+
+    def unpack(self, x, pvec) -> dict[str, np.ndarray]:
+        """The arrays of ``extract_names`` at the primal vector ``x``."""
+        return {k: np.asarray(v) for k, v in zip(self.extract_names, self.extract(x, pvec), strict=True)}
+
+    def states(self, parts: dict) -> dict[str, np.ndarray]:
+        """The collocation variables among unpacked ``parts`` (for ``Collocation.dense``)."""
+        return {k: parts[k] for k in self.collocation.variables()}
