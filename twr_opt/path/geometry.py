@@ -75,7 +75,10 @@ class Line(Segment):
 class SineArc(Segment):
     """``y = y0 + amplitude*sin(2*pi*(x - x0)/period)`` for ``x - x0`` in ``[0, cycles*period]``.
 
-    The local parameter is ``x - x0`` (m).
+    The local parameter is ``(x - x0)/scale`` (``scale`` m of ``x`` per unit
+    of parameter, default 1: the parameter is ``x - x0`` in m). With ``axis``
+    (rad) the sine is turned about ``(x0, y0)``: ``x`` runs along
+    ``e(axis)``, ``y`` along ``e(axis + pi/2)``. A negative amplitude mirrors it.
     """
 
     amplitude: float
@@ -83,24 +86,38 @@ class SineArc(Segment):
     cycles: float = 1.0
     x0: float = 0.0
     y0: float = 0.0
+    axis: float = 0.0
+    scale: float = 1.0
 
     def __post_init__(self):
-        for name in ("amplitude", "period", "cycles"):
+        for name in ("period", "cycles", "scale"):
             value = getattr(self, name)
             if not (value > 0 and math.isfinite(value)):
                 raise ValueError(f"sine {name} must be positive, got {value!r}")
+        if not (self.amplitude != 0 and math.isfinite(self.amplitude)):
+            raise ValueError(f"sine amplitude must be non-zero, got {self.amplitude!r}")
+        if not math.isfinite(self.axis):
+            raise ValueError(f"sine axis must be finite, got {self.axis!r}")
 
     @property
     def extent(self) -> float:
-        return self.cycles * self.period
+        return self.cycles * self.period / self.scale
 
     def position(self, s):
         omega = 2 * math.pi / self.period
-        return ca.vertcat(self.x0 + s, self.y0 + self.amplitude * ca.sin(omega * s))
+        x = self.scale * s if self.scale != 1.0 else s
+        y = self.amplitude * ca.sin(omega * x)
+        if self.axis == 0.0:
+            return ca.vertcat(self.x0 + x, self.y0 + y)
+        c, n = math.cos(self.axis), math.sin(self.axis)
+        return ca.vertcat(self.x0 + c * x - n * y, self.y0 + n * x + c * y)
 
     def describe(self) -> dict:
-        return {"type": "sine", "amplitude": self.amplitude, "period": self.period,
-                "cycles": self.cycles, "x0": self.x0, "y0": self.y0}
+        out = {"type": "sine", "amplitude": self.amplitude, "period": self.period,
+               "cycles": self.cycles, "x0": self.x0, "y0": self.y0}
+        if self.axis != 0.0 or self.scale != 1.0:
+            out |= {"axis": self.axis, "scale": self.scale}
+        return out
 
 
 @dataclass(frozen=True)
