@@ -28,7 +28,7 @@ import numpy as np
 
 from .path_dynamics import PathDynamics
 
-__all__ = ["PathModel", "path_nodes", "AFFINE_OUTPUTS", "SPEED_OUTPUTS"]
+__all__ = ["check_nodes", "PathModel", "path_nodes", "AFFINE_OUTPUTS", "SPEED_OUTPUTS"]
 
 AFFINE_OUTPUTS = ("M1", "M2", "lam1", "lam2", "N1", "N2")
 SPEED_OUTPUTS = ("dalpha1", "dalpha2")
@@ -59,6 +59,25 @@ def path_nodes(breakpoints, intervals: int) -> np.ndarray:
     pieces = [np.linspace(a, b, n + 1)[:-1] for a, b, n in zip(breakpoints[:-1], breakpoints[1:], counts,
                                                                strict=True)]
     return np.r_[np.concatenate(pieces), breakpoints[-1]]
+
+
+def check_nodes(nodes, breakpoints) -> np.ndarray:
+    """``nodes`` (N+1,) as a grid for the path with joints ``breakpoints``:
+    strictly increasing, from the path's start to its end, every joint among
+    them (an interval must not straddle a joint, see ``path_nodes``)."""
+    nodes = np.asarray(nodes, dtype=float).ravel()
+    breakpoints = np.asarray(breakpoints, dtype=float)
+    if nodes.size < 3 or not np.all(np.isfinite(nodes)) or np.any(np.diff(nodes) <= 0):
+        raise ValueError("nodes must be at least 3 finite, strictly increasing values of p")
+    scale = max(1.0, float(abs(breakpoints[-1])))
+    if abs(nodes[0] - breakpoints[0]) > 1e-12 * scale or abs(nodes[-1] - breakpoints[-1]) > 1e-12 * scale:
+        raise ValueError(f"nodes must run from p = {breakpoints[0]:g} to p = {breakpoints[-1]:g}, "
+                         f"got {nodes[0]:g} to {nodes[-1]:g}")
+    missing = [b for b in breakpoints[1:-1] if np.min(np.abs(nodes - b)) > 1e-12 * scale]
+    if missing:
+        raise ValueError(f"nodes must include every path joint; missing p = {missing[0]:.6g}")
+    nodes[0], nodes[-1] = breakpoints[0], breakpoints[-1]
+    return nodes
 
 
 class PathModel:

@@ -29,14 +29,15 @@ from ..model.params import RobotParams
 from ..path.inverse_kinematics import inverse_kinematics
 from ..util.checks import check_integer, check_number
 from .collocation import DEFAULT_SCHEME, Scheme
+from .interrupt import StopOnInterrupt, interruptible
 from .path_dynamics import PathDynamics
-from .path_model import PathModel, path_nodes
+from .path_model import PathModel, check_nodes, path_nodes
 from .postprocess import diagnose, failure, profile_of
 from .result import OptimalProfile
 from .spec import objective_spec, problem_limits, solve_values
 from .transcription import H_MIN, Transcription, model_outputs
 
-__all__ = ["VelocityProfileProblem", "IPOPT_DEFAULTS"]
+__all__ = ["VelocityProfileProblem", "IPOPT_DEFAULTS", "MAX_INTERVALS"]
 
 # bound_relax_factor 0: IPOPT's default lets a bound slip by 1e-8, and an inactive
 # wait then ends a hair below zero, giving the motion time the problem does not have.
@@ -55,6 +56,10 @@ _WARM = {push: {"warm_start_init_point": "yes", "warm_start_bound_push": push,
 MODEL_DEGREES = range(4, 13)
 MODEL_TOLERANCE = 1e-9
 _DESIGNS_KEPT = 16  # a sweep walks through designs: keep the latest path models
+# Beyond this the build alone takes minutes and gigabytes on a 2-core, 24 GB machine
+# (100 000 intervals: 130 s to build, 2.9 GB, and no solve in 3 minutes); a long
+# route wants a resolution per metre instead (``intervals_for``).
+MAX_INTERVALS = 20_000
 
 
 class VelocityProfileProblem:
@@ -74,6 +79,10 @@ class VelocityProfileProblem:
         The limits the problem has, names of ``spec.LIMITS`` (``torque_limit``,
         ``wheel_speed_limit``, ``friction``); by default those the objective
         requires (the time objectives need the first two).
+    nodes : array (N+1,), optional
+        The grid in ``p`` itself (increasing, from 0 to the path's end, every
+        path joint among them), for a grid refined where it is needed
+        (``refine.py``); ``intervals`` is then ``len(nodes) - 1``.
     vary_design : bool
         Accept ``solve(params=...)``: another design on the same path and
         tracked point, re-solved warm (design sweeps); its coefficient
@@ -82,10 +91,14 @@ class VelocityProfileProblem:
     """
 
     def __init__(self, dynamics: PathDynamics, objective: str, scheme: str = DEFAULT_SCHEME,
-                 intervals: int = 100, limits: Iterable[str] | None = None, vary_design: bool = False):
+                 intervals: int = 100, limits: Iterable[str] | None = None, vary_design: bool = False,
+                 nodes=None):
         self.spec = objective_spec(objective)
         self.objective = self.spec.name
-        self.intervals = check_integer("intervals", intervals, minimum=2)
+        if nodes is not None:
+            nodes = check_nodes(nodes, dynamics.tracking.path.breakpoints)
+            intervals = nodes.size - 1
+        self.intervals = check_integer("intervals", intervals, minimum=2, maximum=MAX_INTERVALS)
         self.limits = problem_limits(self.spec, limits)
         self.dynamics = dynamics
         self.scheme = Scheme.parse(scheme)
@@ -93,11 +106,14 @@ class VelocityProfileProblem:
         self.vary_design = bool(vary_design)
         t0 = time.perf_counter()
         # The grid follows the path: nodes at fixed p, the path's joints among them.
-        self.p_nodes = path_nodes(dynamics.tracking.path.breakpoints, self.intervals)
+        self.p_nodes = path_nodes(dynamics.tracking.path.breakpoints, self.intervals) if nodes is None \
+            else nodes
         self._designs: dict[bytes, dict] = {}
         self.model = self._path_model(model_outputs(self.limits))
         self.nlp = Transcription(self.model, self.spec, self.scheme, self.limits)
         self._solvers: dict[tuple, ca.Function] = {}
+        n_p = self.nlp.nlp["p"].numel()
+        self._stop = StopOnInterrupt(self.nlp.nlp["x"].numel(), self.nlp.nlp["g"].numel(), n_p)
         self._solver(IPOPT_DEFAULTS)
         self.build_time = time.perf_counter() - t0
         self._last: dict | None = None
@@ -157,7 +173,8 @@ class VelocityProfileProblem:
             solver = self._solver(options)
             args["x0"] = self._initial_guess(values, guess)
         t0 = time.perf_counter()
-        sol = solver(**args)
+        with interruptible(self._stop):
+            sol = solver(**args)
         solve_time = time.perf_counter() - t0
         stats = solver.stats()
         status = stats.get("return_status", "unknown")
@@ -174,7 +191,8 @@ class VelocityProfileProblem:
         key = tuple(sorted((k, str(v)) for k, v in options.items()))
         if key not in self._solvers:
             self._solvers[key] = ca.nlpsol("velocity_profile", "ipopt", self.nlp.nlp,
-                                           {"expand": True, "print_time": False, "ipopt": options})
+                                           {"expand": True, "print_time": False, "ipopt": options,
+                                            "iteration_callback": self._stop})
         return self._solvers[key]
 
     # ------------------------------------------------------------------ values
@@ -268,3 +286,4 @@ class VelocityProfileProblem:
         T = values.get("duration", T0)
         s = T0 / T  # the paper's profile stretched to the duration asked for
         return self._guess_from(traj.t / s, traj.p, s * traj.dp, s**2 * traj.ddp, T)
+
