@@ -162,8 +162,16 @@ class Route(Path):
         return best, where
 
     def check_trackable(self, d: float = DEFAULT_TRACK_OFFSET, margin_deg: float = 10.0) -> Trackability:
-        """``tracking.check_trackable`` on this route; keeps the result in ``trackability``."""
-        self.trackability = check_trackable(self, d, margin_deg)
+        """``tracking.check_trackable`` on this route; keeps the result in ``trackability``.
+
+        A refusal (``NotTrackableError``) names the segment, as ``route.segment[3] (arc): ...``.
+        """
+        try:
+            self.trackability = check_trackable(self, d, margin_deg)
+        except NotTrackableError as exc:
+            k = int(self.segment_at(exc.p))
+            raise NotTrackableError(f"route.segment[{k}] ({self.kinds[k]}): {exc}", exc.p, exc.x, exc.y,
+                                    exc.angle_deg) from None
         self.spec["trackability"] = self.trackability.as_dict()
         return self.trackability
 
@@ -251,9 +259,11 @@ class Route(Path):
             except NotTrackableError as exc:
                 P = np.asarray(points, dtype=float)
                 k = int(np.argmin(np.linalg.norm(P - [exc.x, exc.y], axis=1)))
-                raise ValueError(f"{where}[{k}]: the curvature near this waypoint (peak "
-                                 f"{route.curvature_max:.3g} 1/m on the route) is beyond what the robot "
-                                 f"can track: {exc}") from None
+                detail = str(exc).split(": ", 1)[1]  # without the spline piece's name
+                raise NotTrackableError(f"{where}[{k}]: the curvature near this waypoint (peak "
+                                        f"{route.curvature_max:.3g} 1/m on the route) is beyond what the "
+                                        f"robot can track: {detail}", exc.p, exc.x, exc.y,
+                                        exc.angle_deg) from None
         return route
 
     @classmethod
