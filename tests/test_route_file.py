@@ -199,3 +199,15 @@ def test_bad_files_name_the_file(tmp_path):
     path = write(tmp_path, SCHEMA.replace("curvature_end = 1.25", "curvature_end = nan"))
     with pytest.raises(ValueError, match=r"route\.segment\[1\] \(clothoid\): curvature_end"):
         Route.from_toml(path, track_offset=None)
+
+
+def test_a_route_from_ready_segments():
+    from twr_opt.path import Clothoid, Line
+    segments = [Line((0.0, 0.0), 0.0, 1.0, 1.0), Clothoid((1.0, 0.0), 0.0, 0.5, 0.0, 1.0)]
+    route = Route(segments, gammas=[0.1, None])
+    assert route.kinds == ("line", "clothoid") and route.gammas == (0.1, None)
+    assert route.speed_limits == (None, None) and route.length == pytest.approx(1.5, rel=1e-15)
+    with pytest.raises(ValueError, match="gammas has 1 entries for 2 segments"):
+        Route(segments, gammas=[0.1])
+    with pytest.raises(ValueError, match="end_speed"):
+        Route(segments, end_speed=-0.1)

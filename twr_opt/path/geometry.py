@@ -297,7 +297,7 @@ def _match_line_speeds(segments: list[Segment]) -> list[Segment]:
 
 def paper_path(amplitude: float = 1.0, period: float = 2.45, lead_in: float = 0.5,
                lead_out: float = 0.5) -> Path:
-    """The paper's path (§6, MODEL.md): one period of ``A0*sin(omega*x)``
+    """The paper's path (§6, docs/conventions.md): one period of ``A0*sin(omega*x)``
     between lines tangent to it at its inflection points.
 
     Parameters

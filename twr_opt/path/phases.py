@@ -1,4 +1,4 @@
-"""The paper's motion phases: take-off, steady motion, braking (§6, MODEL.md).
+"""The paper's motion phases: take-off, steady motion, braking (§6, docs/conventions.md).
 
 The speed ``v_A`` of the axle midpoint rises from rest along a smooth ramp
 ``sigma(tau) = 3 tau^2 - 2 tau^3`` (acceleration continuous, zero at both
@@ -28,7 +28,7 @@ class PhaseProfile:
     speed : float
         Steady speed (m/s); the paper's 0.3.
     take_off, braking : float
-        Durations of the ramps (s); 1 s each by default (MODEL.md).
+        Durations of the ramps (s); 1 s each by default (docs/conventions.md).
     """
 
     distance: float

@@ -85,7 +85,8 @@ class Route(Path):
 
     Build with ``Route.from_toml``, ``Route.from_dict``, ``Route.from_waypoints``
     or ``Route.from_csv``; every one checks trackability with ``track_offset``
-    (m, default ``l5`` = 0.27; ``None`` skips the check).
+    (m, default ``l5`` = 0.27; ``None`` skips the check). ``Route(segments, ...)``
+    takes ready segments (attributes per segment, ``None`` where not given).
 
     Attributes
     ----------
@@ -113,10 +114,14 @@ class Route(Path):
         The check's result (largest heading-to-tangent angle and where).
     """
 
-    def __init__(self, segments, *, kinds, gammas, speed_limits, frictions, start_speed: float = 0.0,
-                 end_speed: float = 0.0, source: dict | None = None, fit: SplineFit | None = None):
+    def __init__(self, segments, *, kinds=None, gammas=None, speed_limits=None, frictions=None,
+                 start_speed: float = 0.0, end_speed: float = 0.0, source: dict | None = None,
+                 fit: SplineFit | None = None):
         super().__init__(segments)
         n = len(self.segments)
+        kinds = [s.describe()["type"] for s in self.segments] if kinds is None else kinds
+        gammas, speed_limits, frictions = ([None] * n if v is None else v
+                                           for v in (gammas, speed_limits, frictions))
         for name, values in (("kinds", kinds), ("gammas", gammas), ("speed_limits", speed_limits),
                              ("frictions", frictions)):
             if len(values) != n:

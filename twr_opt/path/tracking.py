@@ -1,6 +1,6 @@
 """Following a path with the tracked point H: the geometry of the motion.
 
-With ``H = A + d*e(beta)`` on the path ``P(p)`` (MODEL.md), the heading obeys
+With ``H = A + d*e(beta)`` on the path ``P(p)`` (docs/conventions.md), the heading obeys
 ``dbeta/dp = P'(p).e(beta + pi/2) / d`` and ``v_A = c(p, beta) dp/dt`` with
 ``c = P'(p).e(beta)``. The bracket angle and the wheel angles are also
 functions of ``p`` only (eqs. 4-6, 9-10 are linear in ``dbeta`` and ``v_A``,
@@ -63,7 +63,7 @@ class PathTracking:
     params : RobotParams
     layout : Layout or str
     track_offset : float, optional
-        ``d`` (m), default ``params.l5``; must be positive (MODEL.md).
+        ``d`` (m), default ``params.l5``; must be positive (docs/conventions.md).
     """
 
     def __init__(self, path: Path, params: RobotParams, layout: Layout | str,
