@@ -52,5 +52,6 @@ def motion_histories(dynamics: PathDynamics, t, p, dp, ddp, gamma: float,
     }
     for k in ("M1", "M2", "lam1", "lam2", "N1", "N2"):
         cols[k] = out[k]
+    cols["ddalpha1"], cols["ddalpha2"] = out["ddalpha1"], out["ddalpha2"]  # for the drives
     cols["dp"], cols["ddp"] = dp, ddp
     return cols

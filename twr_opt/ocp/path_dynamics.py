@@ -23,7 +23,7 @@ from ..path.tracking import PathTracking
 __all__ = ["PathDynamics", "ALONG_PATH_OUTPUTS"]
 
 ALONG_PATH_OUTPUTS = ("M1", "M2", "lam1", "lam2", "N1", "N2", "dalpha1", "dalpha2",
-                      "dbeta", "ddbeta", "v_A", "dv_A")
+                      "dbeta", "ddbeta", "v_A", "dv_A", "ddalpha1", "ddalpha2")
 
 
 class PathDynamics:
@@ -54,8 +54,8 @@ class PathDynamics:
     @cached_property
     def function(self) -> ca.Function:
         """``along_path(p, dp, ddp, beta, gamma, params) -> (M1, M2, lam1, lam2, N1, N2,
-        dalpha1, dalpha2, dbeta, ddbeta, v_A, dv_A)`` (N m, N, rad/s, rad/s,
-        rad/s^2, m/s, m/s^2), an SX function.
+        dalpha1, dalpha2, dbeta, ddbeta, v_A, dv_A, ddalpha1, ddalpha2)`` (N m, N,
+        rad/s, rad/s, rad/s^2, m/s, m/s^2, rad/s^2), an SX function.
 
         ``beta`` is an input so that an optimisation can carry it as a state
         (``dbeta/dt = dp * dbeta_dp(p, beta)``) and stay free of splines; on the
@@ -74,7 +74,9 @@ class PathDynamics:
         side = self.layout.wheel1_side
         dalpha1 = v_A / r - side * dbeta * l1 / r  # eqs. (5)/(10)
         dalpha2 = v_A / r + side * dbeta * l1 / r
-        outputs = [M1, M2, lam1, lam2, N1, N2, dalpha1, dalpha2, dbeta, ddbeta, v_A, dv_A]
+        ddalpha1 = dv_A / r - side * ddbeta * l1 / r  # their time derivatives
+        ddalpha2 = dv_A / r + side * ddbeta * l1 / r
+        outputs = [M1, M2, lam1, lam2, N1, N2, dalpha1, dalpha2, dbeta, ddbeta, v_A, dv_A, ddalpha1, ddalpha2]
         return ca.Function("along_path", [p, dp, ddp, beta, gamma, params], outputs,
                            ["p", "dp", "ddp", "beta", "gamma", "params"], list(ALONG_PATH_OUTPUTS))
 

@@ -30,7 +30,7 @@ from .path_dynamics import PathDynamics
 
 __all__ = ["check_nodes", "PathModel", "path_nodes", "AFFINE_OUTPUTS", "SPEED_OUTPUTS"]
 
-AFFINE_OUTPUTS = ("M1", "M2", "lam1", "lam2", "N1", "N2")
+AFFINE_OUTPUTS = ("M1", "M2", "lam1", "lam2", "N1", "N2", "ddalpha1", "ddalpha2")
 SPEED_OUTPUTS = ("dalpha1", "dalpha2")
 _TERMS = 4  # ddp, dp^2, cos(gamma), sin(gamma)
 

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..drive.electrical import electrical
 from .histories import motion_histories
 from .path_dynamics import PathDynamics
 from .result import OptimalProfile, Overshoot
@@ -28,7 +29,7 @@ def _header(tr: Transcription, values: dict, iterations: int, solve_time: float,
 
 def limits_of(values: dict) -> dict:
     """The limits, weight and duration of a solve as the result reports them."""
-    return {k: v for k, v in values.items() if k not in ("gamma", "params")}
+    return {k: v for k, v in values.items() if k not in ("gamma", "params", "drive", "drive_params")}
 
 
 def failure(tr: Transcription, status: str, message: str, values: dict, iterations: int,
@@ -106,16 +107,30 @@ def profile_of(tr: Transcription, dynamics: PathDynamics, x, pvec, values: dict,
     if "friction" in values:
         friction = float(max(0.0, np.max(np.hypot(fine["lam1"], fine["lam2"])
                                           - values["friction"] * (fine["N1"] + fine["N2"]))))
+    current = voltage = 0.0
+    battery_energy = float("nan")
+    drive = values.get("drive_params")
+    if drive is not None:
+        # The drive's exact model (no smoothing) between the nodes, and its battery energy.
+        e = electrical(drive, fine_t, fine["dalpha1"], fine["dalpha2"], fine["ddalpha1"], fine["ddalpha2"],
+                       fine["M1"], fine["M2"])
+        current = _excess(e, ("I1", "I2"), drive.current_peak)
+        voltage = _excess(e, ("V1", "V2"), drive.voltage)
+        rest = electrical(drive, np.zeros(2), np.zeros(2), np.zeros(2), np.zeros(2), np.zeros(2),
+                          histories["M1"][[0, -1]], histories["M2"][[0, -1]])
+        battery_energy = float(np.trapezoid(e["P_battery"], fine_t)
+                               + wait_start * rest["P_battery"][0] + wait_end * rest["P_battery"][1])
     overshoot = Overshoot(torque=_excess(fine, ("M1", "M2"), values.get("torque_limit")),
                           wheel_speed=_excess(fine, ("dalpha1", "dalpha2"), values.get("wheel_speed_limit")),
-                          friction=friction)
+                          friction=friction, current=current, voltage=voltage)
     objective = float(parts["f"].item())
     message = (f"{tr.objective.name}: objective {objective:.6g}, T = {T:.4g} s, "
                f"{iterations} iterations, {solve_time * 1e3:.0f} ms")
     return OptimalProfile(success=True, status=status, message=message, objective=objective, duration=T,
                           histories=histories, overshoot=overshoot, effort=float(parts["effort"].item()),
                           model_error=model_error, p_nodes=tr.model.p_nodes, node_times=node_times,
-                          dwell=(wait_start, wait_end), _sampler=sampler,
+                          dwell=(wait_start, wait_end), _sampler=sampler, drive=drive,
+                          battery_energy=battery_energy,
                           **_header(tr, values, iterations, solve_time, start))
 
 

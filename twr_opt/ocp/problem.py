@@ -25,6 +25,8 @@ from functools import cached_property
 import casadi as ca
 import numpy as np
 
+from ..drive.envelope import holding_message
+from ..drive.params import DriveParams
 from ..model.params import RobotParams
 from ..path.inverse_kinematics import inverse_kinematics
 from ..util.checks import check_integer, check_number
@@ -121,7 +123,8 @@ class VelocityProfileProblem:
     # ------------------------------------------------------------------ solve
     def solve(self, gamma: float = 0.0, duration: float | None = None, weight: float | None = None,
               torque_limit: float | None = None, wheel_speed_limit: float | None = None,
-              friction: float | None = None, params: RobotParams | None = None, warm: bool = False,
+              friction: float | None = None, drive: DriveParams | None = None,
+              params: RobotParams | None = None, warm: bool = False,
               guess: OptimalProfile | None = None, ipopt: dict | None = None) -> OptimalProfile:
         """Solve for one set of parameter values.
 
@@ -135,6 +138,11 @@ class VelocityProfileProblem:
             ``w`` of time-energy (1/(N^2 m^2)).
         torque_limit, wheel_speed_limit, friction : float
             N m, rad/s and the friction coefficient, where the problem has them.
+        drive : DriveParams
+            The motor and gearbox on both wheels, where the problem has the
+            ``drive`` limit (``twr_opt.drive``): its voltage and peak current
+            bound the motion, its continuous rating the RMS current
+            (``current_rms``), and the energy objectives are its battery's.
         params : RobotParams, optional
             Another design on the same path and tracked point (``vary_design``).
         warm : bool
@@ -147,7 +155,7 @@ class VelocityProfileProblem:
             IPOPT options on top of the defaults (a new combination builds a new solver).
         """
         values = self._check_values(gamma, duration, weight, torque_limit, wheel_speed_limit,
-                                    friction, params)
+                                    friction, drive, params)
         refused = self._precheck(values)
         if refused is not None:
             return refused
@@ -197,7 +205,7 @@ class VelocityProfileProblem:
 
     # ------------------------------------------------------------------ values
     def _check_values(self, gamma, duration, weight, torque_limit, wheel_speed_limit, friction,
-                      params) -> dict:
+                      drive, params) -> dict:
         gamma = check_number("gamma", gamma)
         if abs(gamma) >= np.pi / 2:
             raise ValueError(f"gamma must lie in (-pi/2, pi/2), got {gamma!r}")
@@ -209,22 +217,34 @@ class VelocityProfileProblem:
             raise ValueError("params must be a RobotParams")
         limit_values = {"torque_limit": torque_limit, "wheel_speed_limit": wheel_speed_limit,
                         "friction": friction}
-        return {"gamma": gamma, "params": params.vector(),
-                **solve_values(self.spec, self.limits, duration, weight, limit_values)}
+        values = {"gamma": gamma, "params": params.vector(),
+                  **solve_values(self.spec, self.limits, duration, weight, limit_values)}
+        if "drive" in self.limits:
+            if not isinstance(drive, DriveParams):
+                raise ValueError("this problem has a drive: give solve(drive=DriveParams(...))")
+            values["drive"], values["drive_params"] = drive.vector(), drive
+        elif drive is not None:
+            raise ValueError("this problem was built without a drive (limits=[..., 'drive'])")
+        return values
 
     def _precheck(self, values) -> OptimalProfile | None:
         """Refuse at once what no speed profile can meet: holding the robot at
-        rest somewhere on the path needs more torque than the limit."""
-        if "torque_limit" not in values:
+        rest somewhere on the path needs more torque than the limit, or more
+        current or voltage than the drive has."""
+        if "torque_limit" not in values and "drive" not in values:
             return None
         p = np.linspace(0.0, self.dynamics.p_end, 401)
         out = self.dynamics.evaluate(p, 0 * p, 0 * p, values["gamma"], values["params"])
         need = np.maximum(np.abs(out["M1"]), np.abs(out["M2"]))
         k = int(np.argmax(need))
-        if need[k] > values["torque_limit"]:
+        if "torque_limit" in values and need[k] > values["torque_limit"]:
             msg = (f"torque limit {values['torque_limit']:g} N m is below the {need[k]:.4g} N m needed "
                    f"to hold the robot at rest at p = {p[k]:.4g} (gravity and rolling resistance)")
             return failure(self.nlp, "infeasible_torque_limit", msg, values, 0, 0.0, "cold")
+        if "drive" in values:
+            msg = holding_message(values["drive_params"], need[k], f"rest at p = {p[k]:.4g}")
+            if msg is not None:
+                return failure(self.nlp, "infeasible_drive", msg, values, 0, 0.0, "cold")
         return None
 
     # ------------------------------------------------------------------ model numbers

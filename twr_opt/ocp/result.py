@@ -14,17 +14,21 @@ class Overshoot:
     """Largest limit violation found by dense sampling between the nodes.
 
     ``torque`` (N m) and ``wheel_speed`` (rad/s) beyond their limits,
-    ``friction`` the largest ``|lambda| - mu (N1 + N2)`` (N); 0 where the
-    limit holds everywhere or is not set.
+    ``friction`` the largest ``|lambda| - mu (N1 + N2)`` (N), ``current`` (A)
+    and ``voltage`` (V) beyond the drive's peak current and supply, by its
+    exact model; 0 where the limit holds everywhere or is not set.
     """
 
     torque: float = 0.0
     wheel_speed: float = 0.0
     friction: float = 0.0
+    current: float = 0.0
+    voltage: float = 0.0
 
     def as_dict(self) -> dict[str, float]:
+        """The overshoots by name with their units."""
         return {"torque_Nm": self.torque, "wheel_speed_rad_s": self.wheel_speed,
-                "friction_N": self.friction}
+                "friction_N": self.friction, "current_A": self.current, "voltage_V": self.voltage}
 
 
 @dataclass(frozen=True)
@@ -67,6 +71,11 @@ class OptimalProfile:
     dwell : (float, float)
         How long the robot waits at rest at the start and at the end (s),
         part of ``duration`` (min-torque only; 0 otherwise).
+    drive : DriveParams or None
+        The drive the problem had (its limits and battery), if any.
+    battery_energy : float
+        The drive's battery energy over the run (J), by its exact model on
+        the dense grid, the waits included; NaN without a drive.
     start : str
         How the solve started: ``"cold"``, ``"warm"`` or ``"warm then cold"``
         (a warm start that failed, repeated cold).
@@ -92,6 +101,8 @@ class OptimalProfile:
     node_times: np.ndarray | None = field(default=None, repr=False, compare=False)
     dwell: tuple[float, float] = (0.0, 0.0)
     start: str = "cold"
+    drive: object = None
+    battery_energy: float = float("nan")
     _sampler: object = field(default=None, repr=False, compare=False)
 
     def sample(self, t) -> dict[str, np.ndarray]:

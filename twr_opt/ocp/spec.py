@@ -6,8 +6,11 @@ A limit is named the same everywhere: the keyword of
 command-line flag (``torque_limit``, ``--torque-limit``). An objective says
 whether it takes a duration or a weight and which limits it cannot do
 without; the time objectives need a torque and a wheel-speed limit (without
-them the fastest motion is unbounded), and callers that offer defaults for
-them take ``DEFAULT_LIMITS``, the paper min-time instance.
+them the fastest motion is unbounded) or a drive, whose voltage and peak
+current bound both; callers that offer defaults for the boxes take
+``DEFAULT_LIMITS``, the paper min-time instance. ``drive`` and
+``current_rms`` take their numbers from a ``DriveParams`` (``twr_opt.drive``),
+not from a value of their own.
 """
 
 from __future__ import annotations
@@ -17,7 +20,7 @@ from dataclasses import dataclass
 
 from ..util.checks import check_number
 
-__all__ = ["Objective", "Limit", "OBJECTIVES", "OBJECTIVE_SPECS", "LIMITS", "DEFAULT_LIMITS",
+__all__ = ["Objective", "Limit", "OBJECTIVES", "OBJECTIVE_SPECS", "LIMITS", "DEFAULT_LIMITS", "DRIVE_LIMITS",
            "objective_spec", "problem_limits", "solve_values", "with_default_limits"]
 
 
@@ -36,7 +39,9 @@ class Objective:
 
     ``fixed_duration``: the duration ``T`` (s) is given, not found;
     ``weighted``: a weight ``w`` (1/(N^2 m^2)) is given;
-    ``required_limits``: limits the problem cannot do without.
+    ``required_limits``: limits the problem cannot do without (a drive
+    stands in for the torque and wheel-speed boxes);
+    ``battery``: the energy in the objective is the battery's (needs a drive).
     """
 
     name: str
@@ -44,13 +49,18 @@ class Objective:
     fixed_duration: bool
     weighted: bool
     required_limits: tuple[str, ...]
+    battery: bool = False
 
 
 LIMITS: dict[str, Limit] = {
     "torque_limit": Limit("torque_limit", "N m", "|M1|, |M2| <= torque_limit"),
     "wheel_speed_limit": Limit("wheel_speed_limit", "rad/s", "|dalpha1|, |dalpha2| <= wheel_speed_limit"),
     "friction": Limit("friction", "-", "|lambda| <= friction (N1 + N2)"),
+    "drive": Limit("drive", "-", "|V_i| <= voltage and |I_i| <= current_peak of the drive"),
+    "current_rms": Limit("current_rms", "A", "RMS of I_i over the run <= current_continuous of the drive"),
 }
+# Limits whose numbers come from the drive, not from a value of their own.
+DRIVE_LIMITS = ("drive", "current_rms")
 # The paper min-time instance: what the time objectives use unless told otherwise.
 DEFAULT_LIMITS: dict[str, float] = {"torque_limit": 2.0, "wheel_speed_limit": 15.0}
 
@@ -58,7 +68,10 @@ _TIMED = ("torque_limit", "wheel_speed_limit")
 OBJECTIVE_SPECS: dict[str, Objective] = {
     "min-torque": Objective("min-torque", "int (M1^2 + M2^2) dt at a given T", True, False, ()),
     "min-time": Objective("min-time", "T", False, False, _TIMED),
-    "time-energy": Objective("time-energy", "T + w int (M1^2 + M2^2) dt", False, True, _TIMED),
+    "time-energy": Objective("time-energy", "T + w int (M1^2 + M2^2) dt (with a drive: T + w E_battery)",
+                             False, True, _TIMED),
+    "min-energy": Objective("min-energy", "battery energy int P_battery dt at a given T", True, False,
+                            ("drive",), battery=True),
 }
 OBJECTIVES = tuple(OBJECTIVE_SPECS)
 
@@ -77,7 +90,12 @@ def problem_limits(objective: Objective, limits: Iterable[str] | None = None) ->
     for name in names:
         if name not in LIMITS:
             raise ValueError(f"unknown limit {name!r}: choose from {', '.join(LIMITS)}")
-    missing = [n for n in objective.required_limits if n not in names]
+    if "current_rms" in names and "drive" not in names:
+        names = ("drive", *names)  # the RMS rating is the drive's
+    required = objective.required_limits
+    if "drive" in names and set(required) <= set(_TIMED):
+        required = ()  # the drive's voltage and current bound the torque and the speed
+    missing = [n for n in required if n not in names]
     if missing:
         raise ValueError(f"{objective.name} needs {' and '.join(n.replace('_', ' ') for n in missing)}")
     return tuple(n for n in LIMITS if n in names)
@@ -104,10 +122,13 @@ def solve_values(objective: Objective, limits: tuple[str, ...], duration=None, w
     for name, value in limit_values.items():
         if name not in LIMITS:
             raise ValueError(f"unknown limit {name!r}: choose from {', '.join(LIMITS)}")
+        if name in DRIVE_LIMITS:
+            raise ValueError(f"{name} takes its numbers from the drive (solve(drive=...))")
         if name not in limits and value is not None:
             raise ValueError(f"this problem was built without a {name.replace('_', ' ')}")
     for name in limits:
-        values[name] = check_number(name, limit_values.get(name), positive=True)
+        if name not in DRIVE_LIMITS:
+            values[name] = check_number(name, limit_values.get(name), positive=True)
     return values
 
 
@@ -116,5 +137,7 @@ def with_default_limits(objective: Objective, limit_values: Mapping[str, float |
     objective requires and the caller left out (None or absent)."""
     out = {k: v for k, v in limit_values.items() if v is not None}
     for name in objective.required_limits:
+        if name in DRIVE_LIMITS:
+            continue
         out.setdefault(name, DEFAULT_LIMITS[name])
     return out

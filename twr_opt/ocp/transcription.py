@@ -27,6 +27,8 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
+from ..drive.envelope import envelope_terms
+from ..drive.params import DRIVE_FIELDS
 from .collocation import Scheme, make_collocation
 from .path_model import PathModel
 from .spec import Objective
@@ -34,10 +36,18 @@ from .spec import Objective
 __all__ = ["Transcription", "H_MIN"]
 
 H_MIN = 1e-4  # s, shortest interval: keeps the durations away from zero
+# Width (W) of the drive's smoothed gearbox switch and battery max(P, 0) in the NLP
+# (drive/envelope.py bounds the effect). The envelope's default 0.01 W made the
+# min-energy optimum, which coasts at the switch, too stiff for IPOPT (24 V 40:1 drive,
+# regeneration 0.5: no convergence in 1000 iterations); the results are checked by the
+# exact model between the nodes all the same (postprocess.py).
+DRIVE_EPS = 0.2
 
 # Path-model outputs each limit needs.
+_DRIVE_OUTPUTS = ("dalpha1", "dalpha2", "ddalpha1", "ddalpha2")
 _LIMIT_OUTPUTS = {"torque_limit": (), "wheel_speed_limit": ("dalpha1", "dalpha2"),
-                  "friction": ("lam1", "lam2", "N1", "N2")}
+                  "friction": ("lam1", "lam2", "N1", "N2"), "drive": _DRIVE_OUTPUTS,
+                  "current_rms": _DRIVE_OUTPUTS}
 
 
 def model_outputs(limits: tuple[str, ...]) -> tuple[str, ...]:
@@ -87,6 +97,8 @@ class Transcription:
             par[name] = opti.parameter()
         if objective.weighted:
             par["weight"] = opti.parameter()
+        if "drive" in limits:
+            par["drive"] = opti.parameter(len(DRIVE_FIELDS))
         # ---- variables: interval durations, states (p, dp/dt) and the control d2p/dt2
         h = opti.variable(1, N)
         # Min-torque may wait at rest at the start and the end (where holding the robot
@@ -99,10 +111,26 @@ class Transcription:
         col = self.collocation = make_collocation(opti, scheme, N, ode, h)
         out = self._outputs(par, col.interval, col.fraction, col.x, col.u)
         effort = col.integral(out["M1"] ** 2 + out["M2"] ** 2)
+        hold = model.at_nodes(par["node_model"], np.array([0, N]), 0.0, 0.0, par["gamma"])
         if dwell is not None:
-            hold = model.at_nodes(par["node_model"], np.array([0, N]), 0.0, 0.0, par["gamma"])
             effort = effort + ca.dot(dwell, (hold["M1"] ** 2 + hold["M2"] ** 2).T)
         torques_at_points = {"M1": out["M1"], "M2": out["M2"]}
+        battery = None
+        if "drive" in limits:
+            # The drive's terms at the points (for the integrals) and at rest (the waits).
+            drive_out = _envelope(par["drive"], out)
+            zero = np.zeros(2)
+            rest = envelope_terms(par["drive"], zero, zero, zero, zero, hold["M1"], hold["M2"], DRIVE_EPS)
+            battery = col.integral(drive_out["battery_power"])
+            if dwell is not None:
+                battery = battery + ca.dot(dwell, rest["battery_power"].T)
+            if "current_rms" in limits:
+                rated = par["drive"][DRIVE_FIELDS.index("current_continuous")]
+                for i in ("I1", "I2"):
+                    heat = col.integral(drive_out[i] ** 2)
+                    if dwell is not None:
+                        heat = heat + ca.dot(dwell, (rest[i] ** 2).T)
+                    opti.subject_to(heat <= rated**2 * T)
         # Limits hold at the evaluation points and at the nodes they miss.
         extra = col.boundary_points()
         if extra is not None and limits:
@@ -110,13 +138,16 @@ class Transcription:
             out_b = model.at_nodes(par["node_model"], np.arange(xb.shape[1]), xb[1, :], ub[0, :],
                                    par["gamma"])
             out = {k: ca.horzcat(out[k], out_b[k]) for k in out}
-        # ---- objective
+        # ---- objective (with a drive, the energy is the battery's)
+        energy = battery if battery is not None else effort
         if objective.name == "min-torque":
             opti.minimize(effort)
+        elif objective.name == "min-energy":
+            opti.minimize(battery)
         elif objective.name == "min-time":
             opti.minimize(T)
         else:
-            opti.minimize(T + par["weight"] * effort)
+            opti.minimize(T + par["weight"] * energy)
         # ---- rest to rest (the nodes' p, p(0) = 0 and p(T) = p_end among them, are bounds below)
         opti.subject_to(col.X[1, 0] == 0)
         opti.subject_to(col.X[1, -1] == 0)
@@ -135,6 +166,7 @@ class Transcription:
         self.parameter_names = list(used)
         self.pack = ca.Function("pack", list(used.values()), [opti.p])
         extract = {"h": h, "T": T, "effort": effort, "f": opti.f,
+                   "battery": battery if battery is not None else ca.DM.nan(),
                    "dwell": dwell if dwell is not None else ca.DM.zeros(2),
                    **torques_at_points, **col.variables()}
         self.extract_names = list(extract)
@@ -162,6 +194,10 @@ class Transcription:
         if "wheel_speed_limit" in self.limits:
             w = par["wheel_speed_limit"]
             opti.subject_to(opti.bounded(-w, ca.vec(ca.horzcat(out["dalpha1"], out["dalpha2"])), w))
+        if "drive" in self.limits:
+            terms = _envelope(par["drive"], out)
+            opti.subject_to(opti.bounded(-1, ca.vec(terms["current"]), 1))
+            opti.subject_to(opti.bounded(-1, ca.vec(terms["voltage"]), 1))
         if "friction" in self.limits:
             mu = par["friction"]
             opti.subject_to(ca.vec(out["lam1"] ** 2 + out["lam2"] ** 2
@@ -204,3 +240,9 @@ class Transcription:
     def states(self, parts: dict) -> dict[str, np.ndarray]:
         """The collocation variables among unpacked ``parts`` (for ``Collocation.dense``)."""
         return {k: parts[k] for k in self.collocation.variables()}
+
+
+def _envelope(drive, out: dict) -> dict:
+    """The drive's smoothed terms (``drive.envelope``) at the points of ``out``."""
+    return envelope_terms(drive, out["dalpha1"], out["dalpha2"], out["ddalpha1"], out["ddalpha2"],
+                          out["M1"], out["M2"], DRIVE_EPS)

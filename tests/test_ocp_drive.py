@@ -1,0 +1,108 @@
+"""The drive in the optimiser: its envelope as the limits, the battery energy as the objective."""
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from twr_opt import RobotParams
+from twr_opt.drive import DriveParams, electrical, load_drives
+from twr_opt.ocp import PathDynamics, VelocityProfileProblem
+from twr_opt.path.geometry import paper_path
+from twr_opt.path.tracking import PathTracking
+
+GAMMA = np.pi / 24
+DRIVES = {d.name: d for d in load_drives([Path(__file__).parents[1] / "examples" / "drives"])}
+COMFORTABLE = DRIVES["24 V gearmotor 40:1"]
+MARGINAL = DRIVES["12 V gearmotor 60:1"]
+
+
+@pytest.fixture(scope="module")
+def dynamics():
+    return PathDynamics(PathTracking(paper_path(), RobotParams.paper(), "dragging"))
+
+
+@pytest.fixture(scope="module")
+def min_time(dynamics):
+    return VelocityProfileProblem(dynamics, "min-time", intervals=60, limits=["drive"])
+
+
+def exact(drive: DriveParams, h: dict) -> dict:
+    return electrical(drive, h["t"], h["dalpha1"], h["dalpha2"], h["ddalpha1"], h["ddalpha2"],
+                      h["M1"], h["M2"])
+
+
+def test_ideal_drive_equals_the_box_limits(dynamics, min_time):
+    """eta = 1, no rotor, a supply that never binds: the envelope is |M_i| <= n k_t I_peak
+    (the gearbox factor is 1/n both ways, so the smoothing has nothing to blend)."""
+    ideal = dataclasses.replace(COMFORTABLE, efficiency=1.0, rotor_inertia=0.0, voltage=1e4)
+    box = ideal.gear_ratio * ideal.torque_constant * ideal.current_peak
+    with_drive = min_time.solve(gamma=GAMMA, drive=ideal)
+    boxes = VelocityProfileProblem(dynamics, "min-time", intervals=60).solve(
+        gamma=GAMMA, torque_limit=box, wheel_speed_limit=1e4 / (ideal.torque_constant * ideal.gear_ratio))
+    assert with_drive.success and boxes.success
+    assert with_drive.duration == pytest.approx(boxes.duration, rel=1e-8)
+
+
+@pytest.mark.parametrize("drive", [COMFORTABLE, MARGINAL], ids=lambda d: d.name)
+def test_min_time_holds_the_envelope_at_the_nodes(min_time, drive):
+    result = min_time.solve(gamma=GAMMA, drive=drive)
+    assert result.success
+    e = exact(drive, result.histories)
+    # The NLP's gearbox switch is smoothed (DRIVE_EPS): within its band the current is
+    # overstated, so the exact current stays within the limit up to the bias at rest.
+    assert np.max(np.abs(np.r_[e["I1"], e["I2"]])) <= drive.current_peak * (1 + 1e-3)
+    assert np.max(np.abs(np.r_[e["V1"], e["V2"]])) <= drive.voltage * (1 + 1e-3)
+    # ...and a limit binds: the motion is as fast as the drive allows.
+    ratio = max(np.max(np.abs(np.r_[e["I1"], e["I2"]])) / drive.current_peak,
+                np.max(np.abs(np.r_[e["V1"], e["V2"]])) / drive.voltage)
+    assert ratio > 0.99
+    assert np.isfinite(result.battery_energy) and result.battery_energy > 0
+
+
+def test_min_energy_beats_the_papers_motion(dynamics):
+    """At the paper's duration the least-energy profile needs less battery energy
+    than the paper's take-off, 0.3 m/s, braking (by the exact model of both)."""
+    problem = VelocityProfileProblem(dynamics, "min-energy", intervals=100, limits=["drive"])
+    T, traj = problem.paper_guess
+    out = dynamics.evaluate(traj.p, traj.dp, traj.ddp, GAMMA, RobotParams.paper().vector())
+    paper = exact(MARGINAL, {"t": traj.t, **out})
+    paper_energy = float(np.trapezoid(paper["P_battery"], traj.t))
+    result = problem.solve(gamma=GAMMA, drive=MARGINAL, duration=T)
+    assert result.success
+    assert result.battery_energy < 0.98 * paper_energy
+
+
+def test_rms_current_limit_holds(dynamics):
+    problem = VelocityProfileProblem(dynamics, "min-energy", intervals=100, limits=["drive", "current_rms"])
+    tight = dataclasses.replace(MARGINAL, current_continuous=1.0)
+    result = problem.solve(gamma=GAMMA, drive=tight, duration=19.14)
+    assert result.success
+    t = result.histories["t"]
+    e = exact(tight, result.histories)
+    T, (wait, _) = result.duration, result.dwell
+    assert wait > 0 and t[0] == 0.0 and t[1] == pytest.approx(wait)  # at rest, then off at the node
+    for i in ("I1", "I2"):
+        # At rest through the wait (the first sample), then the motion's nodes.
+        heat = wait * e[i][0] ** 2 + np.trapezoid(e[i][1:] ** 2, t[1:])
+        assert np.sqrt(heat / T) <= tight.current_continuous * (1 + 1e-4)
+    assert max(np.sqrt((wait * e[i][0] ** 2 + np.trapezoid(e[i][1:] ** 2, t[1:])) / T)
+               for i in ("I1", "I2")) > 0.999 * tight.current_continuous  # it binds
+
+
+def test_a_drive_that_cannot_hold_the_robot_is_refused(min_time):
+    weak = dataclasses.replace(MARGINAL, current_peak=0.2, current_continuous=0.1)
+    result = min_time.solve(gamma=GAMMA, drive=weak)
+    assert not result.success and result.status == "infeasible_drive"
+    assert "current_peak" in result.message and "p = " in result.message
+
+
+def test_drive_arguments_are_checked(dynamics, min_time):
+    with pytest.raises(ValueError, match="drive"):
+        min_time.solve(gamma=GAMMA)
+    with pytest.raises(ValueError, match="min-energy needs drive"):
+        VelocityProfileProblem(dynamics, "min-energy", intervals=20, limits=["torque_limit"])
+    boxes = VelocityProfileProblem(dynamics, "min-time", intervals=20)
+    with pytest.raises(ValueError, match="without a drive"):
+        boxes.solve(gamma=GAMMA, torque_limit=2.0, wheel_speed_limit=15.0, drive=MARGINAL)
