@@ -108,6 +108,18 @@ def test_a_long_line_before_a_turn_is_not_leapt_over():
     assert np.interp(p, profile.p, profile.beta) == pytest.approx(beta, abs=1e-6)
 
 
+def test_a_leg_may_start_off_the_path_heading():
+    route = arc_route(0.5, 0.6, 1.0)
+    grid = np.linspace(0.0, route.p_end, 201)
+    geo = PathTracking(route, RobotParams.paper(), "dragging", heading0=0.3).geometry(n=201)
+    assert geo.beta[0] == 0.3
+    assert geo.beta == pytest.approx(heading_along(route, D, grid, beta0=0.3), abs=1e-8)
+    # On the first line, tan(phi/2) decays as exp(-u/d) from phi = -0.3.
+    assert geo.beta[20] == pytest.approx(2 * math.atan(math.tan(0.15) * math.exp(-grid[20] / D)), abs=1e-9)
+    with pytest.raises(ValueError, match="heading0"):
+        PathTracking(route, RobotParams.paper(), "dragging", heading0=math.nan)
+
+
 def test_check_refuses_bad_arguments():
     with pytest.raises(ValueError, match="d must be positive"):
         check_trackable(paper_path(), -0.1)

@@ -64,15 +64,22 @@ class PathTracking:
     layout : Layout or str
     track_offset : float, optional
         ``d`` (m), default ``params.l5``; must be positive (docs/conventions.md).
+    heading0 : float, optional
+        Heading at ``p = 0`` (rad); default the path heading there (the robot
+        starts aligned). A leg cut from a longer route starts with the heading
+        the previous leg ended with.
     """
 
     def __init__(self, path: Path, params: RobotParams, layout: Layout | str,
-                 track_offset: float | None = None):
+                 track_offset: float | None = None, heading0: float | None = None):
         d = params.l5 if track_offset is None else track_offset
         if not (isinstance(d, (int, float)) and np.isfinite(d) and d > 0):
             raise ValueError(f"track offset d must be positive (H ahead of A), got {d!r}")
+        if heading0 is not None and not (isinstance(heading0, (int, float)) and np.isfinite(heading0)):
+            raise ValueError(f"heading0 must be a finite angle (rad), got {heading0!r}")
         self.path, self.params, self.layout = path, params, Layout.parse(layout)
         self.d = float(d)
+        self.heading0 = None if heading0 is None else float(heading0)
 
     @cached_property
     def functions(self) -> dict[str, ca.Function]:
@@ -99,7 +106,10 @@ class PathTracking:
 
     @property
     def initial_heading(self) -> float:
-        """The path heading at the start: the robot starts aligned, ``psi = 0``."""
+        """The heading at the start (rad): ``heading0``, by default the path
+        heading (the robot starts aligned); ``psi = 0``."""
+        if self.heading0 is not None:
+            return self.heading0
         return float(self.path.sample(0.0)["theta"][0])
 
     def geometry(self, n: int = 4001, tol: float = 1e-12, margin: float = 0.0) -> GeometryProfile:
