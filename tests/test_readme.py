@@ -1,9 +1,10 @@
-"""The README's Quick start: exactly two commands, the main job and the test suite.
+"""The README: its Quick start has exactly two commands, its Python runs as written.
 
 The commands themselves are exercised elsewhere: `twr-opt compare` by
 test_compare.py, the test command by .ci/run (which runs it verbatim, less its
 install step). Here: the block has the agreed shape, every command the README
-names exists in the CLI, and .ci/run runs the same test command.
+names exists in the CLI, .ci/run runs the same test command, and every
+```python block executes, each in a fresh namespace (a few seconds).
 """
 
 import re
@@ -35,6 +36,24 @@ def test_ci_runs_the_readme_test_command():
     ci = (ROOT / ".ci" / "run").read_text()
     assert 'pip install --quiet ".[test]"' in ci
     assert re.search(r"^python -m pytest$", ci, re.M)
+
+
+def python_blocks(text: str = README) -> list[str]:
+    return re.findall(r"^```python\n(.*?)^```", text, re.S | re.M)
+
+
+def test_the_readme_has_python():
+    blocks = python_blocks()
+    assert blocks and all(block.strip() for block in blocks)
+    assert python_blocks("x\n```python\na = 1\n```\n```bash\nls\n```\n") == ["a = 1\n"]
+
+
+@pytest.mark.parametrize("index", range(len(python_blocks())), ids=lambda k: f"block{k + 1}")
+def test_python_block_runs_as_written(index, tmp_path, monkeypatch):
+    """Executed as a user would paste it: fresh namespace, an empty working directory."""
+    monkeypatch.chdir(tmp_path)
+    code = compile(python_blocks()[index], f"README.md, python block {index + 1}", "exec")
+    exec(code, {"__name__": "__main__"})
 
 
 @pytest.mark.parametrize("command", sorted(set(re.findall(r"`twr-opt (\w+)", README))))
