@@ -82,7 +82,7 @@ def scale_of(out):
 
 
 def wheel_speeds(layout, params, dbeta, dalpha):
-    """Speeds of the wheel centres along the heading (m/s), by MODEL.md's sides.
+    """Speeds of the wheel centres along the heading (m/s), by docs/conventions.md.
 
     Turning left (dbeta > 0) the right wheel is the outer one. Wheel 1 is on
     the right of the dragging robot, on the left of the propelling one.
@@ -361,7 +361,7 @@ def test_energy_function(layout, name):
     s = random_states(N, seed=52)
     E = call_mapped(functions(layout)["energy"], s["beta"], s["dbeta"], s["dalpha"], params.vector())[0]
     np.testing.assert_allclose(E, kinetic_energy_np(layout, params, s["dbeta"], s["dalpha"]), rtol=1e-13)
-    robot = Robot(params, layout)
+    robot = Robot(params, layout, "paper")
     np.testing.assert_allclose(robot.energy(s["beta"], s["dbeta"], s["dalpha"]), E, rtol=1e-13)
 
 
@@ -437,7 +437,7 @@ def integrate(layout, params, gamma, torques, x0, t_end, n_out=31):
     ddbeta, ddalpha = fwd(beta, dbeta, dalpha, torques[0], torques[1], gamma, p.vector())[:2]
     _, da1, da2, _, _ = rates(beta, dbeta, p.r * dalpha, 0, p.vector())
     ahead = 1.0 if Layout.parse(layout) is Layout.PROPELLING else -1.0
-    left = ahead  # wheel 1 on the left exactly when S is ahead (MODEL.md)
+    left = ahead  # wheel 1 on the left exactly when S is ahead (docs/conventions.md)
     base = (1 - p.l2 / p.l) * np.cos(gamma)
     along = ahead * p.hS * np.sin(gamma) * ca.cos(beta) / p.l
     across = left * p.hS * np.sin(gamma) * ca.sin(beta) / p.l1
@@ -508,13 +508,13 @@ def test_wheel_loads_static_balance(layout, name):
     """N1, N2 of eqs. (18)/(24) are the static balance with the weight 2 N0 at S."""
     params = PARAM_SETS[name].replace(hS=0.15)
     s = random_states(N, seed=61)
-    got = Robot(params, layout).inverse_dynamics(**s)
+    got = Robot(params, layout, "paper").inverse_dynamics(**s)
     N1, N2, N3 = static_loads_np(layout, params, s["beta"], s["gamma"])
     np.testing.assert_allclose(got.N1, N1, rtol=1e-12)
     np.testing.assert_allclose(got.N2, N2, rtol=1e-12)
     # The loads do not depend on the rates or accelerations.
     still = {k: (np.zeros(N) if k not in ("beta", "gamma") else v) for k, v in s.items()}
-    at_rest = Robot(params, layout).inverse_dynamics(**still)
+    at_rest = Robot(params, layout, "paper").inverse_dynamics(**still)
     np.testing.assert_allclose(at_rest.N1, got.N1, rtol=1e-14)
     np.testing.assert_allclose(at_rest.N2, got.N2, rtol=1e-14)
 
@@ -524,7 +524,7 @@ def test_wheel_loads_level_ground(layout):
     beta = np.linspace(-np.pi, np.pi, 13)
     zeros = np.zeros_like(beta)
     for params in (SYMMETRIC, DERIVED, DERIVED.replace(m2=2.0)):
-        out = Robot(params, layout).inverse_dynamics(beta, zeros, zeros, zeros, zeros, zeros)
+        out = Robot(params, layout, "paper").inverse_dynamics(beta, zeros, zeros, zeros, zeros, zeros)
         expected = params.N0 * (1 - params.l2 / params.l)
         np.testing.assert_allclose(out.N1, expected, rtol=1e-14)
         np.testing.assert_allclose(out.N2, expected, rtol=1e-14)
@@ -543,7 +543,7 @@ def test_wheel_loads_level_ground(layout):
 def test_numpy_paper_equations(layout, name):
     params = PARAM_SETS[name].replace(f1=0.02, f2=0.02, hS=0.12)
     s = random_states(N, seed=71)
-    got = Robot(params, layout).inverse_dynamics(**s)
+    got = Robot(params, layout, "paper").inverse_dynamics(**s)
     ref = paper_inverse_np(layout, params, s)
     scale = scale_of(ref)
     for key in ("M1", "M2", "lam1", "lam2", "N1", "N2"):
@@ -606,7 +606,7 @@ def test_jacobian_against_finite_differences(layout):
 # ----------------------------------------------------------------------------- 9. Robot arrays
 @pytest.mark.parametrize("layout", LAYOUTS)
 def test_robot_arrays_equal_scalar_calls(layout):
-    robot = Robot(ASYMMETRIC, layout)
+    robot = Robot(ASYMMETRIC, layout, "paper")
     s = random_states(25, seed=91)
     out = robot.inverse_dynamics(**s)
     fwd = robot.forward_dynamics(s["beta"], s["dbeta"], s["dalpha"], out.M1, out.M2, s["gamma"])
@@ -629,7 +629,7 @@ def test_robot_arrays_equal_scalar_calls(layout):
 def test_robot_inverse_matches_function():
     s = random_states(N, seed=92)
     for layout in LAYOUTS:
-        out = Robot(SYMMETRIC, layout).inverse_dynamics(**s)
+        out = Robot(SYMMETRIC, layout, "paper").inverse_dynamics(**s)
         ref = inverse(layout, SYMMETRIC, s)
         for key, value in ref.items():
             np.testing.assert_allclose(getattr(out, key), value, rtol=1e-10, atol=1e-10)
@@ -645,7 +645,7 @@ def test_robot_inverse_matches_function():
 def test_robot_rejects_bad_arrays(bad, message):
     args = dict(beta=np.zeros(3), dbeta=np.zeros(3), ddbeta=np.zeros(3), dalpha=np.zeros(3),
                 ddalpha=np.zeros(3), gamma=np.zeros(3)) | bad
-    robot = Robot(SYMMETRIC, Layout.DRAGGING)
+    robot = Robot(SYMMETRIC, Layout.DRAGGING, "paper")
     with pytest.raises(ValueError, match=message):
         robot.inverse_dynamics(**args)
     with pytest.raises(ValueError, match=message):
@@ -655,3 +655,56 @@ def test_robot_rejects_bad_arrays(bad, message):
 def test_robot_rejects_bad_params():
     with pytest.raises(ValueError, match="RobotParams"):
         Robot({"m1": 1.5}, Layout.DRAGGING)
+
+
+# ----------------------------------------------------------------------------- dynamic load model
+DYNAMIC_INPUTS = STATE_NAMES + ("psi",)
+
+
+def dynamic_states(n, seed):
+    return random_states(n, seed) | {"psi": np.random.default_rng(seed + 1).uniform(-1, 1, n)}
+
+
+@pytest.mark.parametrize("layout", LAYOUTS)
+def test_dynamic_body_frame_equals_world_frame(layout):
+    params = ASYMMETRIC.replace(m3=0.3)
+    s = dynamic_states(N, seed=101)
+    f = model_functions(layout, "dynamic")
+    world = call_mapped(f["inverse_dynamics"], *(s[k] for k in DYNAMIC_INPUTS), params.vector())
+    body = call_mapped(f["inverse_dynamics_body"], *(s[k] for k in DYNAMIC_INPUTS), params.vector())
+    scale = np.maximum(1.0, np.max(np.abs(world[:4]), axis=0))
+    for name, a, b in zip(f["inverse_dynamics"].name_out(), world, body, strict=True):
+        assert np.max(np.abs(a - b) / (scale if name[0] in "MlF" else 1.0)) <= 1e-10, name
+
+
+@pytest.mark.parametrize("layout", LAYOUTS)
+def test_dynamic_jacobian_against_finite_differences(layout):
+    """AD Jacobian of the dynamic ``inverse_dynamics`` against central differences (as above).
+
+    The states keep |dalpha_i| >= 0.5 rad/s = 50 eps, where the rolling
+    sign tanh(dalpha_i / eps) has derivatives below 1e-40: smooth.
+    """
+    inv = model_functions(layout, "dynamic")["inverse_dynamics"]
+    params = ASYMMETRIC.replace(m3=0.3, f1=0.02)
+    x = ca.SX.sym("x", 7)
+    p = ca.SX.sym("p", params.vector().size)
+    y = ca.vertcat(*inv(*ca.vertsplit(x), p))[:7]  # torques, multipliers, loads
+    f = ca.Function("f", [x, p], [y])
+    jac = ca.Function("jacobian", [x, p], [ca.jacobian(y, x)])
+    rng = np.random.default_rng(102)
+    h, pv, worst, tested = 1e-5, params.vector(), 0.0, 0
+    while tested < 20:
+        s = dynamic_states(1, int(rng.integers(1 << 30)))
+        xv = np.array([s[k][0] for k in DYNAMIC_INPUTS])
+        rates = np.array(wheel_speeds(layout, params, xv[1], xv[3])) / params.r
+        if np.min(np.abs(rates)) < 0.5:
+            continue
+        tested += 1
+        Jx = np.asarray(jac(xv, pv))
+        scale = max(1.0, float(np.max(np.abs(np.asarray(f(xv, pv))))))
+        for j in range(7):
+            step = np.zeros(7)
+            step[j] = h
+            fd = (np.asarray(f(xv + step, pv)) - np.asarray(f(xv - step, pv))).ravel() / (2 * h)
+            worst = max(worst, np.max(np.abs(fd - Jx[:, j])) / scale)
+    assert worst <= 1e-6

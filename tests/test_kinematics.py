@@ -2,7 +2,7 @@
 
 References
 ----------
-- Geometry (MODEL.md): distances ``|AD| = l``, ``|DF| = l4``, ``|AS| = l2``,
+- Geometry (docs/conventions.md): distances ``|AD| = l``, ``|DF| = l4``, ``|AS| = l2``,
   track ``|BC| = 2 l1``, ``H = A + d e(beta)``; D and S behind A for the
   dragging system, ahead for the propelling one; wheel 1 on the right
   (dragging) or left (propelling). Eqs. (3)/(8) typed in numpy.

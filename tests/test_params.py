@@ -2,13 +2,14 @@
 
 References
 ----------
-- The paper's table (Noga, §6) and MODEL.md, typed here again: each value is
+- The paper's table (Noga, §6) and docs/conventions.md, typed here again: each value is
   compared with the table, not with ``RobotParams.paper``'s own dictionary.
-- The validation rules stated in MODEL.md / STYLE.md: every mass, inertia,
-  length and radius is positive (zero allowed only where MODEL.md gives it a
+- The validation rules stated in docs/conventions.md and the project style: every mass, inertia,
+  length and radius is positive (zero allowed only where docs/conventions.md gives it a
   meaning: ``f1, f2, l2, hS``), every value finite, unknown fields rejected,
   ``l2 < l``; each error is a ``ValueError`` whose message names the field.
-- ``N0 = 0.5 (m1 + m2 + m4) g`` (eq. 18), computed here by hand.
+- ``N0 = 0.5 (m1 + m2 + m4) g`` (eq. 18), computed here by hand; the
+  table's 43.35 N is this with g = 10, and follows the masses so unless set.
 """
 
 from __future__ import annotations
@@ -20,14 +21,15 @@ import pytest
 
 from twr_opt.model.params import PARAM_NAMES, RobotParams
 
-# The table (Noga, §6), with g = 9.81 for the gravity terms (MODEL.md).
+# The table (Noga, §6), with g = 9.81 for the gravity terms (docs/conventions.md).
 TABLE = dict(m1=1.5, m4=5.67, Ix1=0.00255, Iz1=0.0051, Iz4=0.154, N0=43.35, f1=0.01,
              l=0.217, l1=0.163, l2=0.07, l3=0.133, l4=0.025, l5=0.27, r=0.0825,
              r3=0.035, hS=0.1, g=9.81)
 TWINS = {"m2": "m1", "Ix2": "Ix1", "Iz2": "Iz1", "f2": "f1"}
 
-# Where zero has a meaning (MODEL.md): ideal rolling, S on the axle, S on the plane.
-NON_NEGATIVE = ("f1", "f2", "l2", "hS")
+# Where zero has a meaning (docs/conventions.md): ideal rolling, S on the axle, S on the
+# plane, a massless caster.
+NON_NEGATIVE = ("f1", "f2", "l2", "hS", "m3")
 POSITIVE = ("m1", "m2", "m4", "Ix1", "Ix2", "Iz1", "Iz2", "Iz4", "N0",
             "l", "l1", "l3", "l4", "l5", "r", "r3", "g")
 
@@ -43,7 +45,8 @@ def test_paper_table_values():
         assert getattr(p, name) == value, name
     for twin, name in TWINS.items():
         assert getattr(p, twin) == TABLE[name], twin
-    assert not p.n0_derived
+    assert not p.n0_derived and p.n0_mode == "table" and not p.n0_pinned and not p.n0_stale
+    assert p.m3 == 0.0
 
 
 def test_derived_quantities():
@@ -57,7 +60,7 @@ def test_n0_derived_from_masses_and_g():
     p = RobotParams.paper(n0="derived")
     assert p.n0_derived
     assert p.N0 == pytest.approx(0.5 * (1.5 + 1.5 + 5.67) * 9.81, rel=1e-15)
-    # The table's N0 = 43.35 N is this formula with g = 10 (MODEL.md).
+    # The table's N0 = 43.35 N is this formula with g = 10 (docs/conventions.md).
     assert RobotParams.paper(n0="derived", g=10.0).N0 == pytest.approx(43.35, rel=1e-14)
     # An asymmetric robot: m2 enters, not 2*m1.
     q = RobotParams.paper(n0="derived", m2=2.5, m4=6.0)
@@ -197,6 +200,44 @@ def test_replace_keeps_n0_mode_consistent():
     assert heavier.n0_derived
     assert heavier.N0 == pytest.approx(0.5 * (1.5 + 1.5 + 10.0) * 9.81, rel=1e-15)
     fixed = derived.replace(N0=40.0)
-    assert fixed.N0 == 40.0 and not fixed.n0_derived
+    assert fixed.N0 == 40.0 and not fixed.n0_derived and fixed.n0_pinned
+    assert fixed.replace(m4=10.0).N0 == 40.0
+    # The table's N0 follows the masses with the table's g = 10.
     table = RobotParams.paper()
-    assert table.replace(m4=10.0).N0 == 43.35
+    assert table.replace(m4=10.0).N0 == pytest.approx(0.5 * (1.5 + 1.5 + 10.0) * 10.0, rel=1e-15)
+    assert table.replace(m4=10.0).n0_mode == "table"
+    assert table.replace(m4=10.0).replace(m4=5.67).N0 == 43.35
+
+
+def test_table_n0_follows_the_masses():
+    assert RobotParams.paper(m4=12.0).N0 == pytest.approx(0.5 * (3.0 + 12.0) * 10.0, rel=1e-15)
+    assert RobotParams.paper(m2=2.0).N0 == pytest.approx(0.5 * (1.5 + 2.0 + 5.67) * 10.0, rel=1e-15)
+    # The caster's mass is not in the paper's N0 (its model has a massless caster).
+    assert RobotParams.paper(m3=0.5).N0 == 43.35
+    assert RobotParams.paper(m3=0.5).total_mass == pytest.approx(8.67 + 0.5, rel=1e-15)
+
+
+def test_pinned_n0_with_changed_masses_is_stale():
+    pinned = RobotParams.paper(N0=43.35, m4=12.0)
+    assert pinned.n0_pinned and pinned.n0_stale and pinned.N0 == 43.35
+    assert not RobotParams.paper(N0=43.35).n0_stale           # table masses
+    assert not RobotParams.paper(m4=12.0).n0_stale            # N0 follows
+    assert not RobotParams.paper(n0="derived", m4=12.0).n0_stale
+
+
+def test_n0_given_with_derived_mode_rejected(tmp_path):
+    with pytest.raises(ValueError, match="N0"):
+        RobotParams.paper(n0="derived", N0=40.0)
+    path = tmp_path / "robot.toml"
+    path.write_text('m4 = 6.5\nN0 = 45.0\n')
+    p = RobotParams.from_toml(path)
+    assert p.N0 == 45.0 and p.n0_pinned and p.n0_stale
+
+
+def test_n0_mode_checked_on_construction():
+    values = {n: getattr(RobotParams.paper(), n) for n in PARAM_NAMES}
+    with pytest.raises(ValueError, match="n0_mode"):
+        RobotParams(**values, n0_mode="guessed")
+    with pytest.raises(ValueError, match="'N0'"):
+        RobotParams(**(values | {"N0": 40.0}), n0_mode="table")
+    assert RobotParams(**(values | {"N0": 40.0})).n0_mode == "set"

@@ -22,30 +22,41 @@ import casadi as ca
 
 from .kinematics import wheel_spin_angles
 from .layout import Layout
+from .loads import paper_wheel_loads, traction
 from .symbols import e, e_perp, param_symbols, rot
 
-__all__ = ["build_dynamics", "wheel_loads"]
+__all__ = ["build_dynamics", "wheel_loads", "world_and_body", "FULL_INPUTS", "FULL_OUTPUTS"]
 
 
-def wheel_loads(layout: Layout, beta, gamma, P, uphill=(1.0, 0.0)):
-    """Axial loads ``N1, N2`` (N), eqs. (18)/(24).
+# The printed loads, kept under their old name for callers that compare transcriptions.
+wheel_loads = paper_wheel_loads
 
-    Static load sharing between the wheels and the caster, plus the transfer
-    caused by the in-plane weight component acting at height ``hS``:
-    sideways over the track ``2*l1`` and lengthwise over the base ``l``.
-    ``uphill`` is the up-slope direction in the plane (``x`` by MODEL.md).
+# Inputs and outputs of the inverse dynamics with loads and traction (both load models).
+FULL_INPUTS = ("beta", "dbeta", "ddbeta", "dalpha", "ddalpha", "gamma", "psi", "params")
+# (N m, N m, N, N, N, N, N, -, -, N, N, N, N)
+FULL_OUTPUTS = ("M1", "M2", "lam1", "lam2", "N1", "N2", "N3", "mu1", "mu2",
+                "F_long1", "F_long2", "F_lat1", "F_lat2")
+
+
+def world_and_body(name, inputs, outputs, beta, uphill, keep_world=()):
+    """The inverse dynamics in the world frame and, as ``name + "_body"``, in the chassis frame.
+
+    ``outputs`` are expressions of ``beta`` and the up-slope direction
+    ``uphill``, ``outputs[2:4]`` the multipliers (a world vector). World:
+    ``uphill = (1, 0)``. Body: heading 0 with the slope turned by ``-beta``,
+    the multipliers turned back by ``+beta`` (``build_dynamics``, Notes);
+    the outputs at ``keep_world`` are taken from the world expressions.
     """
-    sign, side = layout.sign, layout.wheel1_side
-    uphill = ca.vertcat(*uphill) if isinstance(uphill, tuple) else uphill
-    lateral = -ca.sin(gamma) * ca.dot(uphill, e_perp(beta))  # weight component to the left / W
-    lengthwise = -ca.sin(gamma) * ca.dot(uphill, e(beta))    # weight component ahead / W
-    base = (1 - P.l2 / P.l) * ca.cos(gamma)
-    # Load moves to the downhill side; a backward pull moves it to the rear,
-    # which is the caster end for dragging (sign = -1), the axle for propelling.
-    shift_long = -sign * lengthwise / P.l
-    N1 = P.N0 * (base + P.hS * (side * lateral / P.l1 + shift_long))
-    N2 = P.N0 * (base + P.hS * (-side * lateral / P.l1 + shift_long))
-    return N1, N2
+    world_dir = ca.DM([1.0, 0.0])
+    world = [ca.substitute(x, uphill, world_dir) for x in outputs]
+    body = [ca.substitute(ca.substitute(x, beta, 0), uphill, e(-beta)) for x in outputs]
+    lam = ca.mtimes(rot(beta), ca.vertcat(body[2], body[3]))
+    body[2], body[3] = lam[0], lam[1]
+    for i in keep_world:
+        body[i] = world[i]
+    names = list(FULL_INPUTS)
+    return (ca.Function(name, inputs, world, names, list(FULL_OUTPUTS)),
+            ca.Function(name + "_body", inputs, body, names, list(FULL_OUTPUTS)))
 
 
 def build_dynamics(layout: Layout) -> dict[str, ca.Function]:
@@ -65,7 +76,14 @@ def build_dynamics(layout: Layout) -> dict[str, ca.Function]:
     eq. (11) itself at any (also unconstrained) state;
     ``constraints(q, dq, params) -> J dq`` (2x1), eq. (12);
     ``inverse_dynamics_body``: the same outputs as ``inverse_dynamics``, from
-    the model written in the chassis frame (see ``Notes``).
+    the model written in the chassis frame (see ``Notes``);
+    ``inverse_dynamics_full(beta, dbeta, ddbeta, dalpha, ddalpha, gamma, psi,
+    params) -> FULL_OUTPUTS``: the same torques, multipliers and loads (equal
+    to ``inverse_dynamics_body``'s to the last bit) plus the caster load
+    ``N3 = 2 N0 cos(gamma) - N1 - N2`` (the rest of eqs. 18/24's weight),
+    the friction needed ``mu1, mu2`` and the ground forces on the wheels
+    (``loads.traction``); ``psi`` does not enter (the paper's caster sits
+    at D). ``inverse_dynamics_full_body``: the same in the chassis frame.
 
     Notes
     -----
@@ -110,7 +128,7 @@ def build_dynamics(layout: Layout) -> dict[str, ca.Function]:
 
     V = P.g * (P.m1 * height(B, P.r) + P.m2 * height(C, P.r) + P.m4 * height(S, P.hS))
 
-    N1, N2 = wheel_loads(layout, beta, gamma, P, uphill)
+    N1, N2 = paper_wheel_loads(layout, beta, gamma, P, uphill)
     # Virtual work of the drive torques and the rolling resistance (eqs. 17/23).
     tau = (ca.gradient(alpha1, q) * (M1 - N1 * P.f1)
            + ca.gradient(alpha2, q) * (M2 - N2 * P.f2))
@@ -179,6 +197,20 @@ def build_dynamics(layout: Layout) -> dict[str, ca.Function]:
         [*at_heading_zero[:2], lam_world[0], lam_world[1], *in_world(N1_c, N2_c)],
         *inverse_names)
 
+    # Loads and traction in the same form as the dynamic load model: the
+    # caster takes the rest of eqs. (18)/(24)'s weight 2 N0; the rolling
+    # resistance opposes forward rolling (s_i = 1).
+    psi = ca.SX.sym("psi")
+    N3_c = 2 * P.N0 * ca.cos(gamma) - N1_c - N2_c
+    spin_acc = [at_constrained(ca.jtimes(ca.jtimes(a, q, dq), ca.vertcat(q, dq), ca.vertcat(dq, ddq)))
+                for a in (alpha1, alpha2)]
+    F_long1, F_long2, F_lat1, F_lat2, mu1, mu2 = traction(
+        beta_s, lam_inv, u_inv, (N1_c, N2_c), (1, 1), spin_acc, P)
+    full, full_body = world_and_body(
+        "inverse_dynamics_full", [*inverse_inputs[:6], psi, params],
+        [*inverse_outputs, N3_c, mu1, mu2, F_long1, F_long2, F_lat1, F_lat2], beta_s, uphill,
+        keep_world=(4, 5))
+
     dnu_fwd = ca.solve(Mred, Bred @ u + fres - hred - gred)
     lam_fwd = multipliers(u, ca.substitute(lhs_c, dnu, dnu_fwd))
     forward = ca.Function(
@@ -200,5 +232,6 @@ def build_dynamics(layout: Layout) -> dict[str, ca.Function]:
     constraints = ca.Function("constraints", [q, dq, params], [J @ dq],
                               ["q", "dq", "params"], ["J_dq"])
     return {"inverse_dynamics": inverse, "inverse_dynamics_body": inverse_body,
+            "inverse_dynamics_full": full, "inverse_dynamics_full_body": full_body,
             "forward_dynamics": forward, "reduced": reduced,
             "energy": energy, "lagrange": lagrange, "constraints": constraints}

@@ -1,6 +1,6 @@
 """Kinematics of both layouts, Noga eqs. (1)-(10), as named CasADi functions.
 
-Conventions (MODEL.md): ``A`` is the axle midpoint, ``beta`` the heading in the
+Conventions (docs/conventions.md): ``A`` is the axle midpoint, ``beta`` the heading in the
 direction of travel, ``psi`` the bracket angle to the chassis axis. The
 dragging system has ``D``, ``S`` behind ``A`` and wheel 1 on the right; the
 propelling system has them ahead and wheel 1 on the left.

@@ -14,7 +14,7 @@ class Layout(str, enum.Enum):  # noqa: UP042
 
     ``DRAGGING``: S (and the caster) behind the axle, wheel 1 on the right.
     ``PROPELLING``: S (and the caster) ahead of the axle, wheel 1 on the left;
-    the same chassis driven caster-first (MODEL.md).
+    the same chassis driven caster-first (docs/conventions.md).
     """
 
     DRAGGING = "dragging"

@@ -1,9 +1,9 @@
 """``Robot``: one layout of the chassis with numeric parameters bound.
 
-The symbolic model is built once per layout and process (``model_functions``)
-and shared by every ``Robot``; the parameters are an input of each function,
-so changing a design never rebuilds anything. Array inputs are evaluated in
-one call of a mapped ``casadi.Function``.
+The symbolic model is built once per layout, load model and process
+(``model_functions``) and shared by every ``Robot``; the parameters are an
+input of each function, so changing a design never rebuilds anything. Array
+inputs are evaluated in one call of a mapped ``casadi.Function``.
 """
 
 from __future__ import annotations
@@ -15,20 +15,41 @@ import casadi as ca
 import numpy as np
 
 from . import native
-from .dynamics import build_dynamics
+from .dynamic_model import build_dynamic_model
+from .dynamics import FULL_OUTPUTS, build_dynamics
 from .kinematics import build_kinematics
 from .layout import Layout
+from .loads import parse_load_model
 from .params import RobotParams
 
 __all__ = ["Robot", "InverseDynamics", "ForwardDynamics", "model_functions", "bind_params",
            "MappedEvaluator"]
 
 
+def model_functions(layout: Layout | str, wheel_loads: str = "paper") -> dict[str, ca.Function]:
+    """All named model functions of a layout and load model, built once per process.
+
+    Parameters
+    ----------
+    layout : Layout or str
+    wheel_loads : {"paper", "dynamic"}
+        ``"paper"`` (the default here, for callers of the functions): eqs.
+        (18)/(24), the functions of ``dynamics.build_dynamics``, whose
+        ``inverse_dynamics(beta, dbeta, ddbeta, dalpha, ddalpha, gamma,
+        params)`` gives ``(M1, M2, lam1, lam2, N1, N2)``, plus
+        ``inverse_dynamics_full``. ``"dynamic"``: the loads from the dynamics,
+        ``dynamic_model.build_dynamic_model``, whose ``inverse_dynamics``
+        takes ``psi`` after ``gamma`` and gives ``FULL_OUTPUTS``.
+        Both dicts hold the kinematics (``points``, ``rates``) and
+        ``inverse_dynamics_full(_body)`` with the same inputs and outputs.
+    """
+    return _model_functions(Layout.parse(layout), parse_load_model(wheel_loads))
+
+
 @cache
-def model_functions(layout: Layout) -> dict[str, ca.Function]:
-    """All named model functions of a layout, built once per process."""
-    layout = Layout.parse(layout)
-    return build_kinematics(layout) | build_dynamics(layout)
+def _model_functions(layout: Layout, wheel_loads: str) -> dict[str, ca.Function]:
+    build = build_dynamics if wheel_loads == "paper" else build_dynamic_model
+    return build_kinematics(layout) | build(layout)
 
 
 def bind_params(function: ca.Function, params: np.ndarray) -> ca.Function:
@@ -127,10 +148,17 @@ def _as_samples(names, values) -> tuple[list[np.ndarray], int, bool]:
 
 @dataclass(frozen=True)
 class InverseDynamics:
-    """Driving torques and multipliers (eqs. 19/25, derived), arrays of shape (n,).
+    """Driving torques, multipliers, loads and traction, arrays of shape (n,).
 
-    ``M1, M2`` in N m; ``lam1, lam2`` the constraint reactions along x and y
-    (N); ``N1, N2`` the wheel loads of eqs. (18)/(24) (N).
+    ``M1, M2`` in N m (eqs. 19/25, derived); ``lam1, lam2`` the constraint
+    reactions along x and y, the ground force on the drive axle (N);
+    ``N1, N2, N3`` the normal loads of the drive wheels and the caster (N),
+    by the robot's load model (``Robot``); ``mu1, mu2`` the friction
+    coefficient each drive wheel needs, ``|F_i| / N_i`` (negative where the
+    wheel would lift, ``N_i < 0``); ``F_long1, F_long2``
+    and ``F_lat1, F_lat2`` the ground force on each drive wheel along and
+    across the heading (N), ``F_long1 + F_long2 = lam . e(beta)``
+    (``loads.traction``).
     """
 
     M1: np.ndarray
@@ -139,6 +167,13 @@ class InverseDynamics:
     lam2: np.ndarray
     N1: np.ndarray
     N2: np.ndarray
+    N3: np.ndarray
+    mu1: np.ndarray
+    mu2: np.ndarray
+    F_long1: np.ndarray
+    F_long2: np.ndarray
+    F_lat1: np.ndarray
+    F_lat2: np.ndarray
 
 
 @dataclass(frozen=True)
@@ -152,62 +187,92 @@ class ForwardDynamics:
 
 
 class Robot:
-    """A two-wheeled robot: parameters plus layout.
+    """A two-wheeled robot: parameters, layout and load model.
 
     Parameters
     ----------
     params : RobotParams
     layout : Layout or {"dragging", "propelling"}
+    wheel_loads : {"dynamic", "paper"}
+        ``"dynamic"`` (default): the normal loads from the dynamics, the
+        caster's at its contact below F, the rolling resistance opposing each
+        wheel's rotation (``dynamic_model``). ``"paper"``: eqs. (18)/(24)
+        and the paper's forward rolling resistance, for reproduction; the
+        caster is massless there (``m3 > 0`` is a ValueError).
     """
 
-    def __init__(self, params: RobotParams, layout: Layout | str):
+    def __init__(self, params: RobotParams, layout: Layout | str, wheel_loads: str = "dynamic"):
         if not isinstance(params, RobotParams):
             raise ValueError(f"params must be a RobotParams, got {type(params).__name__}")
+        self.wheel_loads = parse_load_model(wheel_loads)
+        if self.wheel_loads == "paper" and params.m3 > 0:
+            raise ValueError(f"parameter 'm3' ({params.m3}) > 0 needs wheel_loads='dynamic': "
+                             "the paper's load model has a massless caster")
         self.params = params
         self.layout = Layout.parse(layout)
-        self.functions = model_functions(self.layout)
+        self.functions = model_functions(self.layout, self.wheel_loads)
         self.param_vector = params.vector()
         self._evaluators: dict[str, MappedEvaluator] = {}
 
     def bound(self, name: str) -> ca.Function:
-        """The model function ``name`` with this robot's parameters fixed (cached)."""
+        """The model function ``name`` with this robot's parameters fixed (cached).
+
+        ``"inverse_dynamics"`` is the chassis-frame form
+        (``inverse_dynamics_body``): in the paper model ``(beta, dbeta,
+        ddbeta, dalpha, ddalpha, gamma) -> (M1, M2, lam1, lam2, N1, N2)``, in
+        the dynamic model with ``psi`` after ``gamma`` and ``FULL_OUTPUTS``.
+        """
         return self._evaluator(name).function
 
     def _evaluator(self, name: str) -> MappedEvaluator:
         if name not in self._evaluators:
-            source = "inverse_dynamics_body" if name == "inverse_dynamics" else name
+            source = {"inverse_dynamics": "inverse_dynamics_body",
+                      "inverse_dynamics_full": "inverse_dynamics_full_body"}.get(name, name)
             self._evaluators[name] = MappedEvaluator(
                 bind_params(self.functions[source], self.param_vector))
         return self._evaluators[name]
 
     def __repr__(self) -> str:
-        return f"Robot({self.layout.value})"
+        return f"Robot({self.layout.value}, wheel_loads={self.wheel_loads!r})"
 
     def _call(self, name: str, names, values):
         return self._evaluator(name)(names, values)
 
-    def inverse_dynamics(self, beta, dbeta, ddbeta, dalpha, ddalpha, gamma) -> InverseDynamics:
-        """Torques and multipliers that produce the given motion.
+    def inverse_dynamics(self, beta, dbeta, ddbeta, dalpha, ddalpha, gamma, psi=0.0) -> InverseDynamics:
+        """Torques, multipliers, loads and traction that go with the given motion.
 
         Inputs in rad, rad/s, rad/s^2 (``dalpha`` is the formative wheel rate,
-        ``v_A = r*dalpha``); ``gamma`` the inclination (rad).
-        Notes: derived from eq. (11); agrees with eqs. (19)/(25).
+        ``v_A = r*dalpha``); ``gamma`` the inclination (rad); ``psi`` the
+        bracket angle (rad, 0: the caster trailing straight; it places the
+        caster's contact in the dynamic load model, the paper's ignores it).
+        Notes: derived from eq. (11); in the paper load model agrees with
+        eqs. (19)/(25).
         """
-        names = ("beta", "dbeta", "ddbeta", "dalpha", "ddalpha", "gamma")
-        return InverseDynamics(*self._call("inverse_dynamics", names,
-                                           (beta, dbeta, ddbeta, dalpha, ddalpha, gamma)))
+        names = ("beta", "dbeta", "ddbeta", "dalpha", "ddalpha", "gamma", "psi")
+        out = self._call("inverse_dynamics_full", names,
+                         (beta, dbeta, ddbeta, dalpha, ddalpha, gamma, psi))
+        return InverseDynamics(**dict(zip(FULL_OUTPUTS, out, strict=True)))
 
-    def forward_dynamics(self, beta, dbeta, dalpha, M1, M2, gamma) -> ForwardDynamics:
-        """Accelerations and multipliers under the torques ``M1, M2`` (N m)."""
+    def forward_dynamics(self, beta, dbeta, dalpha, M1, M2, gamma, psi=0.0) -> ForwardDynamics:
+        """Accelerations and multipliers under the torques ``M1, M2`` (N m).
+
+        In the dynamic load model the loads depend on the accelerations; both
+        are solved together (``psi`` as in ``inverse_dynamics``).
+        """
         names = ("beta", "dbeta", "dalpha", "M1", "M2", "gamma")
-        return ForwardDynamics(*self._call("forward_dynamics", names,
-                                           (beta, dbeta, dalpha, M1, M2, gamma)))
+        values = (beta, dbeta, dalpha, M1, M2, gamma)
+        if self.wheel_loads == "dynamic":
+            names, values = (*names, "psi"), (*values, psi)
+        out = self._call("forward_dynamics", names, values)
+        return ForwardDynamics(*out[:4])
 
     def rates(self, beta, dbeta, v_A, psi) -> dict[str, np.ndarray]:
         """Bracket and wheel rates ``dpsi, dalpha1, dalpha2, dalpha3, dalpha`` (eqs. 4-6, 9-10)."""
         out = self._call("rates", ("beta", "dbeta", "v_A", "psi"), (beta, dbeta, v_A, psi))
         return dict(zip(("dpsi", "dalpha1", "dalpha2", "dalpha3", "dalpha"), out, strict=True))
 
-    def energy(self, beta, dbeta, dalpha):
-        """Kinetic energy on the constrained motion (J), eq. (15)/(21)."""
+    def energy(self, beta, dbeta, dalpha, psi=0.0):
+        """Kinetic energy on the constrained motion (J), eq. (15)/(21); the caster's in the dynamic model."""
+        if self.wheel_loads == "dynamic":
+            return self._call("energy", ("beta", "dbeta", "dalpha", "psi"), (beta, dbeta, dalpha, psi))[0]
         return self._call("energy", ("beta", "dbeta", "dalpha"), (beta, dbeta, dalpha))[0]
