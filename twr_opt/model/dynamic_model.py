@@ -35,6 +35,9 @@ from .symbols import e, e_perp, param_symbols
 
 __all__ = ["build_dynamic_model"]
 
+# Common subexpressions merged: the AD-built expressions repeat much (a third of the operations).
+CSE = {"cse": True}
+
 
 def build_dynamic_model(layout: Layout) -> dict[str, ca.Function]:
     """Named functions of the dynamic load model for one layout (``params`` last).
@@ -160,14 +163,15 @@ def build_dynamic_model(layout: Layout) -> dict[str, ca.Function]:
     inputs = [beta_s, dbeta, ddbeta, dalpha, ddalpha, gamma, psi_s, params]
     outputs = [u_inv[0], u_inv[1], lam_inv[0], lam_inv[1], *N_c,
                mu1, mu2, F_long1, F_long2, F_lat1, F_lat2]
-    inverse, inverse_body = world_and_body("inverse_dynamics", inputs, outputs, beta_s, uphill)
+    inverse, inverse_body = world_and_body("inverse_dynamics", inputs, outputs, beta_s, uphill,
+                                           options=CSE)
     world = ca.DM([1.0, 0.0])
 
     def in_world(*exprs):
         return [ca.substitute(v, uphill, world) for v in exprs]
 
     loads_function = ca.Function("loads", inputs, in_world(*N_c), list(FULL_INPUTS),
-                                 ["N1", "N2", "N3"])
+                                 ["N1", "N2", "N3"], CSE)
 
     # Forward: the same reduced equations, solved for dnu with u given.
     dnu_fwd = ca.solve(ca.jacobian(reduced, dnu), -ca.substitute(reduced, dnu, ca.DM.zeros(2)))
@@ -181,7 +185,7 @@ def build_dynamic_model(layout: Layout) -> dict[str, ca.Function]:
         "forward_dynamics", forward_inputs,
         in_world(dnu_fwd[0], dnu_fwd[1], lam_fwd[0], lam_fwd[1], *(at_forward(n) for n in N_c)),
         ["beta", "dbeta", "dalpha", "M1", "M2", "gamma", "psi", "params"],
-        ["ddbeta", "ddalpha", "lam1", "lam2", "N1", "N2", "N3"])
+        ["ddbeta", "ddalpha", "lam1", "lam2", "N1", "N2", "N3"], CSE)
 
     energy = ca.Function("energy", [beta_s, dbeta, dalpha, psi_s, params], at_constrained(E),
                          ["beta", "dbeta", "dalpha", "psi", "params"], ["E"])

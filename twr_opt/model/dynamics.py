@@ -38,7 +38,7 @@ FULL_OUTPUTS = ("M1", "M2", "lam1", "lam2", "N1", "N2", "N3", "mu1", "mu2",
                 "F_long1", "F_long2", "F_lat1", "F_lat2")
 
 
-def world_and_body(name, inputs, outputs, beta, uphill, keep_world=()):
+def world_and_body(name, inputs, outputs, beta, uphill, keep_world=(), options=None):
     """The inverse dynamics in the world frame and, as ``name + "_body"``, in the chassis frame.
 
     ``outputs`` are expressions of ``beta`` and the up-slope direction
@@ -46,6 +46,7 @@ def world_and_body(name, inputs, outputs, beta, uphill, keep_world=()):
     ``uphill = (1, 0)``. Body: heading 0 with the slope turned by ``-beta``,
     the multipliers turned back by ``+beta`` (``build_dynamics``, Notes);
     the outputs at ``keep_world`` are taken from the world expressions.
+    ``options``: of both ``casadi.Function`` (e.g. ``{"cse": True}``).
     """
     world_dir = ca.DM([1.0, 0.0])
     world = [ca.substitute(x, uphill, world_dir) for x in outputs]
@@ -54,9 +55,9 @@ def world_and_body(name, inputs, outputs, beta, uphill, keep_world=()):
     body[2], body[3] = lam[0], lam[1]
     for i in keep_world:
         body[i] = world[i]
-    names = list(FULL_INPUTS)
-    return (ca.Function(name, inputs, world, names, list(FULL_OUTPUTS)),
-            ca.Function(name + "_body", inputs, body, names, list(FULL_OUTPUTS)))
+    names, options = list(FULL_INPUTS), options or {}
+    return (ca.Function(name, inputs, world, names, list(FULL_OUTPUTS), options),
+            ca.Function(name + "_body", inputs, body, names, list(FULL_OUTPUTS), options))
 
 
 def build_dynamics(layout: Layout) -> dict[str, ca.Function]:
