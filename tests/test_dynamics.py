@@ -708,3 +708,33 @@ def test_dynamic_jacobian_against_finite_differences(layout):
             fd = (np.asarray(f(xv + step, pv)) - np.asarray(f(xv - step, pv))).ravel() / (2 * h)
             worst = max(worst, np.max(np.abs(fd - Jx[:, j])) / scale)
     assert worst <= 1e-6
+
+
+@pytest.mark.parametrize("layout", LAYOUTS)
+def test_dynamic_signed_form(layout):
+    """``inverse_dynamics_signed`` at the smoothed signs is ``inverse_dynamics``; at fixed signs
+    the torques and loads are affine in the accelerations (the path-dynamics structure)."""
+    from twr_opt.model.loads import ROLLING_EPS
+
+    params = ASYMMETRIC.replace(m3=0.3)
+    s = dynamic_states(N, seed=103)
+    f = model_functions(layout, "dynamic")
+    ref = call_mapped(f["inverse_dynamics"], *(s[k] for k in DYNAMIC_INPUTS), params.vector())
+    r1, r2 = (np.array(w) / params.r for w in wheel_speeds(layout, params, s["dbeta"], s["dalpha"]))
+    signs = np.vstack([np.tanh(r1 / ROLLING_EPS), np.tanh(r2 / ROLLING_EPS)])
+    signed = f["inverse_dynamics_signed_body"]
+    args = [np.vstack([s[k] for k in DYNAMIC_INPUTS]), signs]
+    fmap = signed.map(N)
+    out = fmap(*[a[None] for a in args[0]], args[1], np.tile(params.vector()[:, None], N))
+    for name, a, b in zip(signed.name_out(), ref, out, strict=True):
+        assert np.max(np.abs(a - np.asarray(b).ravel())) <= 1e-10 * max(1.0, np.max(np.abs(a))), name
+
+    def torques_and_loads(ddbeta, ddalpha):
+        x = np.vstack([s["beta"], s["dbeta"], ddbeta, s["dalpha"], ddalpha, s["gamma"], s["psi"]])
+        res = fmap(*[a[None] for a in x], np.ones((2, N)), np.tile(params.vector()[:, None], N))
+        return np.vstack([np.asarray(res[i]).ravel() for i in (0, 1, 4, 5, 6)])
+
+    zero = np.zeros(N)
+    a, b = torques_and_loads(s["ddbeta"], zero), torques_and_loads(zero, s["ddalpha"])
+    both, none = torques_and_loads(s["ddbeta"], s["ddalpha"]), torques_and_loads(zero, zero)
+    assert np.max(np.abs(a + b - both - none)) <= 1e-10 * np.max(np.abs(both))

@@ -51,6 +51,11 @@ def build_dynamic_model(layout: Layout) -> dict[str, ca.Function]:
     in the chassis frame; ``build_dynamics``, Notes);
     ``forward_dynamics(beta, dbeta, dalpha, M1, M2, gamma, psi, params) ->
     (ddbeta, ddalpha, lam1, lam2, N1, N2, N3)``;
+    ``inverse_dynamics_signed(beta, ..., gamma, psi, signs, params)`` and its
+    ``_body`` form: ``inverse_dynamics`` with the rolling-resistance sign
+    factors ``signs = (s1, s2)`` given instead of ``tanh(dalpha_i / eps)``
+    (e.g. functions of the path parameter only, which keeps the torques
+    affine in the path acceleration and the squared path speed);
     ``loads(beta, dbeta, ddbeta, dalpha, ddalpha, gamma, psi, params) ->
     (N1, N2, N3)`` (N);
     ``energy(beta, dbeta, dalpha, psi, params) -> E`` (J), the caster's included;
@@ -103,7 +108,9 @@ def build_dynamic_model(layout: Layout) -> dict[str, ca.Function]:
     # Normal loads from the whole robot (loads.normal_loads): bodies where they are,
     # wheel spin about the axle (whose direction turns with beta), normal forces of
     # the drive wheels f_i s_i ahead of their contacts, the caster's below F.
-    s1, s2 = rolling_sign(rate1), rolling_sign(rate2)
+    # The sign factors as symbols first: inverse_dynamics_signed takes them as inputs.
+    signs = ca.SX.sym("signs", 2)
+    s1, s2 = signs[0], signs[1]
     normal = ca.DM([0.0, 0.0, 1.0])
     axle = ca.vertcat(e_perp(beta), 0)  # positive spin: rolling forward (docs/conventions.md)
     bodies = [(P.m1, ca.vertcat(B, P.r)), (P.m2, ca.vertcat(C, P.r)),
@@ -155,14 +162,19 @@ def build_dynamic_model(layout: Layout) -> dict[str, ca.Function]:
     u_inv = ca.solve(ca.jacobian(reduced, u), -ca.substitute(reduced, u, ca.DM.zeros(2)))
     lam_inv = multipliers(ca.substitute(lhs_c - tau_c, u, u_inv))
     N_c = at_constrained(N1, N2, N3)
-    signs_c = at_constrained(s1, s2)
+    signs_c = at_constrained(rolling_sign(rate1), rolling_sign(rate2))
     spin_acc = at_constrained(acceleration(alpha1), acceleration(alpha2))
     F_long1, F_long2, F_lat1, F_lat2, mu1, mu2 = traction(
-        beta_s, lam_inv[:2], u_inv, N_c[:2], signs_c, spin_acc, P)
+        beta_s, lam_inv[:2], u_inv, N_c[:2], (s1, s2), spin_acc, P)
 
     inputs = [beta_s, dbeta, ddbeta, dalpha, ddalpha, gamma, psi_s, params]
-    outputs = [u_inv[0], u_inv[1], lam_inv[0], lam_inv[1], *N_c,
-               mu1, mu2, F_long1, F_long2, F_lat1, F_lat2]
+    signed_outputs = [u_inv[0], u_inv[1], lam_inv[0], lam_inv[1], *N_c,
+                      mu1, mu2, F_long1, F_long2, F_lat1, F_lat2]
+    signed, signed_body = world_and_body(
+        "inverse_dynamics_signed", [*inputs[:7], signs, params], signed_outputs, beta_s, uphill,
+        options=CSE, names=(*FULL_INPUTS[:7], "signs", "params"))
+    outputs = ca.substitute(signed_outputs, [signs], [ca.vertcat(*signs_c)])
+    N_c = ca.substitute(N_c, [signs], [ca.vertcat(*signs_c)])
     inverse, inverse_body = world_and_body("inverse_dynamics", inputs, outputs, beta_s, uphill,
                                            options=CSE)
     world = ca.DM([1.0, 0.0])
@@ -174,6 +186,7 @@ def build_dynamic_model(layout: Layout) -> dict[str, ca.Function]:
                                  ["N1", "N2", "N3"], CSE)
 
     # Forward: the same reduced equations, solved for dnu with u given.
+    reduced, lhs_c, tau_c = ca.substitute([reduced, lhs_c, tau_c], [signs], [ca.vertcat(*signs_c)])
     dnu_fwd = ca.solve(ca.jacobian(reduced, dnu), -ca.substitute(reduced, dnu, ca.DM.zeros(2)))
 
     def at_forward(expr):
@@ -193,5 +206,6 @@ def build_dynamic_model(layout: Layout) -> dict[str, ca.Function]:
                               ["q", "dq", "params"], ["J_dq"])
     return {"inverse_dynamics": inverse, "inverse_dynamics_body": inverse_body,
             "inverse_dynamics_full": inverse, "inverse_dynamics_full_body": inverse_body,
+            "inverse_dynamics_signed": signed, "inverse_dynamics_signed_body": signed_body,
             "forward_dynamics": forward, "loads": loads_function,
             "energy": energy, "constraints": constraints}

@@ -38,7 +38,8 @@ FULL_OUTPUTS = ("M1", "M2", "lam1", "lam2", "N1", "N2", "N3", "mu1", "mu2",
                 "F_long1", "F_long2", "F_lat1", "F_lat2")
 
 
-def world_and_body(name, inputs, outputs, beta, uphill, keep_world=(), options=None):
+def world_and_body(name, inputs, outputs, beta, uphill, keep_world=(), options=None,
+                   names=FULL_INPUTS):
     """The inverse dynamics in the world frame and, as ``name + "_body"``, in the chassis frame.
 
     ``outputs`` are expressions of ``beta`` and the up-slope direction
@@ -46,7 +47,8 @@ def world_and_body(name, inputs, outputs, beta, uphill, keep_world=(), options=N
     ``uphill = (1, 0)``. Body: heading 0 with the slope turned by ``-beta``,
     the multipliers turned back by ``+beta`` (``build_dynamics``, Notes);
     the outputs at ``keep_world`` are taken from the world expressions.
-    ``options``: of both ``casadi.Function`` (e.g. ``{"cse": True}``).
+    ``options``: of both ``casadi.Function`` (e.g. ``{"cse": True}``);
+    ``names``: of the inputs.
     """
     world_dir = ca.DM([1.0, 0.0])
     world = [ca.substitute(x, uphill, world_dir) for x in outputs]
@@ -55,7 +57,7 @@ def world_and_body(name, inputs, outputs, beta, uphill, keep_world=(), options=N
     body[2], body[3] = lam[0], lam[1]
     for i in keep_world:
         body[i] = world[i]
-    names, options = list(FULL_INPUTS), options or {}
+    names, options = list(names), options or {}
     return (ca.Function(name, inputs, world, names, list(FULL_OUTPUTS), options),
             ca.Function(name + "_body", inputs, body, names, list(FULL_OUTPUTS), options))
 
