@@ -34,7 +34,7 @@ import casadi as ca
 import numpy as np
 
 from twr_opt import Layout, RobotParams
-from twr_opt.ocp import PathDynamics, VelocityProfileProblem, make_collocation
+from twr_opt.ocp import DEFAULT_LIMITS, PathDynamics, VelocityProfileProblem, make_collocation
 from twr_opt.ocp.path_model import path_nodes
 from twr_opt.ocp.topp_reference import topp_min_time
 from twr_opt.path.geometry import paper_path
@@ -69,7 +69,8 @@ def main(argv: list[str] | None = None) -> int:
     # ------------------------------------------------------------------ parameters
     params = RobotParams.paper()  # the paper's table; N0 = 43.35 N as printed, g = 9.81
     path = paper_path()  # A0 = 1 m, L = 2.45 m, 0.5 m tangent lines
-    torque_limit, wheel_speed_limit = 2.0, 15.0  # N m, rad/s
+    # N m, rad/s: the paper min-time instance, 2 N m and 15 rad/s
+    torque_limit, wheel_speed_limit = DEFAULT_LIMITS["torque_limit"], DEFAULT_LIMITS["wheel_speed_limit"]
     gammas = (math.pi / 24, 0.0)  # rad
     N = args.intervals or (30 if args.fast else 200)
     rows = []

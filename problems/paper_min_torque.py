@@ -39,7 +39,7 @@ import numpy as np
 from twr_opt import Layout, RobotParams
 from twr_opt.ocp import PathDynamics, VelocityProfileProblem, make_collocation
 from twr_opt.ocp.path_model import path_nodes
-from twr_opt.paper.case import integrate, run_case
+from twr_opt.paper.case import run_case
 from twr_opt.path.geometry import paper_path
 from twr_opt.path.inverse_kinematics import inverse_kinematics
 from twr_opt.path.tracking import PathTracking
@@ -143,7 +143,7 @@ def main(argv: list[str] | None = None) -> int:
             ref = reference.solve(gamma=g, duration=T)
             case = run_case(params, layout, g, round_trip=False)
             ref_paper = reference.solve(gamma=g, duration=case.duration, warm=True)
-            paper_cost = integrate(case.dynamics.M1**2 + case.dynamics.M2**2, case.trajectory.t)
+            paper_cost = case.effort  # int (M1^2 + M2^2) dt of the paper's profile, Simpson's rule
             rows.append((layout.value, g, J, sol.stats()["iter_count"], solve_time, ref.objective,
                          ref_paper.objective, paper_cost, case.duration))
 

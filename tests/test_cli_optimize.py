@@ -55,7 +55,7 @@ def test_min_torque_run_writes_everything(min_torque_run):
         assert c["success"] is True and c["status"] == "Solve_Succeeded"
         assert c["duration"] == pytest.approx(paper_T, rel=1e-9)  # the default: the paper's
         assert c["objective"] < c["paper"]["effort_N2m2s"]  # cheaper than the paper's profile
-        assert set(c["overshoot"]) == {"torque_Nm", "wheel_speed_rad_s", "friction_N"}
+        assert set(c["overshoot"]) >= {"torque_Nm", "wheel_speed_rad_s", "friction_N"}
         assert set(c["peaks"]) == {"M1", "M2", "lam1", "lam2"}
         lines = (out / c["csv"]).read_text().splitlines()
         assert lines[0] == ",".join(CSV_COLUMNS)

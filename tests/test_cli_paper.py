@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from twr_opt.cli import main
-from twr_opt.cli.paper import parse_angle
+from twr_opt.cli.common import parse_inclinations
 from twr_opt.output import paper_files as output
 from twr_opt.paper.case import CSV_COLUMNS
 
@@ -168,12 +168,13 @@ def test_failure_while_writing_leaves_nothing(tmp_path, capsys, monkeypatch):
     assert list(tmp_path.iterdir()) == []
 
 
-def test_parse_angle():
-    assert parse_angle("pi/24") == math.pi / 24
-    assert parse_angle("-pi/12") == -math.pi / 12
-    assert parse_angle("0.5*pi/3") == 0.5 * math.pi / 3
-    assert parse_angle("0.1") == 0.1
-    with pytest.raises(ValueError):
-        parse_angle("pi")  # not below pi/2
-    with pytest.raises(ValueError):
-        parse_angle("pi/0")
+def test_parse_inclinations():
+    assert parse_inclinations(["pi/24", "-pi/12", "0.5*pi/3", "0.1"], ()) == (
+        math.pi / 24, -math.pi / 12, 0.5 * math.pi / 3, 0.1)
+    assert parse_inclinations(None, (0.2,)) == (0.2,)
+    with pytest.raises(ValueError, match="pi/2"):
+        parse_inclinations(["pi"], ())  # not below pi/2
+    with pytest.raises(ValueError, match="divides by zero"):
+        parse_inclinations(["pi/0"], ())
+    with pytest.raises(ValueError, match="twice"):
+        parse_inclinations(["pi/24", "0.1308996938995747"], ())

@@ -20,11 +20,13 @@ import pytest
 from twr_opt import Layout, RobotParams
 from twr_opt.cli import main
 from twr_opt.ocp import PathDynamics, VelocityProfileProblem
-from twr_opt.paper.case import PaperSettings, integrate, run_paper
+from twr_opt.paper.case import PaperSettings, run_paper
 from twr_opt.path.geometry import paper_path
 from twr_opt.path.tracking import PathTracking
 from twr_opt.plots.paper import gamma_label
-from twr_opt.studies.comparison import SAMPLE_COLUMNS, CompareSettings, figures_of, simpson_weights
+from twr_opt.studies.comparison import CompareSettings
+from twr_opt.studies.metrics import SAMPLE_COLUMNS, figures_of
+from twr_opt.util.quadrature import simpson_weights
 
 QUICK = CompareSettings.quick()
 GAMMAS = (math.pi / 24, 0.0)
@@ -183,7 +185,12 @@ def test_paper_rows_equal_the_paper_case(report, independent):
         assert row["rms_M1"] == pytest.approx(case.rms["M1"], rel=1e-10)
         assert row["rms_M2"] == pytest.approx(case.rms["M2"], rel=1e-10)
         assert row["energy"] == pytest.approx(case.energy, rel=1e-10)
-        assert row["effort"] == pytest.approx(integrate(dy.M1**2 + dy.M2**2, t), rel=1e-10)
+        # Simpson's rule written out: weights 1 4 2 4 ... 4 1 times h/3 (an odd count of samples).
+        effort = dy.M1**2 + dy.M2**2
+        assert t.size % 2 == 1
+        simpson = (t[1] - t[0]) / 3 * (effort[0] + effort[-1] + 4 * effort[1:-1:2].sum()
+                                       + 2 * effort[2:-1:2].sum())
+        assert row["effort"] == pytest.approx(simpson, rel=1e-10)
         lam = np.hypot(dy.lam1, dy.lam2)
         assert row["peak_lambda"] == pytest.approx(np.max(lam), rel=1e-12)
         assert row["friction_needed"] == pytest.approx(np.max(lam / (dy.N1 + dy.N2)), rel=1e-12)
@@ -227,13 +234,6 @@ def test_optimal_rows_equal_independent_solves(report, independent):
 
 
 # ---------------------------------------------------------------- pieces and refusals
-@pytest.mark.parametrize("n", [3, 4, 501, 502])
-def test_simpson_weights_are_integrate(n):
-    t = np.linspace(0.0, 2.0, n)
-    y = np.exp(t) * np.sin(3 * t)
-    assert np.sum(simpson_weights(t) * y) == pytest.approx(integrate(y, t), rel=1e-13)
-
-
 def test_figures_of_known_motion():
     """M1 = M2 = 1, dalpha = 2, lam = (3, 4), N1 + N2 = 10 over 2 s."""
     t = np.linspace(0.0, 2.0, 11)
@@ -247,11 +247,11 @@ def test_figures_of_known_motion():
 
 
 @pytest.mark.parametrize("argv, message", [
-    (["--intervals", "1"], "--intervals must be at least 2"),
+    (["--intervals", "1"], "--intervals must be an integer >= 2"),
     (["--intervals", "x"], "--intervals must be an integer"),
     (["--scheme", "euler"], "unknown collocation scheme"),
     (["--torque-limit", "-1"], "--torque-limit must be positive"),
-    (["--samples", "2"], "--samples must be at least 3"),
+    (["--samples", "2"], "--samples must be an integer >= 3"),
 ])
 def test_bad_options_one_line_nothing_written(tmp_path, argv, message):
     out = tmp_path / "never"

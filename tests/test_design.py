@@ -1,5 +1,5 @@
-"""Design studies (``twr_opt.studies.design_studies``): the parametric sweep against fixed-design solves,
-and the shape a weighted-sum front must have."""
+"""Design studies (``studies.design_sweep``, ``studies.pareto``): the parametric sweep against
+fixed-design solves, and the shape a weighted-sum front must have."""
 
 import math
 
@@ -10,7 +10,8 @@ from twr_opt import Layout, RobotParams
 from twr_opt.ocp import PathDynamics, VelocityProfileProblem
 from twr_opt.path.geometry import paper_path
 from twr_opt.path.tracking import PathTracking
-from twr_opt.studies.design_studies import l2_gamma_sweep, pareto_front
+from twr_opt.studies.design_sweep import l2_gamma_sweep
+from twr_opt.studies.pareto import pareto_front
 
 N = 20  # intervals: coarse, the comparison is at equal discretisation
 

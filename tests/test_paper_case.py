@@ -17,13 +17,13 @@ from twr_opt.paper.case import (
     ClaimCheck,
     PaperSettings,
     check_propelling_claim,
-    integrate,
     run_case,
     run_paper,
 )
 from twr_opt.paper.equations import build_paper_residuals
 from twr_opt.paper.round_trip import RoundTrip, distance_to_path
 from twr_opt.path.tracking import PathTracking
+from twr_opt.util.quadrature import integrate
 
 PARAMS = RobotParams.paper()
 SETTINGS = PaperSettings()  # the paper's case: both layouts, gamma = pi/24 and 0, 2001 samples

@@ -1,24 +1,42 @@
-"""Options shared by several sub-commands."""
+"""What several sub-commands share: how a command is added, its options read, its progress shown.
+
+Numbers are read as text and converted in ``run`` (``read_numbers``,
+``parse_inclinations``, ``twr_opt.util.checks``), so that a bad value is one
+line on stderr: argparse's own errors print the usage as well.
+"""
 
 from __future__ import annotations
 
 import argparse
-import math
-import re
+import sys
+import time
+from collections.abc import Callable
+from pathlib import Path
 
 from ..model.layout import Layout
 from ..model.params import RobotParams
+from ..output.atomic import check_out_dir
+from ..paper.case import NON_NEGATIVE_FIELDS, check_inclination
+from ..util.checks import parse_angle, parse_integer, parse_number
 
-__all__ = ["add_params_option", "load_params", "parse_layouts", "parse_number", "parse_angle",
-           "parse_integer", "path_option_specs", "NON_NEGATIVE_PATH_OPTIONS"]
+__all__ = ["add_command", "add_params_option", "add_case_options", "add_output_options", "load_params",
+           "parse_layouts", "parse_inclinations", "parse_integer", "parse_number", "add_text_options",
+           "read_numbers", "path_option_specs", "stderr_progress", "prepare", "report_written"]
 
-NON_NEGATIVE_PATH_OPTIONS = {"lead_in", "lead_out"}
-_ANGLE = re.compile(r"^\s*([+-]?(?:\d+(?:\.\d*)?|\.\d+)?)\s*\*?\s*pi\s*(?:/\s*(\d+(?:\.\d*)?|\.\d+))?\s*$")
+#: (dest, flag, metavar, help) of a number option read as text.
+OptionSpec = tuple[str, str, str, str]
 
 
-def path_option_specs(defaults) -> tuple[tuple[str, str, str, str], ...]:
-    """(dest, flag, metavar, help) of the tracked-point and path options, with
-    the defaults of ``defaults`` (a PaperSettings)."""
+def add_command(sub, name: str, run: Callable, **parser_kwargs) -> argparse.ArgumentParser:
+    """The parser of sub-command ``name`` (``help``, ``description``, ``epilog`` as for
+    argparse), run by ``run(args)``."""
+    parser = sub.add_parser(name, **parser_kwargs)
+    parser.set_defaults(run=run)
+    return parser
+
+
+def path_option_specs(defaults) -> tuple[OptionSpec, ...]:
+    """The tracked-point and path options, with the defaults of ``defaults`` (a PaperSettings)."""
     return (
         ("track_offset", "--track-offset", "M", "distance d from A to the tracked point H (m, > 0; "
                                                 "default l5 of the parameters)"),
@@ -29,43 +47,34 @@ def path_option_specs(defaults) -> tuple[tuple[str, str, str, str], ...]:
     )
 
 
-def parse_number(text: str, flag: str) -> float:
-    """A finite number given as text (ValueError naming the option otherwise)."""
-    try:
-        value = float(text)
-    except ValueError:
-        raise ValueError(f"{flag} must be a number, got {text!r}") from None
-    if not math.isfinite(value):
-        raise ValueError(f"{flag} must be finite, got {text!r}")
-    return value
+def add_text_options(parser: argparse.ArgumentParser, specs: tuple[OptionSpec, ...]) -> None:
+    """One option per spec, read as text (default None: not given)."""
+    for dest, flag, metavar, text in specs:
+        parser.add_argument(flag, dest=dest, metavar=metavar, default=None, help=text)
 
 
-def parse_integer(text: str, flag: str, minimum: int) -> int:
-    """An integer of at least ``minimum`` given as text."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise ValueError(f"{flag} must be an integer, got {text!r}") from None
-    if value < minimum:
-        raise ValueError(f"{flag} must be at least {minimum}, got {value}")
-    return value
+def read_numbers(args: argparse.Namespace, specs: tuple[OptionSpec, ...]) -> dict[str, float]:
+    """``{dest: number}`` of the options of ``specs`` that were given: positive,
+    or ``>= 0`` for ``NON_NEGATIVE_FIELDS`` (ValueError naming the flag)."""
+    values = {}
+    for dest, flag, _, _ in specs:
+        text = getattr(args, dest)
+        if text is not None:
+            values[dest] = parse_number(flag, text, positive=dest not in NON_NEGATIVE_FIELDS,
+                                        non_negative=dest in NON_NEGATIVE_FIELDS)
+    return values
 
 
-def parse_angle(text: str, flag: str = "--gamma") -> float:
-    """An angle in rad: a number, or ``[k*]pi[/n]`` such as ``pi/24``."""
-    match = _ANGLE.match(text)
-    if match:
-        factor = match.group(1)
-        factor = 1.0 if factor in ("", "+") else -1.0 if factor == "-" else float(factor)
-        divisor = float(match.group(2)) if match.group(2) else 1.0
-        if divisor == 0:
-            raise ValueError(f"{flag} divides by zero: {text!r}")
-        value = factor * math.pi / divisor
-    else:
-        value = parse_number(text, flag)
-    if not abs(value) < math.pi / 2:
-        raise ValueError(f"{flag} must lie in (-pi/2, pi/2) rad, got {text!r}")
-    return value
+def parse_inclinations(texts: list[str] | None, default: tuple[float, ...],
+                       flag: str = "--gamma") -> tuple[float, ...]:
+    """Inclinations (rad) given as numbers or ``[k*]pi[/n]`` (``pi/24``), each once;
+    ``default`` when none were given."""
+    if texts is None:
+        return default
+    gammas = tuple(check_inclination(flag, parse_angle(flag, text)) for text in texts)
+    if len(set(gammas)) != len(gammas):
+        raise ValueError(f"{flag} lists an inclination twice: {' '.join(texts)}")
+    return gammas
 
 
 def parse_layouts(text: str) -> tuple[Layout, ...]:
@@ -78,6 +87,24 @@ def parse_layouts(text: str) -> tuple[Layout, ...]:
     raise ValueError(f"--layout must be dragging, propelling or both, got {text!r}")
 
 
+def add_case_options(parser: argparse.ArgumentParser) -> None:
+    """``--layout`` and ``--gamma``: which layouts at which inclinations."""
+    parser.add_argument("--layout", default="both", metavar="dragging|propelling|both",
+                        help="layout(s) to solve (default both)")
+    parser.add_argument("--gamma", nargs="+", metavar="RAD", default=None,
+                        help="inclination(s) of the motion plane in rad; 'pi/24' is accepted, "
+                             "a negative one as --gamma=-pi/24 (default pi/24 and 0)")
+
+
+def add_output_options(parser: argparse.ArgumentParser, default: str, note: str = "",
+                       figures: bool = True) -> None:
+    """``--out DIR`` (``note`` added to its help) and, with ``figures``, ``--no-figures``."""
+    parser.add_argument("--out", default=default, metavar="DIR",
+                        help=f"output directory{note} (default {default})")
+    if figures:
+        parser.add_argument("--no-figures", action="store_true", help="write the data only")
+
+
 def add_params_option(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--params", metavar="FILE.toml",
                         help="TOML file of parameter overrides on the paper's table "
@@ -86,3 +113,23 @@ def add_params_option(parser: argparse.ArgumentParser) -> None:
 
 def load_params(args: argparse.Namespace) -> RobotParams:
     return RobotParams.from_toml(args.params) if args.params else RobotParams.paper()
+
+
+def prepare(args: argparse.Namespace, command: str) -> tuple[Path, RobotParams, Callable[[str], None]]:
+    """What every writing command checks and loads before it computes: the output
+    directory (a directory or nothing yet), the parameters, and its progress callback."""
+    return check_out_dir(args.out), load_params(args), stderr_progress(command)
+
+
+def report_written(progress: Callable[[str], None], written: list, out_dir: Path, clock: float,
+                   note: str = "") -> None:
+    """``wrote N files to DIR/ (x s in all)``, ``clock`` being the ``time.perf_counter()`` of the start."""
+    progress(f"wrote {len(written)} files to {out_dir}/ ({time.perf_counter() - clock:.2f} s in all){note}")
+
+
+def stderr_progress(command: str) -> Callable[[str], None]:
+    """A progress callback printing ``twr-opt COMMAND: message`` lines on stderr."""
+    def progress(message: str) -> None:
+        print(f"twr-opt {command}: {message}", file=sys.stderr, flush=True)
+
+    return progress

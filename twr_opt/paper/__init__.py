@@ -3,3 +3,5 @@ the audit and the paper's claims.
 
 Builds on ``model`` and ``path``.
 """
+
+__all__ = []

@@ -39,7 +39,7 @@ def audit_layout(params: RobotParams, layout: Layout | str, n: int = 1000,
     The relative residual of a line divides by the largest term magnitude of
     the problem (torques and multipliers, at least 1), per state.
     """
-    robot = Robot(params, layout)
+    robot = Robot(params, layout, wheel_loads="paper")  # eqs. (18)/(24), as printed
     s = random_states(n, seed)
     out = robot.inverse_dynamics(**s)
     residual_fn = build_paper_residuals(robot.layout).map(n)

@@ -3,14 +3,16 @@
 For each layout, the inverse kinematics is solved once (it does not depend on
 the inclination); for each ``gamma`` one mapped call of the inverse dynamics
 over the whole grid gives the torques and multipliers (Figs. 12-15), and a
-round trip through the forward dynamics checks them (``round_trip``).
+round trip through the forward dynamics checks them (``round_trip``). The
+wheel loads are the paper's, eqs. (18)/(24) (``Robot(..., wheel_loads="paper")``),
+as in the equations of motion the paper prints.
 """
 
 from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -22,17 +24,33 @@ from ..path.geometry import Path, paper_path
 from ..path.inverse_kinematics import KINEMATIC_COLUMNS, Trajectory, inverse_kinematics
 from ..path.phases import PhaseProfile
 from ..path.tracking import PathTracking
+from ..util.checks import check_integer, check_number
+from ..util.progress import Progress, quiet
+from ..util.quadrature import integrate
 from .round_trip import RoundTrip, RoundTripResult
 
 __all__ = ["PaperSettings", "CaseResult", "PaperResults", "ClaimCheck", "run_layout", "run_case",
-           "run_paper", "check_feasible", "check_propelling_claim", "CSV_COLUMNS", "DYNAMIC_COLUMNS",
-           "PEAK_QUANTITIES", "integrate"]
+           "run_paper", "check_feasible", "check_propelling_claim", "check_inclination", "CSV_COLUMNS",
+           "DYNAMIC_COLUMNS", "PEAK_QUANTITIES", "NON_NEGATIVE_FIELDS"]
 
 DYNAMIC_COLUMNS = ("M1", "M2", "lam1", "lam2", "N1", "N2")
+#: The columns of every time history the package writes (SI units): the paper's
+#: case, the optimal profiles (``ocp``) and the samples of the comparison.
 CSV_COLUMNS = KINEMATIC_COLUMNS + DYNAMIC_COLUMNS
 PEAK_QUANTITIES = ("M1", "M2", "lam1", "lam2")
 
-Progress = Callable[[str], None]
+
+def check_inclination(name: str, value) -> float:
+    """``value`` as an inclination of the motion plane (rad, finite, ``|gamma| < pi/2``),
+    or a ``ValueError`` naming ``name``."""
+    value = check_number(name, value)
+    if not abs(value) < math.pi / 2:
+        raise ValueError(f"{name} must lie in (-pi/2, pi/2) rad, got {value:g}")
+    return value
+
+
+#: Settings that may be 0 (a path without its tangent lines); the other numbers are positive.
+NON_NEGATIVE_FIELDS = ("lead_in", "lead_out")
 
 
 @dataclass(frozen=True)
@@ -74,33 +92,20 @@ class PaperSettings:
     round_trip_tol: float = 1e-13
 
     def __post_init__(self):
-        positive = ["amplitude", "period", "speed", "take_off", "braking", "round_trip_tol"]
-        if self.track_offset is not None:
-            positive.append("track_offset")
-        for name in positive + ["lead_in", "lead_out"]:
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-                raise ValueError(f"{name} must be a finite number, got {value!r}")
-            if name in positive and value <= 0:
-                raise ValueError(f"{name} must be positive, got {value!r}")
-            if value < 0:
-                raise ValueError(f"{name} must be non-negative, got {value!r}")
-        if isinstance(self.samples, bool) or not isinstance(self.samples, (int, np.integer)) \
-                or self.samples < 3:
-            raise ValueError(f"samples must be an integer >= 3, got {self.samples!r}")
+        for name in ("amplitude", "period", "speed", "take_off", "braking", "round_trip_tol",
+                     "track_offset", "lead_in", "lead_out"):
+            value = check_number(name, getattr(self, name), positive=name not in NON_NEGATIVE_FIELDS,
+                                 non_negative=name in NON_NEGATIVE_FIELDS, required=name != "track_offset")
+            object.__setattr__(self, name, value)
+        object.__setattr__(self, "samples", check_integer("samples", self.samples, minimum=3))
         layouts = tuple(Layout.parse(x) for x in self.layouts)
         if not layouts or len(set(layouts)) != len(layouts):
             raise ValueError(f"layouts must be distinct and at least one, got {self.layouts!r}")
         object.__setattr__(self, "layouts", layouts)
-        gammas = tuple(self.gammas)
-        for g in gammas:
-            if isinstance(g, bool) or not isinstance(g, (int, float)) or not math.isfinite(g):
-                raise ValueError(f"gamma must be a finite number of radians, got {g!r}")
-            if abs(g) >= math.pi / 2:
-                raise ValueError(f"gamma must lie in (-pi/2, pi/2), got {g!r}")
+        gammas = tuple(check_inclination("gamma", g) for g in self.gammas)
         if not gammas or len(set(gammas)) != len(gammas):
             raise ValueError(f"gammas must be distinct and at least one, got {self.gammas!r}")
-        object.__setattr__(self, "gammas", tuple(float(g) for g in gammas))
+        object.__setattr__(self, "gammas", gammas)
 
     def path(self) -> Path:
         """The paper's path with these dimensions."""
@@ -113,21 +118,6 @@ class PaperSettings:
                 "take_off": self.take_off, "braking": self.braking, "samples": int(self.samples),
                 "layouts": [x.value for x in self.layouts], "gammas": list(self.gammas),
                 "round_trip_tol": self.round_trip_tol}
-
-
-def integrate(y: np.ndarray, t: np.ndarray) -> float:
-    """Integral of samples ``y`` over a uniform grid ``t``: composite Simpson
-    (the last interval by the trapezoid rule if the count is even)."""
-    y, t = np.asarray(y, dtype=float), np.asarray(t, dtype=float)
-    n = y.size
-    if n < 3:
-        return float(np.trapezoid(y, t))
-    m = n if n % 2 else n - 1
-    h = (t[m - 1] - t[0]) / (m - 1)
-    total = h / 3 * (y[0] + y[m - 1] + 4 * y[1:m - 1:2].sum() + 2 * y[2:m - 1:2].sum())
-    if m < n:
-        total += 0.5 * (t[-1] - t[-2]) * (y[-1] + y[-2])
-    return float(total)
 
 
 @dataclass(frozen=True)
@@ -165,6 +155,11 @@ class CaseResult:
         t = self.trajectory.t
         return {k: math.sqrt(integrate(getattr(self.dynamics, k) ** 2, t) / self.duration)
                 for k in ("M1", "M2")}
+
+    @property
+    def effort(self) -> float:
+        """``int (M1^2 + M2^2) dt`` (N^2 m^2 s), the min-torque objective of this motion."""
+        return integrate(self.dynamics.M1**2 + self.dynamics.M2**2, self.trajectory.t)
 
     @property
     def power(self) -> np.ndarray:
@@ -283,13 +278,9 @@ def check_propelling_claim(cases: Sequence[CaseResult]) -> ClaimCheck:
     return ClaimCheck(comparisons)
 
 
-def _quiet(_: str) -> None:
-    pass
-
-
 def run_layout(params: RobotParams, layout: Layout | str, settings: PaperSettings | None = None,
                gammas: Sequence[float] | None = None, round_trip: bool = True,
-               path: Path | None = None, progress: Progress = _quiet) -> list[CaseResult]:
+               path: Path | None = None, progress: Progress = quiet) -> list[CaseResult]:
     """All inclinations of one layout: one inverse kinematics, then per
     ``gamma`` one mapped inverse-dynamics call (and a round trip).
 
@@ -313,7 +304,7 @@ def run_layout(params: RobotParams, layout: Layout | str, settings: PaperSetting
     gammas = settings.gammas if gammas is None else tuple(float(g) for g in gammas)
     path = settings.path() if path is None else path
     tracking = PathTracking(path, params, layout, settings.track_offset)
-    robot = Robot(params, layout)
+    robot = Robot(params, layout, wheel_loads="paper")  # eqs. (18)/(24), as printed
 
     clock = time.perf_counter()
     trajectory, profile = inverse_kinematics(tracking, settings.speed, settings.take_off,
@@ -367,7 +358,7 @@ def check_feasible(params: RobotParams, settings: PaperSettings) -> PhaseProfile
 
 
 def run_paper(params: RobotParams, settings: PaperSettings | None = None, round_trip: bool = True,
-              progress: Progress = _quiet) -> PaperResults:
+              progress: Progress = quiet) -> PaperResults:
     """Every layout and inclination of ``settings`` (default: the paper's four cases)."""
     settings = settings or PaperSettings()
     check_feasible(params, settings)

@@ -14,6 +14,7 @@ Each check measures and reports; none assumes the answer.
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass
 
 import numpy as np
@@ -35,6 +36,7 @@ class StraightLineRates:
     Attributes
     ----------
     layout : str
+        ``"dragging"`` or ``"propelling"``.
     segment : str
         ``"lead-in"`` (the line before the sine), ``"lead-out"`` (after it), or
         ``"line k"`` for another line of a custom path.
@@ -166,27 +168,43 @@ def crest_changes(case: CaseResult, window: float | None = None,
     return out
 
 
+def _table(columns, items, last=None) -> str:
+    """Fixed-width lines: a header, a units line, a row per item.
+
+    ``columns``: ``(attribute, title, unit, format spec)`` each, the spec
+    starting with its alignment and width (``"<11"``, ``">10.3e"``);
+    ``last``: ``(title, function of the item)`` of a free last column.
+    """
+    widths = [re.match(r"[<>]\d+", spec).group() for *_, spec in columns]
+    head = " ".join(format(title, w) for (_, title, _, _), w in zip(columns, widths, strict=True))
+    units = " ".join(format(unit, w) for (_, _, unit, _), w in zip(columns, widths, strict=True))
+    rows = [" ".join(format(getattr(item, attr), spec) for attr, _, _, spec in columns) for item in items]
+    if last is not None:
+        head += f"  {last[0]}"
+        rows = [f"{row}  {last[1](item)}" for row, item in zip(rows, items, strict=True)]
+    return "\n".join([head, units, *rows])
+
+
+_STRAIGHT_LINE_COLUMNS = (
+    ("layout", "layout", "", "<11"), ("track_offset", "d [m]", "", ">6.3g"), ("segment", "line", "", "<9"),
+    ("max_dbeta", "max|dbeta|", "[rad/s]", ">11.3e"), ("max_dpsi", "max|dpsi|", "[rad/s]", ">10.3e"),
+    ("end_heading_offset", "|beta-line| at end", "[rad]", ">19.3e"),
+    ("end_psi", "|psi| at end", "[rad]", ">13.3e"))
+_CREST_COLUMNS = (
+    ("layout", "layout", "", "<11"), ("quantity", "rate", "", "<8"),
+    ("share_of_change", "change near crests", "[share]", ">19.3f"),
+    ("share_of_time", "time near crests", "[share]", ">17.3f"), ("concentration", "ratio", "", ">6.2f"),
+    ("peak_x_H", "x_H of max|rate|", "[m]", ">17.3f"), ("peak_crest_distance", "from crest", "[m]", ">11.3f"))
+
+
 def straight_lines_table(checks: list[StraightLineRates]) -> str:
     """One line per layout, offset and line: the largest rates and whether the claim holds."""
-    lines = [f"{'layout':<11} {'d [m]':>6} {'line':<9} {'max|dbeta|':>11} {'max|dpsi|':>10} "
-             f"{'|beta-line| at end':>19} {'|psi| at end':>13}  dbeta = dpsi = 0?",
-             f"{'':<11} {'':>6} {'':<9} {'[rad/s]':>11} {'[rad/s]':>10} {'[rad]':>19} {'[rad]':>13}"]
-    for c in checks:
-        lines.append(f"{c.layout:<11} {c.track_offset:>6.3g} {c.segment:<9} {c.max_dbeta:>11.3e} "
-                     f"{c.max_dpsi:>10.3e} {c.end_heading_offset:>19.3e} {c.end_psi:>13.3e}  "
-                     f"{'yes' if c.holds else 'no'}")
-    return "\n".join(lines)
+    return _table(_STRAIGHT_LINE_COLUMNS, checks, ("dbeta = dpsi = 0?", lambda c: "yes" if c.holds else "no"))
 
 
 def crest_table(changes: list[CrestChanges]) -> str:
     """One line per layout and rate: where its changes happen."""
-    lines = [f"{'layout':<11} {'rate':<8} {'change near crests':>19} {'time near crests':>17} "
-             f"{'ratio':>6} {'x_H of max|rate|':>17} {'from crest':>11}",
-             f"{'':<11} {'':<8} {'[share]':>19} {'[share]':>17} {'':>6} {'[m]':>17} {'[m]':>11}"]
-    for c in changes:
-        lines.append(f"{c.layout:<11} {c.quantity:<8} {c.share_of_change:>19.3f} {c.share_of_time:>17.3f} "
-                     f"{c.concentration:>6.2f} {c.peak_x_H:>17.3f} {c.peak_crest_distance:>11.3f}")
-    return "\n".join(lines)
+    return _table(_CREST_COLUMNS, changes)
 
 
 def claim_table(claim: ClaimCheck) -> str:

@@ -10,6 +10,8 @@ One CVODES integrator carries two systems side by side:
   ``(dbeta, dalpha)``, driven open loop by those torques through the forward
   dynamics, A moving along its heading (eq. 1).
 
+Both use the paper's wheel loads, eqs. (18)/(24), as the paper's case does.
+
 If the inverse and the forward dynamics agree, the simulated point
 ``H = A + d e(beta)`` stays on the path up to the integration error, which
 the open-loop motion may amplify: on an inclined plane the propelling robot
@@ -102,8 +104,8 @@ class RoundTrip:
         if not (np.isfinite(tol) and 0 < tol < 1e-3):
             raise ValueError(f"round-trip tolerance must be in (0, 1e-3), got {tol!r}")
         self.tracking, self.profile, self.t, self.tol = tracking, profile, t, float(tol)
-        self.robot = Robot(tracking.params, tracking.layout)
-        self.plant = self.robot if plant is None else Robot(plant, tracking.layout)
+        self.robot = Robot(tracking.params, tracking.layout, wheel_loads="paper")
+        self.plant = self.robot if plant is None else Robot(plant, tracking.layout, wheel_loads="paper")
         self.integrator = self._build()
 
     def _build(self) -> ca.Function:

@@ -1,7 +1,7 @@
-"""Figures of the checks of the paper's statements (``claims``).
+"""Figures of the checks of the paper's statements (``paper.claims``).
 
-As in ``plots``: ``Figure`` objects on the Agg canvas, no pyplot; nothing
-is computed here that ``claims`` does not report.
+As in ``plots.paper``: ``Figure`` objects on the Agg canvas, no pyplot; nothing
+is computed here that ``paper.claims`` does not report.
 """
 
 from __future__ import annotations

@@ -1,9 +1,10 @@
 """Figures of the layout comparison and of the design studies.
 
-As in ``plots``: ``matplotlib.figure.Figure`` objects on the Agg canvas, no
-pyplot. Each function plots data it is given and computes nothing of its own:
-the samples and figures of merit come from ``compare``, the sweeps and
-fronts from ``design``.
+As in ``plots.paper``: ``matplotlib.figure.Figure`` objects on the Agg
+canvas, no pyplot. Each function plots data it is given and computes nothing
+of its own: the samples and figures of merit come from ``studies.comparison``
+and ``studies.metrics``, the sweeps from ``studies.design_sweep``, the fronts
+from ``studies.pareto``.
 """
 
 from __future__ import annotations
@@ -17,7 +18,7 @@ from matplotlib.figure import Figure
 
 from ..model.layout import Layout
 from ..studies.comparison import PROFILES, Comparison
-from .paper import gamma_label
+from .paper import case_name
 
 __all__ = ["PROFILE_COLOURS", "LAYOUT_COLOURS", "profiles_figure", "summary_figure", "pareto_figure",
            "sweep_figure", "speed_figure", "profiles_figure_name", "SUMMARY_QUANTITIES"]
@@ -38,7 +39,7 @@ def _figure(width: float, height: float) -> Figure:
 
 def profiles_figure_name(layout: Layout, gamma: float) -> str:
     """``profiles_dragging_gamma_7.5deg.png``."""
-    return f"profiles_{layout.value}_gamma_{gamma_label(gamma)}.png"
+    return f"profiles_{case_name(layout, gamma)}.png"
 
 
 def profiles_figure(comparison: Comparison, layout: Layout | str, gamma: float) -> Figure:
@@ -137,7 +138,7 @@ def speed_figure(comparison: Comparison, profile: str, gamma: float) -> Figure:
 def pareto_figure(fronts: dict) -> Figure:
     """Time against effort (and against energy) of time-energy solves.
 
-    ``fronts`` maps a label to a ``design.ParetoFront``.
+    ``fronts`` maps a label to a ``studies.pareto.ParetoFront``.
     """
     fig = _figure(11.0, 4.6)
     fig.subplots_adjust(left=0.07, right=0.98, bottom=0.13, top=0.86, wspace=0.25)
@@ -165,7 +166,7 @@ def pareto_figure(fronts: dict) -> Figure:
 
 
 def sweep_figure(sweep, quantity: str = "objective", label: str | None = None) -> Figure:
-    """A quantity of a ``design.DesignSweep`` against ``l2``, one line per layout
+    """A quantity of a ``studies.design_sweep.DesignSweep`` against ``l2``, one line per layout
     (colour) and inclination (line style); failed points left out."""
     fig = _figure(8.0, 4.6)
     fig.subplots_adjust(left=0.11, right=0.97, bottom=0.12, top=0.88)

@@ -1,7 +1,7 @@
 """Figures of optimal velocity profiles against the paper's profile.
 
 Built as ``matplotlib.figure.Figure`` objects on the Agg canvas (no pyplot,
-no global state), like ``plots.py``. The abscissa is time in the left
+no global state), like ``plots.paper``. The abscissa is time in the left
 column and the path parameter ``p`` (the x of H, shifted to start at 0) in
 the right one: an optimal profile and the paper's have
 different durations (a minimum-time run lasts a quarter of the paper's) and
@@ -16,16 +16,17 @@ import math
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from ..ocp.result import OptimalProfile
+from ..model.layout import Layout
+from ..ocp import OptimalProfile
 from ..paper.case import CaseResult
-from .paper import gamma_label
+from .paper import case_name
 
 __all__ = ["optimal_figure", "optimal_figure_name"]
 
 
-def optimal_figure_name(layout: str, gamma: float) -> str:
+def optimal_figure_name(layout: Layout | str, gamma: float) -> str:
     """``optimal_dragging_gamma_7.5deg.png``."""
-    return f"optimal_{layout}_gamma_{gamma_label(gamma)}.png"
+    return f"optimal_{case_name(layout, gamma)}.png"
 
 
 def optimal_figure(profile: OptimalProfile, paper: CaseResult | None = None,

@@ -23,7 +23,7 @@ from ..model.layout import Layout
 from ..paper.case import CaseResult
 
 __all__ = ["wheels_figure", "chassis_figure", "dynamics_figure", "overlay_figure", "figure_set",
-           "save_figure", "gamma_label"]
+           "save_figure", "gamma_label", "case_name"]
 
 _PAPER_KINEMATICS = {Layout.DRAGGING: (8, 9), Layout.PROPELLING: (10, 11)}
 _PAPER_DYNAMICS = {(Layout.DRAGGING, math.pi / 24): 12, (Layout.DRAGGING, 0.0): 13,
@@ -33,6 +33,11 @@ _PAPER_DYNAMICS = {(Layout.DRAGGING, math.pi / 24): 12, (Layout.DRAGGING, 0.0): 
 def gamma_label(gamma: float) -> str:
     """``gamma`` for titles and file names: ``7.5deg``."""
     return f"{math.degrees(gamma):.6g}deg"
+
+
+def case_name(layout: Layout | str, gamma: float) -> str:
+    """A layout at an inclination, as every file name of it begins: ``dragging_gamma_7.5deg``."""
+    return f"{Layout.parse(layout).value}_gamma_{gamma_label(gamma)}"
 
 
 def _cf(number: int | None) -> str:
@@ -159,7 +164,7 @@ def figure_set(cases: Sequence[CaseResult]) -> dict[str, Figure]:
             figures[f"kinematics_{c.layout.value}_wheels.png"] = wheels_figure(c)
             figures[f"kinematics_{c.layout.value}_chassis.png"] = chassis_figure(c)
     for c in cases:
-        figures[f"dynamics_{c.layout.value}_gamma_{gamma_label(c.gamma)}.png"] = dynamics_figure(c)
+        figures[f"dynamics_{case_name(c.layout, c.gamma)}.png"] = dynamics_figure(c)
     if len(seen) == len(Layout):
         figures["overlay_dragging_vs_propelling.png"] = overlay_figure(cases)
     return figures

@@ -4,61 +4,38 @@ For each layout and inclination ``gamma`` three motions along the paper's
 path are compared:
 
 - ``paper``: the paper's prescribed motion (take-off, 0.3 m/s, braking; §6),
-  by inverse kinematics and dynamics (``paper_case``);
+  by inverse kinematics and dynamics (``paper.case``);
 - ``min-torque``: the *paper min-torque* profile, ``min int (M1^2 + M2^2) dt``
   with ``T`` the duration of the paper's profile;
-- ``min-time``: the *paper min-time* profile, ``min T`` under
-  ``|M_i| <= 2 N m`` and ``|dalpha_i| <= 15 rad/s``.
+- ``min-time``: the *paper min-time* profile, ``min T`` under the torque and
+  wheel-speed limits (by default ``ocp.DEFAULT_LIMITS``: 2 N m, 15 rad/s).
 
 One optimisation problem is built per layout and objective and re-solved warm
-across the inclinations.
-
-Every figure of merit is computed in one place (``figures_of``) and the same
-way for all three, from their time histories: *samples*, a dict of arrays of
-the paper's CSV columns plus a quadrature weight ``w`` (s) per sample, such that
-``int f dt = sum(w * f)``. For the paper's motion the samples are its uniform
-grid with Simpson weights (the rule of ``paper_case.integrate``, so the RMS
-torques and the energy equal ``CaseResult.rms`` and ``CaseResult.energy``).
-For an optimal profile they are its solution grid and the left limits at
-the interval boundaries (weight 0, where the peaks are looked for too) and
-``quadrature_points`` Gauss-Legendre points inside each collocation interval,
-which carry the weights: the control of the Gauss schemes is piecewise
-constant, so the torques jump at the interval boundaries, and a rule that
-never samples a boundary integrates each smooth piece to high order. With
-both limits at every boundary the peaks are those of each smooth piece,
-ends included (the largest torque of a min-torque profile often sits just
-before a boundary, between the solution grid's points).
+across the inclinations. Every figure of merit is computed the same way for
+all three motions, from their time histories (``metrics``).
 """
 
 from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable
 from dataclasses import dataclass, field
-
-import numpy as np
 
 from ..model.layout import Layout
 from ..model.params import RobotParams
-from ..ocp import OptimalProfile, PathDynamics, Scheme, VelocityProfileProblem
-from ..ocp.histories import HISTORY_COLUMNS
+from ..ocp import DEFAULT_LIMITS, OptimalProfile, PathDynamics, Scheme, VelocityProfileProblem
 from ..paper.case import CaseResult, PaperResults, PaperSettings, check_feasible, run_layout
 from ..path.tracking import PathTracking
+from ..util.checks import check_integer, check_number
+from ..util.progress import Progress, quiet
+from .metrics import Figures, figures_of, optimal_samples, paper_samples
 
-__all__ = ["PROFILES", "LAYOUT_QUANTITIES", "SAMPLE_COLUMNS", "CompareSettings", "Figures", "ProfileRun",
-           "Comparison", "figures_of", "simpson_weights", "paper_samples", "optimal_samples", "node_times",
-           "torque_jumps",
-           "run_comparison"]
+__all__ = ["PROFILES", "LAYOUT_QUANTITIES", "CompareSettings", "ProfileRun", "Comparison", "run_comparison"]
 
 PROFILES = ("paper", "min-torque", "min-time")
 #: Keys of ``Comparison.rows()`` compared between the layouts (``layout_differences``).
 LAYOUT_QUANTITIES = ("duration", "peak_torque", "rms_torque", "peak_lambda", "peak_wheel_speed", "effort",
                      "energy", "friction_needed")
-#: Columns of the samples of every run: the paper's CSV columns, ``dp``, ``ddp`` and ``w`` (s).
-SAMPLE_COLUMNS = HISTORY_COLUMNS + ("dp", "ddp", "w")
-
-Progress = Callable[[str], None]
 
 
 @dataclass(frozen=True)
@@ -92,8 +69,8 @@ class CompareSettings:
     scheme: str = "radau-3"
     intervals: int = 100
     samples: int = 2001
-    torque_limit: float = 2.0
-    wheel_speed_limit: float = 15.0
+    torque_limit: float = DEFAULT_LIMITS["torque_limit"]
+    wheel_speed_limit: float = DEFAULT_LIMITS["wheel_speed_limit"]
     gammas: tuple[float, ...] = (math.pi / 24, 0.0)
     layouts: tuple[Layout, ...] = (Layout.DRAGGING, Layout.PROPELLING)
     round_trip: bool = True
@@ -102,16 +79,9 @@ class CompareSettings:
     def __post_init__(self):
         object.__setattr__(self, "scheme", Scheme.parse(self.scheme).name)
         for name, low in (("intervals", 2), ("samples", 3), ("quadrature_points", 1)):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < low:
-                raise ValueError(f"{name} must be an integer >= {low}, got {value!r}")
-            object.__setattr__(self, name, int(value))
+            object.__setattr__(self, name, check_integer(name, getattr(self, name), minimum=low))
         for name in ("torque_limit", "wheel_speed_limit"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) \
-                    or value <= 0:
-                raise ValueError(f"{name} must be a positive finite number, got {value!r}")
-            object.__setattr__(self, name, float(value))
+            object.__setattr__(self, name, check_number(name, getattr(self, name), positive=True))
         # The paper's settings validate the layouts and inclinations.
         paper = PaperSettings(samples=self.samples, layouts=tuple(self.layouts), gammas=tuple(self.gammas))
         object.__setattr__(self, "layouts", paper.layouts)
@@ -136,166 +106,13 @@ class CompareSettings:
 
 
 @dataclass(frozen=True)
-class Figures:
-    """Figures of merit of one motion, from its samples (``figures_of``).
-
-    Attributes
-    ----------
-    duration : float
-        ``T`` (s).
-    peak_M1, peak_M2 : float
-        ``max |M_i|`` (N m).
-    rms_M1, rms_M2 : float
-        ``sqrt(int M_i^2 dt / T)`` (N m).
-    peak_lambda : float
-        ``max sqrt(lam1^2 + lam2^2)`` (N): the largest horizontal contact force.
-    peak_wheel_speed : float
-        ``max |dalpha_i|`` over both drive wheels (rad/s).
-    energy : float
-        ``int (M1 dalpha1 + M2 dalpha2) dt`` (J), the net work of the drives
-        (negative power counted as returned).
-    effort : float
-        ``int (M1^2 + M2^2) dt`` (N^2 m^2 s): the min-torque objective.
-    friction_needed : float
-        ``max |lambda| / (N1 + N2)``: the friction coefficient the no-slip
-        assumption needs (``inf`` if the wheel loads vanish).
-    """
-
-    duration: float
-    peak_M1: float
-    peak_M2: float
-    rms_M1: float
-    rms_M2: float
-    peak_lambda: float
-    peak_wheel_speed: float
-    energy: float
-    effort: float
-    friction_needed: float
-
-    def as_dict(self) -> dict[str, float]:
-        return {k: getattr(self, k) for k in self.__dataclass_fields__}
-
-
-def figures_of(samples: dict[str, np.ndarray]) -> Figures:
-    """The figures of merit of a motion from its samples (``SAMPLE_COLUMNS``, shape (n,)).
-
-    Integrals are ``sum(w * f)``; peaks the largest value over every sample.
-    """
-    t, w = samples["t"], samples["w"]
-    M1, M2 = samples["M1"], samples["M2"]
-    duration = float(t[-1] - t[0])
-    lam = np.hypot(samples["lam1"], samples["lam2"])
-    load = samples["N1"] + samples["N2"]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        ratio = np.where(load > 0, lam / load, np.inf)
-    return Figures(
-        duration=duration,
-        peak_M1=float(np.max(np.abs(M1))), peak_M2=float(np.max(np.abs(M2))),
-        rms_M1=math.sqrt(float(np.sum(w * M1**2)) / duration),
-        rms_M2=math.sqrt(float(np.sum(w * M2**2)) / duration),
-        peak_lambda=float(np.max(lam)),
-        peak_wheel_speed=float(max(np.max(np.abs(samples["dalpha1"])), np.max(np.abs(samples["dalpha2"])))),
-        energy=float(np.sum(w * (M1 * samples["dalpha1"] + M2 * samples["dalpha2"]))),
-        effort=float(np.sum(w * (M1**2 + M2**2))),
-        friction_needed=float(np.max(ratio)))
-
-
-def simpson_weights(t: np.ndarray) -> np.ndarray:
-    """Weights (s) of ``paper_case.integrate`` on the uniform grid ``t`` (n,):
-    composite Simpson, the last interval by the trapezoid rule if ``n`` is even."""
-    t = np.asarray(t, dtype=float)
-    n = t.size
-    w = np.zeros(n)
-    if n < 3:
-        w[:-1] += 0.5 * np.diff(t)
-        w[1:] += 0.5 * np.diff(t)
-        return w
-    m = n if n % 2 else n - 1
-    h = (t[m - 1] - t[0]) / (m - 1)
-    w[:m] = 2.0
-    w[1:m - 1:2] = 4.0
-    w[0] = w[m - 1] = 1.0
-    w *= h / 3
-    if m < n:
-        w[-2:] += 0.5 * (t[-1] - t[-2])
-    return w
-
-
-def paper_samples(case: CaseResult) -> dict[str, np.ndarray]:
-    """The samples of the paper's motion: its uniform grid, Simpson weights."""
-    columns = case.columns()
-    tr = case.trajectory
-    return {k: np.asarray(columns[k], dtype=float) for k in HISTORY_COLUMNS} | {
-        "dp": tr.dp, "ddp": tr.ddp, "w": simpson_weights(tr.t)}
-
-
-def node_times(profile: OptimalProfile, p_end: float) -> np.ndarray:
-    """Times (s) of the collocation interval boundaries of ``profile``, shape (N+1,),
-    checked against the solution grid: it holds each node's ``p`` at its time."""
-    out = np.asarray(profile.node_times, dtype=float)
-    t, p = profile.histories["t"], profile.histories["p"]
-    k = np.clip(np.searchsorted(t, out), 0, t.size - 1)
-    miss = float(np.max(np.abs(p[k] - profile.p_nodes)))
-    if miss > 1e-6 * max(p_end, 1.0):
-        raise ValueError(f"the solution grid does not hold the interval boundaries (off by {miss:.3g} in p)")
-    return out
-
-
-def segment_times(profile: OptimalProfile, p_end: float) -> np.ndarray:
-    """The node times with the waits at rest before and after the motion as
-    segments of their own: ``[0, t_0, ..., t_N, T]`` without empty ones."""
-    nodes = node_times(profile, p_end)
-    return np.r_[[0.0] if profile.dwell[0] else [], nodes, [profile.duration] if profile.dwell[1] else []]
-
-
-def _left_limits(t_nodes: np.ndarray, duration: float) -> np.ndarray:
-    """Times a hair (1e-9 of the duration) before each interior boundary: samples
-    there belong to the interval that ends at the boundary (``sample`` gives a
-    boundary itself to the interval that starts there)."""
-    return t_nodes[1:-1] - 1e-9 * duration
-
-
-def optimal_samples(profile: OptimalProfile, p_end: float, points: int = 8) -> dict[str, np.ndarray]:
-    """The samples of an optimal profile (module notes), sorted by time."""
-    if not profile.success:
-        raise ValueError(f"no samples of a failed solve: {profile.message}")
-    t_nodes = segment_times(profile, p_end)
-    h = np.diff(t_nodes)
-    x, wx = np.polynomial.legendre.leggauss(points)
-    t_gauss = (t_nodes[:-1, None] + 0.5 * (x[None, :] + 1.0) * h[:, None]).ravel()
-    w_gauss = (0.5 * wx[None, :] * h[:, None]).ravel()
-    grid = profile.histories["t"]
-    left = _left_limits(t_nodes, profile.duration)
-    t = np.r_[grid, left, t_gauss]
-    w = np.r_[np.zeros(grid.size + left.size), w_gauss]
-    order = np.argsort(t, kind="stable")
-    values = profile.sample(t[order])
-    return {k: np.asarray(values[k], dtype=float) for k in SAMPLE_COLUMNS[:-1]} | {"w": w[order]}
-
-
-def torque_jumps(profile: OptimalProfile, p_end: float) -> float:
-    """Largest jump of ``M1`` or ``M2`` (N m) across an interior interval boundary.
-
-    Piecewise-constant controls (the Gauss schemes) make the torques jump
-    there; the size of the jumps is the discretisation error the peaks carry.
-    """
-    t_nodes = node_times(profile, p_end)
-    if t_nodes.size < 3:
-        return 0.0
-    after = profile.sample(t_nodes[1:-1])
-    before = profile.sample(_left_limits(t_nodes, profile.duration))
-    return float(max(np.max(np.abs(after[k] - before[k])) for k in ("M1", "M2")))
-
-
-@dataclass(frozen=True)
 class ProfileRun:
     """One motion of the comparison: a layout, an inclination, a profile.
 
     ``samples`` and ``figures`` are ``None`` for a failed solve, whose
     ``optimal`` then says why (``status``, ``message``). ``case`` is the
     paper's case (profile ``"paper"``), ``optimal`` the solver's result (the
-    others). ``attempts`` lists how the solve was started, in order
-    (``"warm"``, ``"cold"``).
+    others; ``optimal.start`` says how the solve was started).
     """
 
     layout: Layout
@@ -305,8 +122,6 @@ class ProfileRun:
     figures: Figures | None
     case: CaseResult | None = None
     optimal: OptimalProfile | None = None
-    attempts: tuple[str, ...] = ()
-    torque_jump: float | None = None
 
     @property
     def success(self) -> bool:
@@ -378,7 +193,7 @@ class Comparison:
                    "profile": r.profile, "success": r.success, "status": r.status}
             if r.success:
                 f = r.figures
-                row |= f.as_dict() | {"peak_torque": max(f.peak_M1, f.peak_M2),
+                row |= f.as_dict() | {"peak_torque": f.peak_torque,
                                       "rms_torque": math.sqrt(0.5 * (f.rms_M1**2 + f.rms_M2**2))}
             else:
                 row |= {k: None for k in (*Figures.__dataclass_fields__, "peak_torque", "rms_torque")}
@@ -388,24 +203,8 @@ class Comparison:
         return rows
 
 
-def _quiet(_: str) -> None:
-    pass
-
-
-def _solve(problem: VelocityProfileProblem, label: str, warm: bool, progress: Progress,
-           **values) -> tuple[OptimalProfile, tuple[str, ...]]:
-    """Solve warm if asked, and cold again should the warm start fail."""
-    attempts = ["warm" if warm else "cold"]
-    result = problem.solve(warm=warm, **values)
-    if not result.success and warm:
-        progress(f"{label}: warm start failed ({result.status}), solving cold")
-        attempts.append("cold")
-        result = problem.solve(warm=False, **values)
-    return result, tuple(attempts)
-
-
 def run_comparison(params: RobotParams | None = None, settings: CompareSettings | None = None,
-                   progress: Progress = _quiet) -> Comparison:
+                   progress: Progress = quiet) -> Comparison:
     """The paper's case, the paper min-torque and the paper min-time profiles
     for every layout and inclination of ``settings`` (module notes).
 
@@ -425,9 +224,7 @@ def run_comparison(params: RobotParams | None = None, settings: CompareSettings 
         layout_cases = run_layout(params, layout, paper_settings, round_trip=settings.round_trip,
                                   path=path, progress=progress)
         cases += layout_cases
-        by_gamma = {c.gamma: c for c in layout_cases}
-        tracking = PathTracking(path, params, layout, paper_settings.track_offset)
-        dynamics = PathDynamics(tracking)
+        dynamics = PathDynamics(PathTracking(path, params, layout, paper_settings.track_offset))
         problems = {}
         for objective in ("min-torque", "min-time"):
             problems[objective] = VelocityProfileProblem(dynamics, objective, scheme=settings.scheme,
@@ -435,26 +232,25 @@ def run_comparison(params: RobotParams | None = None, settings: CompareSettings 
             build_times[f"{layout.value} {objective}"] = problems[objective].build_time
             progress(f"{layout.value}: {objective} problem built, {settings.scheme}, "
                      f"N = {settings.intervals} ({problems[objective].build_time:.2f} s)")
-        for k, gamma in enumerate(settings.gammas):
-            case = by_gamma[gamma]
+        for case in layout_cases:
             samples = paper_samples(case)
-            runs.append(ProfileRun(layout, gamma, "paper", samples, figures_of(samples), case=case))
-            label = f"{layout.value}, gamma = {gamma:.6g} rad"
+            runs.append(ProfileRun(layout, case.gamma, "paper", samples, figures_of(samples), case=case))
+            label = f"{layout.value}, gamma = {case.gamma:.6g} rad"
             for objective, values in (
                     ("min-torque", {"duration": case.duration}),
                     ("min-time", {"torque_limit": settings.torque_limit,
                                   "wheel_speed_limit": settings.wheel_speed_limit})):
-                result, attempts = _solve(problems[objective], f"{label}, {objective}", k > 0, progress,
-                                          gamma=gamma, **values)
-                if result.success:
-                    samples = optimal_samples(result, dynamics.p_end, settings.quadrature_points)
-                    runs.append(ProfileRun(layout, gamma, objective, samples, figures_of(samples),
-                                           optimal=result, attempts=attempts,
-                                           torque_jump=torque_jumps(result, dynamics.p_end)))
-                else:
-                    runs.append(ProfileRun(layout, gamma, objective, None, None, optimal=result,
-                                           attempts=attempts))
-                progress(f"{label}: {result.message}" if result.success else
-                         f"{label}, {objective}: FAILED ({result.status}): {result.message}")
+                result = problems[objective].solve(gamma=case.gamma, warm=True, **values)
+                runs.append(_run(layout, case.gamma, objective, result, settings.quadrature_points))
+                where = f"{label}, {objective} ({result.start})"
+                progress(f"{where}: {result.message}" if result.success else
+                         f"{where}: FAILED ({result.status}): {result.message}")
     paper = PaperResults(params, paper_settings, path, float(cases[0].track_offset), tuple(cases))
     return Comparison(params, settings, paper, tuple(runs), build_times, time.perf_counter() - clock)
+
+
+def _run(layout: Layout, gamma: float, objective: str, result: OptimalProfile, points: int) -> ProfileRun:
+    if not result.success:
+        return ProfileRun(layout, gamma, objective, None, None, optimal=result)
+    samples = optimal_samples(result, points)
+    return ProfileRun(layout, gamma, objective, samples, figures_of(samples), optimal=result)

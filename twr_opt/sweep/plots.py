@@ -22,10 +22,10 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from ..model.layout import Layout
+from ..output.atomic import atomic_write
 from ..plots.paper import save_figure
 from .points import SweepDefinition
 from .spec import FIELD_UNITS
-from .store import atomic_write
 
 __all__ = ["write_figures", "sweep_figures", "grid_values", "OBJECTIVE_LABELS"]
 

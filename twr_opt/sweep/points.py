@@ -13,9 +13,10 @@ Resolution of a point (``SweepDefinition.inputs``):
 - A fixed value the user did not give takes the default ``twr-opt
   optimize`` uses: ``gamma = pi/24``; for min-torque ``T`` = the duration of
   the paper's profile on the point's path (resolved by the worker that
-  builds the problem, and recorded); torque limit 2 N m and wheel-speed
-  limit 15 rad/s for the time objectives (none for min-torque unless given);
-  the paper's path (A0 = 1 m, L = 2.45 m, 0.5 m lines).
+  builds the problem, and recorded); the torque and wheel-speed limits of
+  ``ocp.DEFAULT_LIMITS`` for the time objectives (none for min-torque
+  unless given); the paper's path (``PaperSettings``: A0 = 1 m, L = 2.45 m,
+  0.5 m lines).
 - The track offset ``d`` is explicit in every point: ``--track-offset`` or
   a varied ``track_offset``, else the ``l5`` of the point's design. Varying
   ``l5`` therefore moves the tracked point (a new geometry per value), which
@@ -35,18 +36,21 @@ from dataclasses import dataclass, field
 
 from ..model.layout import Layout
 from ..model.params import PARAM_NAMES, RobotParams
-from ..ocp.collocation import DEFAULT_SCHEME, Scheme
+from ..ocp import DEFAULT_SCHEME, Scheme
 from ..ocp.path_model import path_nodes
-from ..ocp.spec import OBJECTIVES
+from ..ocp.spec import objective_spec, problem_limits, with_default_limits
+from ..output.records import params_record
+from ..paper.case import NON_NEGATIVE_FIELDS, PaperSettings, check_inclination
 from ..path.geometry import paper_path
+from ..studies.optimization import BOX_OBJECTIVES, VALUE_LIMITS
+from ..util.checks import check_integer, check_number
 from .spec import PATH_FIELDS, SWEEP_FIELDS, VarySpec, check_specs
 
 __all__ = ["SweepDefinition", "SweepPoint", "PointInputs", "FIXED_DEFAULTS", "INPUT_FIELDS",
            "MAX_POINTS"]
 
-FIXED_DEFAULTS = {"gamma": math.pi / 24, "amplitude": 1.0, "period": 2.45, "lead_in": 0.5,
-                  "lead_out": 0.5}
-TIMED_LIMITS = {"torque_limit": 2.0, "wheel_speed_limit": 15.0}
+_PAPER = PaperSettings()
+FIXED_DEFAULTS = {"gamma": _PAPER.gammas[0]} | {name: getattr(_PAPER, name) for name in PATH_FIELDS}
 # Every point records these (empty where they do not apply), then its varied design fields.
 INPUT_FIELDS = SWEEP_FIELDS
 MAX_POINTS = 100_000
@@ -136,8 +140,9 @@ class SweepDefinition:
         default). Every design and path of the grid is built here once, so
         an impossible combination (``l2 >= l``) fails now, not on a worker.
         """
-        if objective not in OBJECTIVES:
-            raise ValueError(f"unknown objective {objective!r}: choose one of {', '.join(OBJECTIVES)}")
+        if objective not in BOX_OBJECTIVES:
+            raise ValueError(f"unknown objective {objective!r}: choose one of {', '.join(BOX_OBJECTIVES)}")
+        spec = objective_spec(objective)
         specs = tuple(specs)
         if not specs:
             raise ValueError("a sweep needs at least one --vary")
@@ -146,8 +151,7 @@ class SweepDefinition:
         if not layouts:
             raise ValueError("a sweep needs at least one layout")
         scheme = Scheme.parse(scheme).name
-        if isinstance(intervals, bool) or not isinstance(intervals, int) or intervals < 2:
-            raise ValueError(f"intervals must be an integer >= 2, got {intervals!r}")
+        intervals = check_integer("intervals", intervals, minimum=2)
         params = RobotParams.paper() if params is None else params
         unknown = sorted(set(fixed) - set(INPUT_FIELDS))
         if unknown:
@@ -158,12 +162,11 @@ class SweepDefinition:
             if value is not None and name in varied:
                 raise ValueError(f"{name} is given as a fixed value ({value:g}) and varied by "
                                  f"--vary {varied[name].text!r}: choose one")
-        timed = objective != "min-torque"
-        if values["duration"] is not None and timed:
+        if values["duration"] is not None and not spec.fixed_duration:
             raise ValueError(f"{objective} finds the duration itself; a duration applies to min-torque only")
-        if values["weight"] is not None and objective != "time-energy":
+        if values["weight"] is not None and not spec.weighted:
             raise ValueError("a weight applies to the time-energy objective only")
-        if objective == "time-energy" and values["weight"] is None and "weight" not in varied:
+        if spec.weighted and values["weight"] is None and "weight" not in varied:
             raise ValueError("time-energy needs a weight (--weight W or --vary weight=...)")
         if "l5" in varied and values["track_offset"] is not None:
             raise ValueError(f"--vary {varied['l5'].text!r}: l5 only sets the default track offset d, "
@@ -171,24 +174,17 @@ class SweepDefinition:
         for name, default in FIXED_DEFAULTS.items():
             if values[name] is None and name not in varied:
                 values[name] = default
-        if timed:
-            for name, default in TIMED_LIMITS.items():
-                if values[name] is None and name not in varied:
-                    values[name] = default
+        for name, value in with_default_limits(spec, {name: values[name] for name in VALUE_LIMITS}).items():
+            if name not in varied:
+                values[name] = value
         for name, value in values.items():
             if value is None:
                 continue
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-                raise ValueError(f"{name} must be a finite number, got {value!r}")
             if name == "gamma":
-                if not abs(value) < math.pi / 2:
-                    raise ValueError(f"gamma must lie in (-pi/2, pi/2) rad, got {value!r}")
-            elif name in ("lead_in", "lead_out"):
-                if value < 0:
-                    raise ValueError(f"{name} must be >= 0, got {value!r}")
-            elif value <= 0:
-                raise ValueError(f"{name} must be positive, got {value!r}")
-            values[name] = float(value)
+                values[name] = check_inclination(name, value)
+            else:
+                values[name] = check_number(name, value, positive=name not in NON_NEGATIVE_FIELDS,
+                                            non_negative=name in NON_NEGATIVE_FIELDS)
         definition = cls(objective=objective, layouts=layouts, specs=specs, params=params,
                          fixed=values, scheme=scheme, intervals=int(intervals))
         definition._check_grid()
@@ -210,11 +206,15 @@ class SweepDefinition:
         return any(s.is_param and s.field != "l5" for s in self.specs)
 
     @property
+    def problem_limits(self) -> tuple[str, ...]:
+        """The limits the problems are built with (fixed per sweep: one structure for all points)."""
+        given = [name for name in VALUE_LIMITS if self.fixed[name] is not None or name in self.varied_fields]
+        return problem_limits(objective_spec(self.objective), given)
+
+    @property
     def has(self) -> dict[str, bool]:
-        """Which limits the problems have (fixed per sweep: one structure for all points)."""
-        varied = self.varied_fields
-        return {name: self.fixed[name] is not None or name in varied
-                for name in ("torque_limit", "wheel_speed_limit", "friction")}
+        """``{limit name: whether the problems have it}`` for every name of ``VALUE_LIMITS``."""
+        return {name: name in self.problem_limits for name in VALUE_LIMITS}
 
     def points(self) -> list[SweepPoint]:
         """Every point, in grid order (module notes)."""
@@ -307,7 +307,6 @@ class SweepDefinition:
         """A JSON-ready record of the definition (the manifest's identity)."""
         return {"objective": self.objective, "layouts": [x.value for x in self.layouts],
                 "vary": [s.describe() for s in self.specs],
-                "params": {name: getattr(self.params, name) for name in PARAM_NAMES},
-                "n0": "derived" if self.params.n0_derived else "table",
+                **params_record(self.params),
                 "fixed": dict(self.fixed), "scheme": self.scheme, "intervals": self.intervals,
                 "vary_design": self.vary_design, "limits": self.has, "size": self.size}

@@ -1,11 +1,11 @@
-"""Progress of a sweep: points done, failures, rate, time left (one line at a time)."""
+"""Progress of a sweep (points done, failures, rate, time left, one line at a time) and its summary."""
 
 from __future__ import annotations
 
 import time
 from collections.abc import Callable
 
-__all__ = ["SweepProgress", "format_duration"]
+__all__ = ["SweepProgress", "format_duration", "sweep_summary"]
 
 
 def format_duration(seconds: float) -> str:
@@ -65,3 +65,24 @@ class SweepProgress:
         if now - self._last >= self.every or self.done >= self.total:
             self._last = now
             self.report(self.line())
+
+
+def sweep_summary(rows: list[dict]) -> str:
+    """Per layout of the rows (``store.columns``): points, failures and the best point;
+    then the failures by status."""
+    lines = []
+    for layout in dict.fromkeys(r["layout"] for r in rows):
+        mine = [r for r in rows if r["layout"] == layout]
+        good = [r for r in mine if r["success"]]
+        line = f"{layout:<11} {len(good)}/{len(mine)} solved"
+        if good:
+            best = min(good, key=lambda r: r["objective"])
+            line += f", best objective {best['objective']:.6g} at id {best['id']} (index {best['index']})"
+        lines.append(line)
+    failures: dict[str, int] = {}
+    for r in rows:
+        if not r["success"]:
+            failures[r["status"]] = failures.get(r["status"], 0) + 1
+    if failures:
+        lines.append("failed: " + ", ".join(f"{n} x {s}" for s, n in sorted(failures.items())))
+    return "\n".join(lines)

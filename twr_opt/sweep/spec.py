@@ -20,12 +20,14 @@ field, is checked by ``check_specs``.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..model.params import PARAM_NAMES
+from ..ocp.spec import objective_spec
+from ..paper.case import NON_NEGATIVE_FIELDS, check_inclination
+from ..util.checks import parse_angle, parse_integer, parse_number
 
 __all__ = ["VarySpec", "parse_vary", "check_specs", "SWEEP_FIELDS", "PATH_FIELDS", "FIELD_UNITS",
            "canonical_field"]
@@ -38,8 +40,6 @@ FIELD_UNITS = {"gamma": "rad", "duration": "s", "torque_limit": "N m", "wheel_sp
                "weight": "1/(N^2 m^2)", "friction": "", "amplitude": "m", "period": "m",
                "lead_in": "m", "lead_out": "m", "track_offset": "m"}
 _ALIASES = {"T": "duration"}
-# Zero is allowed for these (a path without its line; a level plane).
-_NON_NEGATIVE = {"lead_in", "lead_out"}
 _MAX_COUNT = 100_000
 
 
@@ -87,33 +87,16 @@ def canonical_field(name: str) -> str:
 
 
 def _number(text: str, field: str, spec: str) -> float:
-    text = text.strip()
-    if field == "gamma":
-        from ..cli.common import parse_angle  # lazy: the CLI package imports this one
-
-        try:
-            return parse_angle(text, flag="gamma")
-        except ValueError as exc:
-            raise ValueError(f"--vary {spec!r}: {exc}") from None
+    """One value of a specification, checked against its field's domain."""
     try:
-        value = float(text)
-    except ValueError:
-        raise ValueError(f"--vary {spec!r}: {text!r} is not a number") from None
-    if not math.isfinite(value):
-        raise ValueError(f"--vary {spec!r}: {text!r} is not finite")
-    return value
-
-
-def _check_domain(field: str, value: float, spec: str) -> None:
-    if field in PARAM_NAMES:
-        return  # checked on the whole design (RobotParams), see points.py
-    if field == "gamma":
-        return  # parse_angle checked |gamma| < pi/2
-    if field in _NON_NEGATIVE:
-        if value < 0:
-            raise ValueError(f"--vary {spec!r}: {field} must be >= 0, got {value:g}")
-    elif value <= 0:
-        raise ValueError(f"--vary {spec!r}: {field} must be positive, got {value:g}")
+        if field == "gamma":
+            return check_inclination(field, parse_angle(field, text))
+        if field in PARAM_NAMES:  # checked on the whole design (RobotParams), see points.py
+            return parse_number(field, text)
+        return parse_number(field, text, positive=field not in NON_NEGATIVE_FIELDS,
+                            non_negative=field in NON_NEGATIVE_FIELDS)
+    except ValueError as exc:
+        raise ValueError(f"--vary {spec!r}: {exc}") from None
 
 
 def parse_vary(text: str) -> VarySpec:
@@ -136,9 +119,9 @@ def parse_vary(text: str) -> VarySpec:
             raise ValueError(f"--vary {text!r}: a range is START:STOP:COUNT")
         start, stop = (_number(p, field, text) for p in parts[:2])
         try:
-            count = int(parts[2].strip())
-        except ValueError:
-            raise ValueError(f"--vary {text!r}: COUNT must be an integer, got {parts[2].strip()!r}") from None
+            count = parse_integer("COUNT", parts[2])
+        except ValueError as exc:
+            raise ValueError(f"--vary {text!r}: {exc}") from None
         if count < 1:
             raise ValueError(f"--vary {text!r}: COUNT must be at least 1, got {count} (an empty range)")
         if count > _MAX_COUNT:
@@ -160,8 +143,6 @@ def parse_vary(text: str) -> VarySpec:
             if value in seen:
                 raise ValueError(f"--vary {text!r}: the value {item.strip()} is listed twice")
             seen.add(value)
-    for value in values:
-        _check_domain(field, value, text)
     return VarySpec(field=field, values=values, text=text)
 
 
@@ -172,16 +153,17 @@ def check_specs(specs: list[VarySpec], objective: str) -> None:
     time-energy; ``l3`` enters nothing of the model (it is the alternative
     reading of the tracked point: vary ``track_offset`` instead).
     """
+    rules = objective_spec(objective)
     seen: dict[str, str] = {}
     for spec in specs:
         if spec.field in seen:
             raise ValueError(f"--vary {spec.text!r}: {spec.field} is already varied by "
                              f"--vary {seen[spec.field]!r}")
         seen[spec.field] = spec.text
-        if spec.field == "duration" and objective != "min-torque":
+        if spec.field == "duration" and not rules.fixed_duration:
             raise ValueError(f"--vary {spec.text!r}: {objective} finds the duration itself; "
                              "duration applies to min-torque only")
-        if spec.field == "weight" and objective != "time-energy":
+        if spec.field == "weight" and not rules.weighted:
             raise ValueError(f"--vary {spec.text!r}: weight applies to the time-energy objective only")
         if spec.field == "l3":
             raise ValueError(f"--vary {spec.text!r}: l3 enters nothing of the model (it is the other "

@@ -11,7 +11,7 @@ An output directory holds
   (the solution's duration, s), ``peak_M1``, ``peak_M2`` (N m),
   ``peak_lam1``, ``peak_lam2`` (N), ``effort`` (``int (M1^2 + M2^2) dt``),
   iterations, times (IPOPT's, the build's, the point's wall and CPU time,
-  s), how it was started (``cold``, ``warm``, ``warm, then cold``,
+  s), how it was started (``cold``, ``warm``, ``warm then cold``,
   ``refused`` by the pre-check), the attempt
   number, the worker, when it finished (UTC) and a message. Rows are
   appended and flushed one by one as points finish; when the sweep completes
@@ -39,14 +39,15 @@ import fcntl
 import io
 import json
 import math
-import os
 from datetime import UTC, datetime
 from pathlib import Path
 
 from .. import __version__
+from ..output.atomic import atomic_write
+from ..output.records import dump_json
 from .points import INPUT_FIELDS, SweepDefinition, SweepPoint
 
-__all__ = ["SweepStore", "columns", "atomic_write", "OUTPUT_COLUMNS", "read_rows", "RETRIED_STATUS"]
+__all__ = ["SweepStore", "columns", "OUTPUT_COLUMNS", "read_rows", "RETRIED_STATUS"]
 
 OUTPUT_COLUMNS = ("success", "status", "objective", "T", "peak_M1", "peak_M2", "peak_lam1", "peak_lam2",
                   "effort", "iterations", "solve_time", "build_time", "wall_time", "cpu_time", "start",
@@ -55,20 +56,6 @@ RETRIED_STATUS = "error"
 _INT = {"index", "iterations", "attempt"}
 _TEXT = {"id", "layout", "status", "start", "worker", "finished_at", "message"}
 CSV_NAME, MANIFEST_NAME, LOCK_NAME = "points.csv", "sweep.json", ".lock"
-
-
-def atomic_write(path: Path, write, mode: str = "w") -> None:
-    """Write ``path`` through ``write(file)`` into a sibling, then rename it over
-    ``path``: readers see the old file or the new one, never half of one."""
-    path = Path(path)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    try:
-        with open(tmp, mode, **({"newline": ""} if "b" not in mode else {})) as f:
-            write(f)
-        os.replace(tmp, path)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
 
 
 def columns(definition: SweepDefinition) -> list[str]:
@@ -264,9 +251,5 @@ class SweepStore:
                     "definition": self.definition.describe(), "columns": self.columns,
                     "counts": counts, "resume": "points with a row are not solved again, except "
                                                 "status 'error' (or every failure with --retry-failed)"}
-        def write(f):
-            json.dump(manifest, f, indent=2, allow_nan=False)
-            f.write("\n")
-
-        atomic_write(self.manifest_path, write)
+        atomic_write(self.manifest_path, lambda f: f.write(dump_json(manifest)))
         return counts

@@ -4,10 +4,11 @@ Each process keeps the problems it has built in a module-level cache keyed
 by ``SweepDefinition.structure_key``: layout, geometry (path, track offset)
 and structure (objective, scheme, grid, limits, fixed or parametric design).
 A problem is built once per key and process; every later point with that key
-re-solves it warm from the last point it solved (``warm=True``). A warm start
-that fails is retried cold from the paper's profile, so that a warm start
-never turns a solvable point into a failure; the ``start`` column says which
-it took. The cache holds ``CACHE_SIZE`` problems, least recently used out.
+re-solves it warm from the last point it solved (``warm=True``); the problem
+repeats a warm start that fails cold from the paper's profile, so that a warm
+start never turns a solvable point into a failure, and the ``start`` column
+says which it took (``OptimalProfile.start``, or ``refused`` by the pre-check).
+The cache holds ``CACHE_SIZE`` problems, least recently used out.
 A problem is not safe to solve from two threads at once, so the cache is
 per thread (``threading.local``): with the single-threaded workers of the
 embedded cluster that is one cache per process; a multi-threaded worker of
@@ -29,6 +30,7 @@ from dataclasses import dataclass
 from datetime import UTC, datetime
 
 from ..ocp import PathDynamics, VelocityProfileProblem
+from ..ocp.spec import objective_spec, solve_values
 from ..path.geometry import paper_path
 from ..path.tracking import PathTracking
 from .points import PointInputs, SweepDefinition, SweepPoint
@@ -36,13 +38,13 @@ from .points import PointInputs, SweepDefinition, SweepPoint
 __all__ = ["solve_point", "clear_cache", "cache_info", "CACHE_SIZE"]
 
 CACHE_SIZE = 4
+REFUSED_STATUS = "infeasible_torque_limit"  # the pre-check's status: no solve was run
 
 
 @dataclass
 class _Entry:
     problem: VelocityProfileProblem | None
     error: str | None  # why this geometry has no problem
-    solved: bool = False  # a successful solve to start the next one from
 
 
 _LOCAL = threading.local()
@@ -75,10 +77,9 @@ def _entry(definition: SweepDefinition, inputs: PointInputs) -> tuple[_Entry, fl
         path = paper_path(inputs.amplitude, inputs.period, inputs.lead_in, inputs.lead_out)
         design = definition.params if definition.vary_design else inputs.params
         tracking = PathTracking(path, design, inputs.layout, track_offset=inputs.track_offset)
-        has = definition.has
         problem = VelocityProfileProblem(
             PathDynamics(tracking), definition.objective, scheme=definition.scheme,
-            intervals=definition.intervals, limits=[name for name, on in has.items() if on],
+            intervals=definition.intervals, limits=definition.problem_limits,
             vary_design=definition.vary_design)
         entry = _Entry(problem, None)
     except ValueError as exc:  # a geometry the tracking refuses: every point of it fails alike
@@ -90,18 +91,11 @@ def _entry(definition: SweepDefinition, inputs: PointInputs) -> tuple[_Entry, fl
 
 
 def _solve_kwargs(definition: SweepDefinition, inputs: PointInputs, duration: float | None) -> dict:
-    kwargs = {"gamma": inputs.gamma}
-    if definition.objective == "min-torque":
-        kwargs["duration"] = duration
-    has = definition.has
-    if has["torque_limit"]:
-        kwargs["torque_limit"] = inputs.torque_limit
-    if has["wheel_speed_limit"]:
-        kwargs["wheel_speed_limit"] = inputs.wheel_speed_limit
-    if has["friction"]:
-        kwargs["friction"] = inputs.friction
-    if definition.objective == "time-energy":
-        kwargs["weight"] = inputs.weight
+    """The keywords of ``VelocityProfileProblem.solve`` for this point (ValueError on a bad value)."""
+    limits = definition.problem_limits
+    spec = objective_spec(definition.objective)
+    kwargs = {"gamma": inputs.gamma} | solve_values(spec, limits, duration if spec.fixed_duration else None,
+                                                    inputs.weight, {n: getattr(inputs, n) for n in limits})
     if definition.vary_design:
         kwargs["params"] = inputs.params
     return kwargs
@@ -138,28 +132,19 @@ def solve_point(definition: SweepDefinition, point: SweepPoint, warm: bool = Tru
             return _finish(row, clock)
         problem = entry.problem
         duration = inputs.duration
-        if definition.objective == "min-torque" and duration is None:
+        if objective_spec(definition.objective).fixed_duration and duration is None:
             duration = float(problem.paper_guess[0])
             row["duration"] = duration
-        kwargs = _solve_kwargs(definition, inputs, duration)
         try:
-            start = "warm" if warm and entry.solved else "cold"
-            result = problem.solve(warm=start == "warm", **kwargs)
-            iterations, solve_time = result.iterations, result.solve_time
-            if start == "warm" and not result.success and result.status != "infeasible_torque_limit":
-                start = "warm, then cold"
-                result = problem.solve(warm=False, **kwargs)
-                iterations += result.iterations
-                solve_time += result.solve_time
+            result = problem.solve(warm=warm, **_solve_kwargs(definition, inputs, duration))
         except ValueError as exc:
             row |= {"status": "invalid_input", "message": _one_line(exc)}
             return _finish(row, clock)
-        entry.solved = entry.solved or result.success
-        if result.status == "infeasible_torque_limit":
-            start = "refused"  # by the pre-check, before any solve
+        # A refusal of the pre-check solved nothing.
+        start = "refused" if result.status == REFUSED_STATUS else result.start
         row |= {"success": bool(result.success), "status": result.status,
-                "message": _one_line(result.message), "iterations": iterations,
-                "solve_time": solve_time, "start": start}
+                "message": _one_line(result.message), "iterations": result.iterations,
+                "solve_time": result.solve_time, "start": start}
         if result.success:
             peaks = result.peaks
             row |= {"objective": result.objective, "T": result.duration, "effort": result.effort}
