@@ -1,0 +1,237 @@
+"""Adaptive mesh refinement: solve, check the limits between the nodes, split where they fail, solve again.
+
+As in Dymos and GPOPS-II, the grid is refined where the solution misses:
+a solve imposes the limits at its points only, and between them a limit can
+be exceeded (on the paper's min-time at N = 200, the torque by 0.6 %). Each
+round samples every interval densely (``postprocess.DENSE_PER_INTERVAL``
+points, the full model: torques, wheel speeds, friction, the drive's current
+and voltage where the problem has them), measures each interval's worst
+excess relative to its limit, and splits the intervals over ``tolerance``
+into ``ceil(sqrt(excess / tolerance))`` equal parts (the excess between the
+nodes falls as the square of the interval, capped at 4 parts a round). The
+new grid keeps every old node, so the path's joints stay among them
+(``path_model.check_nodes``). The next solve starts from the previous result
+(the NLP: ``solve(guess=previous)``; the conic min-time needs no start).
+
+A refined result that still exceeds its tolerance when the budget (rounds,
+intervals) is spent is a failure naming the limit, the place and the amount.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+
+import numpy as np
+
+from ..util.checks import check_integer, check_number
+from .collocation import DEFAULT_SCHEME
+from .path_dynamics import PathDynamics
+from .postprocess import DENSE_PER_INTERVAL
+from .problem import MAX_INTERVALS, VelocityProfileProblem
+from .result import OptimalProfile
+
+__all__ = ["solve_refined", "RefinedProfile", "RefinementRound", "interval_excess", "refine_nodes",
+           "DEFAULT_TOLERANCE"]
+
+DEFAULT_TOLERANCE = 1e-3  # relative to each limit
+_MAX_SPLIT = 4
+
+
+@dataclass(frozen=True)
+class RefinementRound:
+    """One solve of the refinement: its grid, its answer, where it missed most.
+
+    ``excess`` is the worst relative excess between the nodes (``(value - limit) / limit``,
+    <= 0 where every limit holds), on ``limit`` at time ``t`` (s) and path
+    parameter ``p``; ``split`` the intervals split after it.
+    """
+
+    intervals: int
+    success: bool
+    status: str
+    duration: float
+    objective: float
+    excess: float
+    limit: str
+    t: float
+    p: float
+    iterations: int
+    solve_time: float
+    split: int
+
+
+@dataclass(frozen=True)
+class RefinedProfile(OptimalProfile):
+    """The refined result: the last round's profile (its fields) and the rounds.
+
+    ``success`` is true only when the last solve succeeded and every limit holds
+    between the nodes within ``tolerance``; otherwise ``status`` is the solver's
+    or ``"limits_exceeded_between_nodes"`` and ``message`` says where and by
+    how much, with no histories (the last round's profile is ``final``).
+    ``p_nodes`` is the final grid.
+    """
+
+    tolerance: float = DEFAULT_TOLERANCE
+    rounds: tuple = ()
+    final: OptimalProfile | None = None
+
+
+def interval_excess(profile: OptimalProfile, values: dict) -> tuple[np.ndarray, list]:
+    """Worst relative excess per interval between the nodes, by the full model.
+
+    Returns ``(excess (N,), where)``: ``where[k] = (limit, t, p)`` of interval
+    ``k``'s worst sample. Limits absent from ``values`` are not checked.
+    """
+    t_nodes = np.asarray(profile.node_times, dtype=float)
+    N = t_nodes.size - 1
+    s = np.linspace(0.0, 1.0, DENSE_PER_INTERVAL)
+    t = (t_nodes[:-1, None] + np.diff(t_nodes)[:, None] * s[None, :]).ravel()
+    h = profile.sample(t)
+    ratios = {}
+    if "torque_limit" in values:
+        ratios["torque_limit"] = np.maximum(np.abs(h["M1"]), np.abs(h["M2"])) / values["torque_limit"] - 1
+    if "wheel_speed_limit" in values:
+        ratios["wheel_speed_limit"] = (np.maximum(np.abs(h["dalpha1"]), np.abs(h["dalpha2"]))
+                                       / values["wheel_speed_limit"] - 1)
+    if "friction" in values:
+        load = values["friction"] * (h["N1"] + h["N2"])
+        ratios["friction"] = (np.hypot(h["lam1"], h["lam2"]) - load) / max(float(np.max(load)), 1e-12)
+    drive = getattr(profile, "drive", None)
+    if drive is not None:
+        from ..drive.electrical import electrical
+
+        e = electrical(drive, t, h["dalpha1"], h["dalpha2"], h["ddalpha1"], h["ddalpha2"], h["M1"], h["M2"])
+        ratios["drive current"] = np.maximum(np.abs(e["I1"]), np.abs(e["I2"])) / drive.current_peak - 1
+        ratios["drive voltage"] = np.maximum(np.abs(e["V1"]), np.abs(e["V2"])) / drive.voltage - 1
+    if not ratios:
+        return np.full(N, -np.inf), [("", math.nan, math.nan)] * N
+    names = list(ratios)
+    stack = np.stack([ratios[n].reshape(N, s.size) for n in names])  # [limit, interval, sample]
+    flat = stack.transpose(1, 0, 2).reshape(N, -1)
+    worst = np.argmax(flat, axis=1)
+    excess = flat[np.arange(N), worst]
+    which, sample = np.divmod(worst, s.size)
+    tt, pp = t.reshape(N, s.size), h["p"].reshape(N, s.size)
+    where = [(names[w], float(tt[k, j]), float(pp[k, j])) for k, (w, j) in enumerate(zip(which, sample,
+                                                                                         strict=True))]
+    return excess, where
+
+
+def refine_nodes(p_nodes, excess, tolerance: float, max_split: int = _MAX_SPLIT) -> np.ndarray:
+    """The grid with each interval whose ``excess`` is over ``tolerance`` split
+    into ``min(max_split, ceil(sqrt(excess / tolerance)))`` equal parts (at least 2)."""
+    p_nodes = np.asarray(p_nodes, dtype=float)
+    excess = np.asarray(excess, dtype=float)
+    parts = np.where(excess > tolerance,
+                     np.clip(np.ceil(np.sqrt(np.maximum(excess, tolerance) / tolerance)), 2, max_split), 1)
+    pieces = [np.linspace(a, b, int(m) + 1)[:-1] for a, b, m in zip(p_nodes[:-1], p_nodes[1:], parts,
+                                                                   strict=True)]
+    return np.r_[np.concatenate(pieces), p_nodes[-1]]
+
+
+def solve_refined(dynamics: PathDynamics, objective: str, tolerance: float = DEFAULT_TOLERANCE,
+                  max_rounds: int = 5, intervals: int = 100, max_intervals: int = 8000,
+                  scheme: str | None = None, limits=None, solver: str | None = None,
+                  **solve_values) -> RefinedProfile:
+    """Solve, then refine the grid until the limits hold between the nodes.
+
+    Parameters
+    ----------
+    dynamics : PathDynamics
+    objective : str
+        One of ``spec.OBJECTIVES``.
+    tolerance : float
+        Largest relative excess of any limit between the nodes (e.g. 1e-3:
+        2.002 N m on a 2 N m limit), in (0, 0.5].
+    max_rounds : int
+        Solves after the first, at most.
+    intervals : int
+        ``N`` of the first grid (``path_model.path_nodes``).
+    max_intervals : int
+        No grid beyond this many intervals (the refinement stops there).
+    scheme : str, optional
+        Collocation scheme of the NLP (default ``DEFAULT_SCHEME``); the conic
+        min-time is trapezoidal.
+    limits : iterable of str, optional
+        As ``VelocityProfileProblem``.
+    solver : {"conic", "ipopt"}, optional
+        For min-time, the cone program (``conic_min_time``, the default) or the
+        NLP; other objectives are the NLP's.
+    **solve_values
+        ``gamma``, ``duration``, the limit values... as the problem's ``solve``
+        takes them (``smoothing`` for the conic min-time).
+
+    Returns
+    -------
+    RefinedProfile
+    """
+    tolerance = check_number("tolerance", tolerance, positive=True)
+    if tolerance > 0.5:
+        raise ValueError(f"tolerance must be at most 0.5 (relative), got {tolerance:g}")
+    max_rounds = check_integer("max_rounds", max_rounds, minimum=0, maximum=50)
+    max_intervals = check_integer("max_intervals", max_intervals, minimum=2, maximum=MAX_INTERVALS)
+    solver = solver or ("conic" if objective == "min-time" and scheme in (None, "trapezoidal") else "ipopt")
+    if solver not in ("conic", "ipopt"):
+        raise ValueError(f"solver must be 'conic' or 'ipopt', got {solver!r}")
+    if solver == "conic" and (objective != "min-time" or scheme not in (None, "trapezoidal")):
+        raise ValueError("the conic solver does min-time on the trapezoidal scheme only")
+
+    def build(nodes=None):
+        if solver == "conic":
+            from .conic_min_time import ConicMinTime
+
+            return ConicMinTime(dynamics, intervals=intervals, nodes=nodes, limits=limits)
+        return VelocityProfileProblem(dynamics, objective, scheme=scheme or DEFAULT_SCHEME,
+                                      intervals=intervals, limits=limits, nodes=nodes)
+
+    problem = build()
+    result = problem.solve(**solve_values)
+    rounds: list[RefinementRound] = []
+    while True:
+        if not result.success:
+            rounds.append(_round(result, -math.inf, ("", math.nan, math.nan), 0))
+            return _refined(result, rounds, tolerance, result.status, result.message, False)
+        values = dict(result.limits) | {"gamma": result.gamma}
+        excess, where = interval_excess(result, values)
+        k = int(np.argmax(excess))
+        over = excess > tolerance
+        nodes = refine_nodes(result.p_nodes, excess, tolerance)
+        budget = len(rounds) >= max_rounds or nodes.size - 1 > max_intervals
+        rounds.append(_round(result, float(excess[k]), where[k], int(over.sum()) if not budget else 0))
+        if not over.any():
+            return _refined(result, rounds, tolerance, result.status, _ok(result, rounds, tolerance), True)
+        if budget:
+            limit, t, p = where[k]
+            message = (f"{limit.replace('_', ' ')} exceeded between the nodes by {excess[k]:.3%} "
+                       f"(tolerance {tolerance:.3%}) at t = {t:.4g} s, p = {p:.4g}, after {len(rounds)} "
+                       f"solve(s), N = {result.intervals}: the refinement's budget is spent")
+            return _refined(result, rounds, tolerance, "limits_exceeded_between_nodes", message, False)
+        problem = build(nodes)
+        previous = result
+        result = problem.solve(**solve_values) if solver == "conic" else \
+            problem.solve(**solve_values, guess=previous)
+
+
+def _round(result: OptimalProfile, excess: float, where, split: int) -> RefinementRound:
+    return RefinementRound(intervals=result.intervals, success=result.success, status=result.status,
+                           duration=result.duration, objective=result.objective, excess=excess,
+                           limit=where[0], t=where[1], p=where[2], iterations=result.iterations,
+                           solve_time=result.solve_time, split=split)
+
+
+def _ok(result: OptimalProfile, rounds, tolerance: float) -> str:
+    r = rounds[-1]
+    return (f"{result.message}; limits hold between the nodes within {tolerance:.2%} (worst "
+            f"{max(r.excess, 0.0):.3%}) after {len(rounds)} solve(s), N = {result.intervals}")
+
+
+def _refined(result: OptimalProfile, rounds, tolerance: float, status: str, message: str,
+             success: bool) -> RefinedProfile:
+    base = {f.name: getattr(result, f.name) for f in fields(OptimalProfile)}
+    base |= {"success": success, "status": status, "message": message,
+             "iterations": sum(r.iterations for r in rounds if r.iterations > 0),
+             "solve_time": sum(r.solve_time for r in rounds)}
+    if not success:
+        base |= {"histories": {}, "_sampler": None, "objective": math.nan, "duration": math.nan}
+    return RefinedProfile(**base, tolerance=tolerance, rounds=tuple(rounds), final=result)
