@@ -81,7 +81,7 @@ def main() -> int:
     cache = tempfile.mkdtemp(prefix="twr_bench_cache_")
     os.environ["TWR_OPT_CACHE_DIR"] = cache
     params = RobotParams.paper()
-    robot = Robot(params, Layout.DRAGGING)
+    robot = Robot(params, Layout.DRAGGING, wheel_loads="paper")  # eq. (19) is on the paper's loads
     tracking = PathTracking(paper_path(), params, Layout.DRAGGING)
     traj, _ = inverse_kinematics(tracking, n=4000)
     r = params.r
