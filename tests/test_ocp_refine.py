@@ -1,0 +1,110 @@
+"""Mesh refinement (ocp/refine.py): the grid grows where the limits fail between the nodes, until they hold.
+
+The per-interval check is compared with the result's own dense check
+(``OptimalProfile.overshoot``, the same samples), the splitting with a
+count by hand, and a refined solution is checked again independently by
+sampling it far more densely than the refinement did.
+"""
+
+import math
+from functools import cache
+
+import numpy as np
+import pytest
+
+from twr_opt import RobotParams
+from twr_opt.ocp import PathDynamics
+from twr_opt.ocp.conic_min_time import ConicMinTime
+from twr_opt.ocp.refine import RefinedProfile, interval_excess, refine_nodes, solve_refined
+from twr_opt.path.geometry import paper_path
+from twr_opt.path.tracking import PathTracking
+
+PARAMS = RobotParams.paper()
+LIMITS = {"torque_limit": 2.0, "wheel_speed_limit": 15.0}
+GAMMA = math.pi / 24
+
+
+@cache
+def dynamics() -> PathDynamics:
+    return PathDynamics(PathTracking(paper_path(), PARAMS, "dragging"))
+
+
+def test_refine_nodes_splits_by_the_square_root_rule_and_keeps_every_node():
+    nodes = np.array([0.0, 1.0, 2.0, 4.0])
+    new = refine_nodes(nodes, [0.0, 2e-3, 0.05], 1e-3)
+    # interval 1: sqrt(2) -> 2 parts; interval 2: sqrt(50) = 7.1 -> capped at 4 parts
+    assert np.allclose(new, [0.0, 1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0])
+    assert set(nodes) <= set(new)
+    assert np.array_equal(refine_nodes(nodes, [-1.0, 0.0, 1e-3], 1e-3), nodes)  # at the tolerance: kept
+
+
+def test_interval_excess_matches_the_results_dense_check():
+    r = ConicMinTime(dynamics(), intervals=100).solve(gamma=GAMMA, **LIMITS)
+    excess, where = interval_excess(r, LIMITS)
+    assert excess.shape == (100,)
+    torque = [e for e, w in zip(excess, where, strict=True) if w[0] == "torque_limit"]
+    speed = [e for e, w in zip(excess, where, strict=True) if w[0] == "wheel_speed_limit"]
+    assert max(torque) * LIMITS["torque_limit"] == pytest.approx(r.overshoot.torque, rel=1e-6, abs=1e-12)
+    if r.overshoot.wheel_speed > 0:
+        assert max(speed) * LIMITS["wheel_speed_limit"] == pytest.approx(r.overshoot.wheel_speed, rel=1e-6)
+    # the place reported lies in its interval
+    k = int(np.argmax(excess))
+    assert r.node_times[k] <= where[k][1] <= r.node_times[k + 1]
+    assert r.p_nodes[k] - 1e-9 <= where[k][2] <= r.p_nodes[k + 1] + 1e-9
+
+
+def _dense_worst(r, samples=200_001):
+    h = r.sample(np.linspace(0.0, r.duration, samples))
+    return (np.max(np.abs(np.r_[h["M1"], h["M2"]])) / LIMITS["torque_limit"] - 1,
+            np.max(np.abs(np.r_[h["dalpha1"], h["dalpha2"]])) / LIMITS["wheel_speed_limit"] - 1)
+
+
+def test_refined_min_time_holds_the_limits_between_the_nodes():
+    first = ConicMinTime(dynamics(), intervals=100).solve(gamma=GAMMA, **LIMITS)
+    assert max(first.overshoot.torque / 2.0, first.overshoot.wheel_speed / 15.0) > 2e-3  # refining is needed
+    r = solve_refined(dynamics(), "min-time", tolerance=1e-3, intervals=100, gamma=GAMMA, **LIMITS)
+    assert isinstance(r, RefinedProfile) and r.success, r.message
+    assert len(r.rounds) >= 2 and r.rounds[0].intervals == 100 and r.rounds[-1].intervals == r.intervals
+    assert r.intervals == r.p_nodes.size - 1 > 100
+    assert set(first.p_nodes) <= set(r.p_nodes)  # the joints with them
+    assert r.rounds[-1].excess <= 1e-3
+    # checked again, 200 000 samples over the motion (the refinement looked at 21 per interval)
+    torque, speed = _dense_worst(r)
+    assert torque <= 1.5e-3 and speed <= 1.5e-3
+    # the refinement moves the least time by the discretisation only
+    assert r.duration == pytest.approx(first.duration, rel=2e-3)
+    assert r.final is not None and r.final.p_nodes is r.p_nodes
+
+
+def test_a_spent_budget_is_a_failure_with_the_place_and_the_amount():
+    r = solve_refined(dynamics(), "min-time", tolerance=1e-4, max_rounds=0, intervals=60, gamma=GAMMA,
+                      **LIMITS)
+    assert not r.success and r.status == "limits_exceeded_between_nodes"
+    assert "exceeded between the nodes by" in r.message and "p = " in r.message and "t = " in r.message
+    assert not r.histories and math.isnan(r.duration)
+    assert r.final.success and r.rounds[-1].excess > 1e-4
+    with pytest.raises(ValueError):
+        r.sample([0.0])
+
+
+def test_the_nlp_is_refined_warm_from_the_previous_round():
+    r = solve_refined(dynamics(), "min-time", scheme="radau-3", tolerance=1e-3, intervals=30, gamma=GAMMA,
+                      **LIMITS)
+    assert r.success, r.message
+    assert r.scheme == "radau-3" and r.rounds[-1].excess <= 1e-3
+    torque, speed = _dense_worst(r)
+    assert torque <= 1.5e-3 and speed <= 1.5e-3
+
+
+def test_an_infeasible_first_solve_is_returned_as_it_is():
+    r = solve_refined(dynamics(), "min-time", gamma=GAMMA, torque_limit=0.3, wheel_speed_limit=15.0)
+    assert not r.success and r.status == "infeasible_torque_limit" and "torque limit" in r.message
+    assert len(r.rounds) == 1
+
+
+@pytest.mark.parametrize("kwargs", [{"tolerance": 0.0}, {"tolerance": 0.9}, {"max_rounds": -1},
+                                    {"solver": "simplex"}, {"solver": "conic", "scheme": "radau-3"}],
+                         ids=lambda k: "-".join(map(str, k.values())))
+def test_invalid_arguments(kwargs):
+    with pytest.raises(ValueError):
+        solve_refined(dynamics(), "min-time", gamma=GAMMA, **LIMITS, **kwargs)
