@@ -131,7 +131,7 @@ def refine_nodes(p_nodes, excess, tolerance: float, max_split: int = _MAX_SPLIT)
 
 
 def solve_refined(dynamics: PathDynamics, objective: str, tolerance: float = DEFAULT_TOLERANCE,
-                  max_rounds: int = 5, intervals: int = 100, max_intervals: int = 8000,
+                  max_rounds: int = 5, intervals: int | None = None, max_intervals: int = 8000,
                   scheme: str | None = None, limits=None, solver: str | None = None,
                   **solve_values) -> RefinedProfile:
     """Solve, then refine the grid until the limits hold between the nodes.
@@ -146,8 +146,10 @@ def solve_refined(dynamics: PathDynamics, objective: str, tolerance: float = DEF
         2.002 N m on a 2 N m limit), in (0, 0.5].
     max_rounds : int
         Solves after the first, at most.
-    intervals : int
-        ``N`` of the first grid (``path_model.path_nodes``).
+    intervals : int, optional
+        ``N`` of the first grid (``path_model.path_nodes``); by default 200 for
+        the conic min-time (its smoothed effort is converged to 0.5 % there,
+        tests/test_ocp_smoothness.py), 100 for the NLP.
     max_intervals : int
         No grid beyond this many intervals (the refinement stops there).
     scheme : str, optional
@@ -176,6 +178,8 @@ def solve_refined(dynamics: PathDynamics, objective: str, tolerance: float = DEF
         raise ValueError(f"solver must be 'conic' or 'ipopt', got {solver!r}")
     if solver == "conic" and (objective != "min-time" or scheme not in (None, "trapezoidal")):
         raise ValueError("the conic solver does min-time on the trapezoidal scheme only")
+
+    intervals = intervals if intervals is not None else (200 if solver == "conic" else 100)
 
     def build(nodes=None):
         if solver == "conic":
