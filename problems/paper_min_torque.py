@@ -105,7 +105,7 @@ def main(argv: list[str] | None = None) -> int:
         opti.minimize(effort)
 
         # -------------------------------------------------------------- dynamics
-        # Collocation imposes dx/dt = ode(x, u) at the scheme's points (Collocation).
+        # Collocation imposes dx/dt = ode(x, u) at the scheme's points (make_collocation).
 
         # -------------------------------------------------------------- constraints
         p_nodes = path_nodes(path.breakpoints, N)  # evenly spaced within each segment

@@ -34,6 +34,7 @@ from ..model.robot import Robot
 from ..path.geometry import Path
 from ..path.phases import PhaseProfile
 from ..path.tracking import PathTracking
+from ..util.checks import check_number
 
 __all__ = ["RoundTrip", "RoundTripResult", "distance_to_path"]
 
@@ -101,7 +102,7 @@ class RoundTrip:
         t = np.asarray(t, dtype=float)
         if t.ndim != 1 or t.size < 2 or t[0] != 0.0 or np.any(np.diff(t) <= 0):
             raise ValueError("the round-trip grid must be increasing, start at 0 and have >= 2 points")
-        if not (np.isfinite(tol) and 0 < tol < 1e-3):
+        if not check_number("round-trip tolerance", tol, positive=True) < 1e-3:
             raise ValueError(f"round-trip tolerance must be in (0, 1e-3), got {tol!r}")
         self.tracking, self.profile, self.t, self.tol = tracking, profile, t, float(tol)
         self.robot = Robot(tracking.params, tracking.layout, wheel_loads="paper")

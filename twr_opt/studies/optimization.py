@@ -9,7 +9,7 @@ comparison and the figures; its duration is the default ``T`` of min-torque.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 
 from ..model.layout import Layout
 from ..model.params import RobotParams
@@ -29,8 +29,6 @@ from ..util.progress import Progress, quiet
 
 __all__ = ["OptimizeSettings", "CaseOutcome", "solve_layout", "VALUE_LIMITS", "BOX_OBJECTIVES"]
 
-#: The limits given by a number (the others come from a drive, ``ocp.spec.DRIVE_LIMITS``).
-VALUE_LIMITS = tuple(name for name in LIMITS if name not in DRIVE_LIMITS)
 #: The objectives that need no drive: those the optimisation here and the sweeps offer.
 BOX_OBJECTIVES = tuple(name for name, spec in OBJECTIVE_SPECS.items()
                        if not set(spec.required_limits) & set(DRIVE_LIMITS))
@@ -102,6 +100,12 @@ class OptimizeSettings:
         if objective_spec(self.objective).fixed_duration:
             values["duration"] = paper_duration if self.duration is None else self.duration
         return values
+
+
+#: The limits given by a number that the settings offer (a field each), in the order of
+#: ``ocp.LIMITS``; the others come from a drive (``ocp.spec.DRIVE_LIMITS``) or are not offered here.
+VALUE_LIMITS = tuple(name for name in LIMITS if name not in DRIVE_LIMITS
+                     and name in {f.name for f in fields(OptimizeSettings)})
 
 
 @dataclass(frozen=True)

@@ -39,6 +39,7 @@ from datetime import UTC, datetime
 from pathlib import Path
 
 from .. import __version__
+from ..util.checks import check_integer
 from .blocks import BlockDispatcher
 from .plots import write_figures
 from .points import SweepDefinition, SweepPoint
@@ -182,8 +183,8 @@ def run_sweep(definition: SweepDefinition, out_dir: str | Path, *, scheduler: st
     require_dask()
     if scheduler is not None and workers is not None:
         raise ValueError("the number of workers is the cluster's own with a scheduler address")
-    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
-        raise ValueError(f"workers must be a positive integer, got {workers!r}")
+    if workers is not None:
+        workers = check_integer("workers", workers, minimum=1)
     clock = time.perf_counter()
     store = SweepStore(out_dir, definition)
     store.open()
