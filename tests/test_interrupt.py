@@ -1,0 +1,66 @@
+"""Ctrl-C during a long solve: ``twr-opt optimize`` exits with 130 within seconds and writes nothing.
+
+A real process and a real SIGINT: the command runs a large min-time problem
+(8000 intervals, seconds of IPOPT iterations), the test waits for the
+progress line that says the problem is built (the solve starts right after
+it), lets the solve run a moment, sends SIGINT and times the exit. The ocp
+layer stops IPOPT at its next iteration (``ocp/interrupt.py``) and the
+command line turns the ``KeyboardInterrupt`` into 130; the writing is all or
+nothing, so no output directory may appear.
+"""
+
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import pytest
+
+_MAIN = "import sys; from twr_opt.cli import main; sys.exit(main())"
+EXIT_WITHIN = 5.0  # s from the signal
+BUILT_WITHIN = 120.0  # s for the build (2 shared cores)
+
+
+@pytest.mark.skipif(sys.platform == "win32", reason="SIGINT to a child process is POSIX")
+def test_sigint_during_a_solve_exits_130_and_writes_nothing(tmp_path: Path):
+    out = tmp_path / "out"
+    cmd = [sys.executable, "-c", _MAIN, "optimize", "--objective", "min-time", "--intervals", "8000",
+           "--layout", "dragging", "--gamma", "pi/24", "--no-figures", "--out", str(out)]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            env=os.environ | {"PYTHONUNBUFFERED": "1"})
+    lines: list[str] = []
+    built = threading.Event()
+
+    def read_stderr():
+        for line in proc.stderr:
+            lines.append(line)
+            if "built in" in line:
+                built.set()
+
+    reader = threading.Thread(target=read_stderr, daemon=True)
+    reader.start()
+    try:
+        deadline = time.perf_counter() + BUILT_WITHIN
+        while not built.wait(0.2) and proc.poll() is None and time.perf_counter() < deadline:
+            pass
+        assert built.is_set(), f"no 'built in' progress line (exit {proc.poll()}); stderr: {''.join(lines)}"
+        time.sleep(1.0)  # inside the solve: IPOPT iterating
+        assert proc.poll() is None, f"the solve ended before the signal; stderr: {''.join(lines)}"
+        sent = time.perf_counter()
+        proc.send_signal(signal.SIGINT)
+        rc = proc.wait(timeout=30)
+        took = time.perf_counter() - sent
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    reader.join(timeout=5)
+    stderr = "".join(lines)
+    print(f"\nexit {rc} {took:.2f} s after SIGINT; stderr:\n{stderr}")
+    assert rc == 130, stderr
+    assert took <= EXIT_WITHIN, f"exit took {took:.2f} s"
+    assert "interrupted" in stderr
+    assert not out.exists(), sorted(p.name for p in out.rglob("*"))
