@@ -80,7 +80,7 @@ def main(argv: list[str] | None = None) -> int:
         # beta(p) by the tracking law dbeta/dt = dp/dt * dbeta_dp(p, beta); torques and wheel
         # rates from the inverse dynamics along the path (eqs. 5/10, 19/25).
         tracking = PathTracking(path, params, layout)  # d = l5
-        dynamics = PathDynamics(tracking)
+        dynamics = PathDynamics(tracking, wheel_loads="paper")  # as the paper profile it is compared with
         along = dynamics.bound_function(params.vector())  # -> M1, M2, lam1, lam2, N1, N2, da1, da2, ...
         x, u = ca.SX.sym("x", 3), ca.SX.sym("u")  # x = (p, dp/dt, beta), u = d2p/dt2
         ode = ca.Function("ode", [x, u], [ca.vertcat(x[1], u, x[1] * dynamics.heading_rate(x[0], x[2]))],
@@ -108,7 +108,8 @@ def main(argv: list[str] | None = None) -> int:
         extra = col.boundary_points()  # ... and at the nodes they miss (Gauss schemes)
         if extra is not None:
             xs, us = ca.horzcat(xs, extra[0]), ca.horzcat(us, extra[1])
-        out = along.map(xs.shape[1])(xs[0, :], xs[1, :], us[0, :], xs[2, :], gamma)
+        out = along.map(xs.shape[1])(xs[0, :], xs[1, :], us[0, :], xs[2, :],
+                                     dynamics.splines["psi"].map(xs.shape[1])(xs[0, :]), gamma)
         M1, M2, da1, da2 = out[0], out[1], out[6], out[7]
         opti.subject_to(opti.bounded(-torque_limit, ca.vec(ca.horzcat(M1, M2)), torque_limit))
         opti.subject_to(opti.bounded(-wheel_speed_limit, ca.vec(ca.horzcat(da1, da2)), wheel_speed_limit))

@@ -82,8 +82,9 @@ def main(argv: list[str] | None = None) -> int:
         # H = A + d e(beta) on P(p) fixes the heading by dbeta/dt = dp/dt * dbeta_dp(p, beta);
         # the torques are the inverse dynamics along the path, M = a(p) ddp + b(p) dp^2 + c(p).
         tracking = PathTracking(path, params, layout)  # d = l5
-        dynamics = PathDynamics(tracking)
-        along = dynamics.bound_function(params.vector())  # (p, dp, ddp, beta, gamma) -> M1, M2, ...
+        dynamics = PathDynamics(tracking, wheel_loads="paper")  # as the paper profile it is compared with
+        along = dynamics.bound_function(params.vector())  # (p, dp, ddp, beta, psi, gamma) -> M1, M2, ...
+        psi = dynamics.splines["psi"]  # the bracket angle of the geometry: where the caster touches
         x, u = ca.SX.sym("x", 3), ca.SX.sym("u")  # x = (p, dp/dt, beta), u = d2p/dt2
         ode = ca.Function("ode", [x, u], [ca.vertcat(x[1], u, x[1] * dynamics.heading_rate(x[0], x[2]))],
                           ["x", "u"], ["xdot"])
@@ -96,11 +97,13 @@ def main(argv: list[str] | None = None) -> int:
         col = make_collocation(opti, args.scheme, N, ode, h)  # states X (3, N+1) and points, controls U
 
         # -------------------------------------------------------------- objective
-        M = along.map(col.n_points)(col.x[0, :], col.x[1, :], col.u[0, :], col.x[2, :], gamma)
+        M = along.map(col.n_points)(col.x[0, :], col.x[1, :], col.u[0, :], col.x[2, :],
+                                    psi.map(col.n_points)(col.x[0, :]), gamma)
         effort = col.integral(M[0] ** 2 + M[1] ** 2)  # int (M1^2 + M2^2) dt, N^2 m^2 s
         # Waiting at rest costs the torques that hold the robot there (gravity, rolling resistance).
         beta_ends = ca.vertcat(tracking.initial_heading, col.X[2, -1])
-        hold = along.map(2)(ca.DM([[0.0, path.p_end]]), 0, 0, beta_ends.T, gamma)
+        ends = ca.DM([[0.0, path.p_end]])
+        hold = along.map(2)(ends, 0, 0, beta_ends.T, psi.map(2)(ends), gamma)
         effort += ca.dot(wait, (hold[0] ** 2 + hold[1] ** 2).T)
         opti.minimize(effort)
 

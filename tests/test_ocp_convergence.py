@@ -36,7 +36,7 @@ FAMILY_SCHEMES = ("radau-3", "legendre-3", "hermite-simpson", "trapezoidal")
 
 @cache
 def dynamics(layout: str) -> PathDynamics:
-    return PathDynamics(PathTracking(paper_path(), PARAMS, layout))
+    return PathDynamics(PathTracking(paper_path(), PARAMS, layout), wheel_loads="paper")
 
 
 @cache

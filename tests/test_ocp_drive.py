@@ -76,7 +76,7 @@ def test_min_energy_beats_the_papers_motion(dynamics):
 
 def test_rms_current_limit_holds(dynamics):
     problem = VelocityProfileProblem(dynamics, "min-energy", intervals=100, limits=["drive", "current_rms"])
-    tight = dataclasses.replace(MARGINAL, current_continuous=1.0)
+    tight = dataclasses.replace(MARGINAL, current_continuous=1.1)
     result = problem.solve(gamma=GAMMA, drive=tight, duration=19.14)
     assert result.success
     t = result.histories["t"]

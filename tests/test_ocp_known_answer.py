@@ -62,7 +62,8 @@ def cube_sum(N: int, T: float = DURATION) -> float:
 
 def problem(layout: str, scheme: str, N: int) -> VelocityProfileProblem:
     path = Path([Line((0.0, 0.0), 0.0, LENGTH)])
-    return VelocityProfileProblem(PathDynamics(PathTracking(path, PARAMS, layout)), "min-torque",
+    dynamics = PathDynamics(PathTracking(path, PARAMS, layout), wheel_loads="paper")  # eq. (18) loads
+    return VelocityProfileProblem(dynamics, "min-torque",
                                   scheme=scheme, intervals=N)
 
 
@@ -121,7 +122,8 @@ def test_closed_form_is_a_minimum_of_the_model():
     profile (evaluated by PathDynamics) are M1 = M2 = (J/2) ddalpha + R, and
     the cost of another rest-to-rest profile (quintic) is higher."""
     ref = closed_form()
-    dyn = PathDynamics(PathTracking(Path([Line((0.0, 0.0), 0.0, LENGTH)]), PARAMS, "dragging"))
+    dyn = PathDynamics(PathTracking(Path([Line((0.0, 0.0), 0.0, LENGTH)]), PARAMS, "dragging"),
+                       wheel_loads="paper")
     tau = np.linspace(0.0, 1.0, 2001)
     costs = {}
     for name, (s, ds, dds) in {

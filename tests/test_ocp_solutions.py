@@ -51,7 +51,7 @@ INSIDE = 1e-9
 
 @cache
 def dynamics(layout: str) -> PathDynamics:
-    return PathDynamics(PathTracking(paper_path(), PARAMS, layout))
+    return PathDynamics(PathTracking(paper_path(), PARAMS, layout), wheel_loads="paper")
 
 
 @cache
@@ -216,7 +216,7 @@ def test_nonholonomic_check_can_fail():
 def test_torques_are_the_inverse_dynamics_of_the_states(objective, layout, scheme):
     result = solution(objective, layout, scheme)
     h = result.histories
-    robot = Robot(PARAMS, layout)
+    robot = Robot(PARAMS, layout, "paper")
     ref = robot.inverse_dynamics(h["beta"], h["dbeta"], h["ddbeta"], h["v_A"] / PARAMS.r,
                                  h["dv_A"] / PARAMS.r, GAMMA)
     for k in ("M1", "M2"):

@@ -16,7 +16,7 @@ __all__ = ["motion_histories", "HISTORY_COLUMNS"]
 
 HISTORY_COLUMNS = ("t", "p", "x_A", "y_A", "x_H", "y_H", "beta", "dbeta", "ddbeta", "psi", "dpsi",
                    "alpha1", "alpha2", "alpha3", "dalpha1", "dalpha2", "dalpha3", "v_A", "dv_A",
-                   "M1", "M2", "lam1", "lam2", "N1", "N2")
+                   "M1", "M2", "lam1", "lam2", "N1", "N2", "N3", "mu1", "mu2")
 
 
 def motion_histories(dynamics: PathDynamics, t, p, dp, ddp, gamma: float,
@@ -32,7 +32,7 @@ def motion_histories(dynamics: PathDynamics, t, p, dp, ddp, gamma: float,
     tracking = dynamics.tracking
     splines = dynamics.splines
     n = p.size
-    psi = np.asarray(splines["psi"].map(n)(p[None])).ravel()
+    psi = out["psi"]
     geometry = tracking.functions["geometry"].map(n)
     g = [np.asarray(v).ravel() for v in geometry(p[None], out["beta"][None], psi[None])]
     dpsi_dp, dalpha3_dp = g[2], g[5]
@@ -50,7 +50,7 @@ def motion_histories(dynamics: PathDynamics, t, p, dp, ddp, gamma: float,
         "dalpha1": out["dalpha1"], "dalpha2": out["dalpha2"], "dalpha3": dalpha3_dp * dp,
         "v_A": out["v_A"], "dv_A": out["dv_A"],
     }
-    for k in ("M1", "M2", "lam1", "lam2", "N1", "N2"):
+    for k in ("M1", "M2", "lam1", "lam2", "N1", "N2", "N3", "mu1", "mu2"):
         cols[k] = out[k]
     cols["ddalpha1"], cols["ddalpha2"] = out["ddalpha1"], out["ddalpha2"]  # for the drives
     cols["dp"], cols["ddp"] = dp, ddp

@@ -7,6 +7,17 @@ and its first two time derivatives; the torques take the form
 integrated once at tight tolerance and held as a B-spline; its derivatives
 come from the exact tracking law evaluated on it, not from the spline.
 This module knows nothing of collocation.
+
+Both load models of the robot (``model.loads``) are available: ``"dynamic"``
+(the default: normal loads from the dynamics, the caster at its contact
+below F, which needs the bracket angle ``psi(p)`` of the geometry) and
+``"paper"`` (eqs. 18/24). In the dynamic model the rolling resistance
+opposes each wheel's rotation; along the path a wheel turns with
+``dalpha_i = D_i(p) dp`` and ``dp >= 0``, so its sign is that of ``D_i(p)``,
+smoothed as ``tanh(D_i(p) / SIGN_WIDTH)``: a function of ``p`` only, which keeps
+every output affine in ``(ddp, dp^2, cos gamma, sin gamma)`` (``path_model``).
+At rest the sign is that of the motion about to start (the holding torques
+carry the rolling resistance, as in the paper's model).
 """
 
 from __future__ import annotations
@@ -16,14 +27,19 @@ from functools import cached_property
 import casadi as ca
 import numpy as np
 
+from ..model.loads import parse_load_model
 from ..model.params import PARAM_NAMES
 from ..model.robot import MappedEvaluator, model_functions
 from ..path.tracking import PathTracking
 
-__all__ = ["PathDynamics", "ALONG_PATH_OUTPUTS"]
+__all__ = ["PathDynamics", "ALONG_PATH_OUTPUTS", "SIGN_WIDTH"]
 
 ALONG_PATH_OUTPUTS = ("M1", "M2", "lam1", "lam2", "N1", "N2", "dalpha1", "dalpha2",
-                      "dbeta", "ddbeta", "v_A", "dv_A", "ddalpha1", "ddalpha2")
+                      "dbeta", "ddbeta", "v_A", "dv_A", "ddalpha1", "ddalpha2",
+                      "N3", "mu1", "mu2", "F_long1", "F_long2", "lam_perp")
+# Width of the smoothed rolling sign along the path, in dalpha_i/dp (rad per unit of p):
+# at 0.3 m/s the same as tanh(dalpha_i / 0.003 rad/s), a rim speed of 0.25 mm/s.
+SIGN_WIDTH = 0.01
 
 
 class PathDynamics:
@@ -34,11 +50,14 @@ class PathDynamics:
     tracking : PathTracking
     samples : int
         Grid of the geometry integration and of the splines (uniform in p).
+    wheel_loads : {"dynamic", "paper"}
+        The load model (module notes).
     """
 
-    def __init__(self, tracking: PathTracking, samples: int = 4001):
+    def __init__(self, tracking: PathTracking, samples: int = 4001, wheel_loads: str = "dynamic"):
         self.tracking = tracking
         self.layout = tracking.layout
+        self.wheel_loads = parse_load_model(wheel_loads)
         self.profile = tracking.geometry(n=samples, margin=0.02 * tracking.path.p_end)
         grid = [self.profile.p]
         # Splines of the geometric configuration; beta feeds the dynamics, the
@@ -53,15 +72,19 @@ class PathDynamics:
 
     @cached_property
     def function(self) -> ca.Function:
-        """``along_path(p, dp, ddp, beta, gamma, params) -> (M1, M2, lam1, lam2, N1, N2,
-        dalpha1, dalpha2, dbeta, ddbeta, v_A, dv_A, ddalpha1, ddalpha2)`` (N m, N,
-        rad/s, rad/s, rad/s^2, m/s, m/s^2, rad/s^2), an SX function.
+        """``along_path(p, dp, ddp, beta, psi, gamma, params) -> ALONG_PATH_OUTPUTS``:
+        ``M1, M2`` (N m), ``lam1, lam2, N1, N2`` (N), ``dalpha1, dalpha2`` (rad/s),
+        ``dbeta`` (rad/s), ``ddbeta`` (rad/s^2), ``v_A`` (m/s), ``dv_A`` (m/s^2),
+        ``ddalpha1, ddalpha2`` (rad/s^2), ``N3`` (N, the caster), ``mu1, mu2``
+        (friction each drive wheel needs), ``F_long1, F_long2`` (N, ground force
+        along the heading on each wheel), ``lam_perp`` (N, the axle's side
+        force); an SX function.
 
-        ``beta`` is an input so that an optimisation can carry it as a state
-        (``dbeta/dt = dp * dbeta_dp(p, beta)``) and stay free of splines; on the
-        exact geometry it equals ``beta_of(p)``.
+        ``beta`` and ``psi`` are inputs so that an optimisation can carry them
+        as states and stay free of splines; on the exact geometry they equal
+        ``beta_of(p)`` and ``psi_of(p)``.
         """
-        p, dp, ddp, beta, gamma = (ca.SX.sym(n) for n in ("p", "dp", "ddp", "beta", "gamma"))
+        p, dp, ddp, beta, psi, gamma = (ca.SX.sym(n) for n in ("p", "dp", "ddp", "beta", "psi", "gamma"))
         params = ca.SX.sym("params", len(PARAM_NAMES))
         dbeta_dp, c, ddbeta_dp2, dc_dp = self._geometry(p, beta)
         dbeta = dbeta_dp * dp
@@ -69,25 +92,36 @@ class PathDynamics:
         v_A = c * dp
         dv_A = c * ddp + dc_dp * dp**2
         r, l1 = params[PARAM_NAMES.index("r")], params[PARAM_NAMES.index("l1")]
-        inverse = model_functions(self.layout)["inverse_dynamics_body"]
-        M1, M2, lam1, lam2, N1, N2 = inverse(beta, dbeta, ddbeta, v_A / r, dv_A / r, gamma, params)
         side = self.layout.wheel1_side
         dalpha1 = v_A / r - side * dbeta * l1 / r  # eqs. (5)/(10)
         dalpha2 = v_A / r + side * dbeta * l1 / r
         ddalpha1 = dv_A / r - side * ddbeta * l1 / r  # their time derivatives
         ddalpha2 = dv_A / r + side * ddbeta * l1 / r
-        outputs = [M1, M2, lam1, lam2, N1, N2, dalpha1, dalpha2, dbeta, ddbeta, v_A, dv_A, ddalpha1, ddalpha2]
-        return ca.Function("along_path", [p, dp, ddp, beta, gamma, params], outputs,
-                           ["p", "dp", "ddp", "beta", "gamma", "params"], list(ALONG_PATH_OUTPUTS))
+        functions = model_functions(self.layout, self.wheel_loads)
+        args = (beta, dbeta, ddbeta, v_A / r, dv_A / r, gamma, psi)
+        if self.wheel_loads == "dynamic":
+            # The rolling signs of the wheels' rotation for dp > 0: those of dalpha_i/dp.
+            D1, D2 = (c - side * dbeta_dp * l1) / r, (c + side * dbeta_dp * l1) / r
+            signs = ca.vertcat(ca.tanh(D1 / SIGN_WIDTH), ca.tanh(D2 / SIGN_WIDTH))
+            out = functions["inverse_dynamics_signed_body"](*args, signs, params)
+        else:
+            out = functions["inverse_dynamics_full_body"](*args, params)
+        full = dict(zip(functions["inverse_dynamics_full_body"].name_out(), out, strict=True))
+        full |= {"dalpha1": dalpha1, "dalpha2": dalpha2, "dbeta": dbeta, "ddbeta": ddbeta, "v_A": v_A,
+                 "dv_A": dv_A, "ddalpha1": ddalpha1, "ddalpha2": ddalpha2,
+                 "lam_perp": -ca.sin(beta) * full["lam1"] + ca.cos(beta) * full["lam2"]}
+        return ca.Function("along_path", [p, dp, ddp, beta, psi, gamma, params],
+                           [full[k] for k in ALONG_PATH_OUTPUTS],
+                           ["p", "dp", "ddp", "beta", "psi", "gamma", "params"], list(ALONG_PATH_OUTPUTS))
 
     def bound_function(self, params: np.ndarray) -> ca.Function:
         """``function`` with the robot parameters fixed to numbers:
-        ``(p, dp, ddp, beta, gamma) -> ...``; constants fold, common
+        ``(p, dp, ddp, beta, psi, gamma) -> ...``; constants fold, common
         subexpressions merge (about a third of the operations)."""
         f = self.function
-        inputs = [ca.SX.sym(f.name_in(i)) for i in range(5)]
+        inputs = [ca.SX.sym(f.name_in(i)) for i in range(6)]
         outputs = f(*inputs, ca.DM(np.asarray(params, dtype=float)))
-        return ca.Function("along_path_bound", inputs, list(outputs), f.name_in()[:5], f.name_out(),
+        return ca.Function("along_path_bound", inputs, list(outputs), f.name_in()[:6], f.name_out(),
                            {"cse": True})
 
     @cached_property
@@ -102,6 +136,11 @@ class PathDynamics:
         p = np.atleast_1d(np.asarray(p, dtype=float))
         return np.asarray(self.splines["beta"].map(p.size)(p[None])).ravel()
 
+    def psi_of(self, p) -> np.ndarray:
+        """The bracket angle along the path (rad), from the spline of the geometry."""
+        p = np.atleast_1d(np.asarray(p, dtype=float))
+        return np.asarray(self.splines["psi"].map(p.size)(p[None])).ravel()
+
     @cached_property
     def _geometry(self) -> ca.Function:
         return self._geometry_function()
@@ -115,15 +154,18 @@ class PathDynamics:
         return ca.Function("path_geometry", [p, beta], [out[0], out[1], out[6], out[7]],
                            ["p", "beta"], ["dbeta_dp", "c", "ddbeta_dp2", "dc_dp"])
 
-    def evaluate(self, p, dp, ddp, gamma: float, params: np.ndarray, beta=None) -> dict[str, np.ndarray]:
+    def evaluate(self, p, dp, ddp, gamma, params: np.ndarray, beta=None, psi=None) -> dict[str, np.ndarray]:
         """Every output of ``function`` at 1-D arrays ``p, dp, ddp`` (and ``beta``,
-        by default the exact heading ``beta_of(p)``)."""
+        ``psi``, by default the exact ``beta_of(p)``, ``psi_of(p)``); ``gamma``
+        (rad) a number or one per sample."""
         p, dp, ddp = (np.atleast_1d(np.asarray(x, dtype=float)) for x in (p, dp, ddp))
         beta = self.beta_of(p) if beta is None else np.atleast_1d(np.asarray(beta, dtype=float))
-        out = self._evaluator(params)(("p", "dp", "ddp", "beta", "gamma"),
-                                      (p, dp, ddp, beta, float(gamma)))
+        psi = self.psi_of(p) if psi is None else np.atleast_1d(np.asarray(psi, dtype=float))
+        gamma = np.asarray(gamma, dtype=float)
+        out = self._evaluator(params)(("p", "dp", "ddp", "beta", "psi", "gamma"),
+                                      (p, dp, ddp, beta, psi, gamma if gamma.ndim else float(gamma)))
         named = zip(ALONG_PATH_OUTPUTS, out, strict=True)
-        return {"beta": beta} | {k: np.asarray(v).ravel() for k, v in named}
+        return {"beta": beta, "psi": psi} | {k: np.asarray(v).ravel() for k, v in named}
 
     def _evaluator(self, params) -> MappedEvaluator:
         """A zero-copy evaluator of ``bound_function(params)``, one per design (the

@@ -30,7 +30,8 @@ from .path_dynamics import PathDynamics
 
 __all__ = ["check_nodes", "PathModel", "path_nodes", "AFFINE_OUTPUTS", "SPEED_OUTPUTS"]
 
-AFFINE_OUTPUTS = ("M1", "M2", "lam1", "lam2", "N1", "N2", "ddalpha1", "ddalpha2")
+AFFINE_OUTPUTS = ("M1", "M2", "lam1", "lam2", "N1", "N2", "ddalpha1", "ddalpha2", "N3", "F_long1",
+                  "F_long2", "lam_perp")
 SPEED_OUTPUTS = ("dalpha1", "dalpha2")
 _TERMS = 4  # ddp, dp^2, cos(gamma), sin(gamma)
 
@@ -143,9 +144,10 @@ class PathModel:
         zero, one = np.zeros_like(p), np.ones_like(p)
         ev = self.dynamics.evaluate
         at_rest = ev(p, zero, zero, 0.0, params)
-        accel = ev(p, zero, one, 0.0, params, beta=at_rest["beta"])
-        speed = ev(p, one, zero, 0.0, params, beta=at_rest["beta"])
-        upright = ev(p, zero, zero, math.pi / 2, params, beta=at_rest["beta"])
+        known = {"beta": at_rest["beta"], "psi": at_rest["psi"]}
+        accel = ev(p, zero, one, 0.0, params, **known)
+        speed = ev(p, one, zero, 0.0, params, **known)
+        upright = ev(p, zero, zero, math.pi / 2, params, **known)
         cols = np.empty((p.size, self.n_columns))
         for name, sl in self.columns.items():
             if name in SPEED_OUTPUTS:

@@ -10,6 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..drive.electrical import electrical
+from ..model.validity import Finding, Verdict, assumption_findings
 from .histories import motion_histories
 from .path_dynamics import PathDynamics
 from .result import OptimalProfile, Overshoot
@@ -102,11 +103,15 @@ def profile_of(tr: Transcription, dynamics: PathDynamics, x, pvec, values: dict,
     # Dense check between the nodes: the limits where the NLP did not look.
     fine_t = np.unique(np.concatenate([np.linspace(a, a + hk, DENSE_PER_INTERVAL)
                                        for a, hk in zip(node_times[:-1], h, strict=True)]))
-    fine = dynamics.evaluate(*motion(fine_t), gamma, params)  # the loads, not the geometry
-    friction = 0.0
+    fine_p, fine_dp, fine_ddp = motion(fine_t)
+    fine = dynamics.evaluate(fine_p, fine_dp, fine_ddp, gamma, params)  # the loads, not the geometry
+    fine |= {"t": fine_t, "p": fine_p}
+    friction = lift_off = 0.0
     if "friction" in values:
-        friction = float(max(0.0, np.max(np.hypot(fine["lam1"], fine["lam2"])
-                                          - values["friction"] * (fine["N1"] + fine["N2"]))))
+        friction = float(max(0.0, np.max(np.maximum(fine["mu1"], fine["mu2"])) - values["friction"]))
+    if "lift_off" in values:
+        lowest = min(float(np.min(fine[k])) for k in ("N1", "N2", "N3"))
+        lift_off = max(0.0, values["lift_off"] - lowest)
     current = voltage = 0.0
     battery_energy = float("nan")
     drive = values.get("drive_params")
@@ -122,7 +127,8 @@ def profile_of(tr: Transcription, dynamics: PathDynamics, x, pvec, values: dict,
                                + wait_start * rest["P_battery"][0] + wait_end * rest["P_battery"][1])
     overshoot = Overshoot(torque=_excess(fine, ("M1", "M2"), values.get("torque_limit")),
                           wheel_speed=_excess(fine, ("dalpha1", "dalpha2"), values.get("wheel_speed_limit")),
-                          friction=friction, current=current, voltage=voltage)
+                          friction=friction, current=current, voltage=voltage, lift_off=lift_off)
+    verdict = judge(fine, values, overshoot, model_error, histories)
     objective = float(parts["f"].item())
     message = (f"{tr.objective.name}: objective {objective:.6g}, T = {T:.4g} s, "
                f"{iterations} iterations, {solve_time * 1e3:.0f} ms")
@@ -130,8 +136,42 @@ def profile_of(tr: Transcription, dynamics: PathDynamics, x, pvec, values: dict,
                           histories=histories, overshoot=overshoot, effort=float(parts["effort"].item()),
                           model_error=model_error, p_nodes=tr.model.p_nodes, node_times=node_times,
                           dwell=(wait_start, wait_end), _sampler=sampler, drive=drive,
-                          battery_energy=battery_energy,
+                          battery_energy=battery_energy, verdict=verdict,
                           **_header(tr, values, iterations, solve_time, start))
+
+
+# A limit may be exceeded between the nodes by this much (relative to it) and the
+# result still count as holding it; the NLP's torques may miss the full model's by
+# MODEL_ERROR_TOL (relative to the peak torque).
+BETWEEN_NODES_TOL = 1e-3
+MODEL_ERROR_TOL = 1e-6
+# The box limits; friction and lift-off are judged as assumptions on the dense grid.
+_OVERSHOOTS = (("torque", "torque_limit", "N m", "|M_i|"),
+               ("wheel_speed", "wheel_speed_limit", "rad/s", "|dalpha_i|"))
+
+
+def judge(fine: dict, values: dict, overshoot: Overshoot, model_error: float, histories: dict) -> Verdict:
+    """The verdict of a solved profile (``model.validity``): the model's
+    assumptions on the dense grid, the limits between the nodes, the model error."""
+    findings = assumption_findings(fine, values.get("friction"), values.get("lift_off", 0.0))
+    for field, name, unit, what in _OVERSHOOTS:
+        excess = getattr(overshoot, field)
+        if name in values and excess > BETWEEN_NODES_TOL * values[name]:
+            findings.append(Finding("limit between nodes", f"{what} exceeds {name} = {values[name]:g} {unit} "
+                                    f"by {excess:.3g} {unit} between the collocation nodes (refine the grid: "
+                                    "more intervals, or another scheme)", excess, values[name]))
+    drive = values.get("drive_params")
+    if drive is not None:
+        for field, rating, unit in (("current", drive.current_peak, "A"), ("voltage", drive.voltage, "V")):
+            excess = getattr(overshoot, field)
+            if excess > BETWEEN_NODES_TOL * rating:
+                findings.append(Finding("limit between nodes", f"the drive's {field} exceeds its {rating:g} "
+                                        f"{unit} by {excess:.3g} {unit} between the nodes", excess, rating))
+    peak = max(float(np.max(np.abs(histories["M1"]))), float(np.max(np.abs(histories["M2"]))), 1e-9)
+    if model_error > MODEL_ERROR_TOL * peak:
+        findings.append(Finding("model error", f"the optimiser's torques miss the full model by "
+                                f"{model_error:.3g} N m", model_error, MODEL_ERROR_TOL * peak))
+    return Verdict(tuple(findings), ("lift-off", "friction", "limits between nodes", "model error"))
 
 
 def _excess(h, keys, limit) -> float:

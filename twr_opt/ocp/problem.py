@@ -123,7 +123,8 @@ class VelocityProfileProblem:
     # ------------------------------------------------------------------ solve
     def solve(self, gamma: float = 0.0, duration: float | None = None, weight: float | None = None,
               torque_limit: float | None = None, wheel_speed_limit: float | None = None,
-              friction: float | None = None, drive: DriveParams | None = None,
+              friction: float | None = None, lift_off: float | None = None,
+              drive: DriveParams | None = None,
               params: RobotParams | None = None, warm: bool = False,
               guess: OptimalProfile | None = None, ipopt: dict | None = None) -> OptimalProfile:
         """Solve for one set of parameter values.
@@ -137,7 +138,11 @@ class VelocityProfileProblem:
         weight : float
             ``w`` of time-energy (1/(N^2 m^2)).
         torque_limit, wheel_speed_limit, friction : float
-            N m, rad/s and the friction coefficient, where the problem has them.
+            N m, rad/s and the friction coefficient (each drive wheel's), where
+            the problem has them.
+        lift_off : float
+            The least normal load (N, >= 0) on each wheel and the caster, where
+            the problem has the no-lift-off limit.
         drive : DriveParams
             The motor and gearbox on both wheels, where the problem has the
             ``drive`` limit (``twr_opt.drive``): its voltage and peak current
@@ -155,7 +160,7 @@ class VelocityProfileProblem:
             IPOPT options on top of the defaults (a new combination builds a new solver).
         """
         values = self._check_values(gamma, duration, weight, torque_limit, wheel_speed_limit,
-                                    friction, drive, params)
+                                    friction, lift_off, drive, params)
         refused = self._precheck(values)
         if refused is not None:
             return refused
@@ -205,7 +210,7 @@ class VelocityProfileProblem:
 
     # ------------------------------------------------------------------ values
     def _check_values(self, gamma, duration, weight, torque_limit, wheel_speed_limit, friction,
-                      drive, params) -> dict:
+                      lift_off, drive, params) -> dict:
         gamma = check_number("gamma", gamma)
         if abs(gamma) >= np.pi / 2:
             raise ValueError(f"gamma must lie in (-pi/2, pi/2), got {gamma!r}")
@@ -216,7 +221,7 @@ class VelocityProfileProblem:
         if not isinstance(params, RobotParams):
             raise ValueError("params must be a RobotParams")
         limit_values = {"torque_limit": torque_limit, "wheel_speed_limit": wheel_speed_limit,
-                        "friction": friction}
+                        "friction": friction, "lift_off": lift_off}
         values = {"gamma": gamma, "params": params.vector(),
                   **solve_values(self.spec, self.limits, duration, weight, limit_values)}
         if "drive" in self.limits:

@@ -6,6 +6,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..model.validity import Verdict
+
 __all__ = ["OptimalProfile", "Overshoot"]
 
 
@@ -14,9 +16,11 @@ class Overshoot:
     """Largest limit violation found by dense sampling between the nodes.
 
     ``torque`` (N m) and ``wheel_speed`` (rad/s) beyond their limits,
-    ``friction`` the largest ``|lambda| - mu (N1 + N2)`` (N), ``current`` (A)
-    and ``voltage`` (V) beyond the drive's peak current and supply, by its
-    exact model; 0 where the limit holds everywhere or is not set.
+    ``friction`` the largest ``mu_i - friction`` (the friction a wheel needs
+    beyond the limit), ``current`` (A) and ``voltage`` (V) beyond the drive's
+    peak current and supply, by its exact model, ``lift_off`` how far (N) a
+    normal load falls below its margin; 0 where the limit holds everywhere or
+    is not set.
     """
 
     torque: float = 0.0
@@ -24,11 +28,13 @@ class Overshoot:
     friction: float = 0.0
     current: float = 0.0
     voltage: float = 0.0
+    lift_off: float = 0.0
 
     def as_dict(self) -> dict[str, float]:
         """The overshoots by name with their units."""
         return {"torque_Nm": self.torque, "wheel_speed_rad_s": self.wheel_speed,
-                "friction_N": self.friction, "current_A": self.current, "voltage_V": self.voltage}
+                "friction": self.friction, "current_A": self.current, "voltage_V": self.voltage,
+                "lift_off_N": self.lift_off}
 
 
 @dataclass(frozen=True)
@@ -71,6 +77,11 @@ class OptimalProfile:
     dwell : (float, float)
         How long the robot waits at rest at the start and at the end (s),
         part of ``duration`` (min-torque only; 0 otherwise).
+    verdict : Verdict
+        Whether the result can be trusted (``model.validity``): no wheel or
+        caster lifts off, the friction each wheel needs is within the limit
+        (or a plausible ceiling), the limits hold between the nodes, the
+        model error is small. ``valid`` is ``success`` and this together.
     drive : DriveParams or None
         The drive the problem had (its limits and battery), if any.
     battery_energy : float
@@ -103,6 +114,12 @@ class OptimalProfile:
     start: str = "cold"
     drive: object = None
     battery_energy: float = float("nan")
+    verdict: Verdict = field(default_factory=Verdict)
+
+    @property
+    def valid(self) -> bool:
+        """Solved, and every check of ``verdict`` passed: a result to trust."""
+        return self.success and self.verdict.valid
     _sampler: object = field(default=None, repr=False, compare=False)
 
     def sample(self, t) -> dict[str, np.ndarray]:

@@ -55,7 +55,8 @@ class Objective:
 LIMITS: dict[str, Limit] = {
     "torque_limit": Limit("torque_limit", "N m", "|M1|, |M2| <= torque_limit"),
     "wheel_speed_limit": Limit("wheel_speed_limit", "rad/s", "|dalpha1|, |dalpha2| <= wheel_speed_limit"),
-    "friction": Limit("friction", "-", "|lambda| <= friction (N1 + N2)"),
+    "friction": Limit("friction", "-", "mu1, mu2 <= friction: each drive wheel rolls without slipping"),
+    "lift_off": Limit("lift_off", "N", "N1, N2, N3 >= lift_off: no wheel or caster lifts off (margin >= 0)"),
     "drive": Limit("drive", "-", "|V_i| <= voltage and |I_i| <= current_peak of the drive"),
     "current_rms": Limit("current_rms", "A", "RMS of I_i over the run <= current_continuous of the drive"),
 }
@@ -127,7 +128,9 @@ def solve_values(objective: Objective, limits: tuple[str, ...], duration=None, w
         if name not in limits and value is not None:
             raise ValueError(f"this problem was built without a {name.replace('_', ' ')}")
     for name in limits:
-        if name not in DRIVE_LIMITS:
+        if name == "lift_off":  # a margin: zero allowed
+            values[name] = check_number(name, limit_values.get(name), non_negative=True)
+        elif name not in DRIVE_LIMITS:
             values[name] = check_number(name, limit_values.get(name), positive=True)
     return values
 

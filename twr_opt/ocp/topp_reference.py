@@ -188,9 +188,10 @@ def topp_min_time(dynamics: PathDynamics, gamma: float, torque_limit: float,
 
 
 def _torque_function(dynamics: PathDynamics, gamma: float, params: np.ndarray) -> ca.Function:
-    """``(p, dp, ddp) -> [M1; M2]`` with the exact heading ``beta_of(p)`` (spline)."""
+    """``(p, dp, ddp) -> [M1; M2]`` with the exact heading ``beta_of(p)`` and bracket
+    angle ``psi_of(p)`` (splines)."""
     p, dp, ddp = ca.MX.sym("p"), ca.MX.sym("dp"), ca.MX.sym("ddp")
-    beta = dynamics.splines["beta"](p)
-    out = dynamics.function(p, dp, ddp, beta, gamma, ca.DM(params))
+    beta, psi = dynamics.splines["beta"](p), dynamics.splines["psi"](p)
+    out = dynamics.function(p, dp, ddp, beta, psi, gamma, ca.DM(params))
     return ca.Function("topp_inv_dyn", [p, dp, ddp], [ca.vertcat(out[0], out[1])],
                        ["p", "dp", "ddp"], ["M"])

@@ -46,7 +46,8 @@ DRIVE_EPS = 0.2
 # Path-model outputs each limit needs.
 _DRIVE_OUTPUTS = ("dalpha1", "dalpha2", "ddalpha1", "ddalpha2")
 _LIMIT_OUTPUTS = {"torque_limit": (), "wheel_speed_limit": ("dalpha1", "dalpha2"),
-                  "friction": ("lam1", "lam2", "N1", "N2"), "drive": _DRIVE_OUTPUTS,
+                  "friction": ("F_long1", "F_long2", "lam_perp", "N1", "N2"), "lift_off": ("N1", "N2", "N3"),
+                  "drive": _DRIVE_OUTPUTS,
                   "current_rms": _DRIVE_OUTPUTS}
 
 
@@ -199,9 +200,16 @@ class Transcription:
             opti.subject_to(opti.bounded(-1, ca.vec(terms["current"]), 1))
             opti.subject_to(opti.bounded(-1, ca.vec(terms["voltage"]), 1))
         if "friction" in self.limits:
-            mu = par["friction"]
-            opti.subject_to(ca.vec(out["lam1"] ** 2 + out["lam2"] ** 2
-                                   - mu**2 * (out["N1"] + out["N2"]) ** 2) <= 0)
+            # Per wheel: F_long_i^2 + F_lat_i^2 <= mu^2 N_i^2 with the axle's side force shared
+            # in proportion to the loads, F_lat_i = N_i lam_perp / (N1 + N2); times (N1 + N2)^2.
+            mu, total = par["friction"], out["N1"] + out["N2"]
+            for i in ("1", "2"):
+                N = out["N" + i]
+                opti.subject_to(ca.vec((out["F_long" + i] * total) ** 2 + (N * out["lam_perp"]) ** 2
+                                       - (mu * N * total) ** 2) <= 0)
+        if "lift_off" in self.limits:
+            margin = par["lift_off"]
+            opti.subject_to(ca.vec(ca.horzcat(out["N1"], out["N2"], out["N3"])) >= margin)
 
     def _simple_bounds(self, h, dwell, p_nodes) -> None:
         opti, col = self.opti, self.collocation
