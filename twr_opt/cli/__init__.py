@@ -10,11 +10,11 @@ from __future__ import annotations
 import argparse
 import sys
 
-from . import audit, compare, optimize, paper, params, sweep
+from . import audit, compare, optimize, paper, params, size, sweep
 
 __all__ = ["main", "build_parser"]
 
-COMMANDS = [params, audit, paper, optimize, compare, sweep]
+COMMANDS = [params, audit, paper, optimize, compare, sweep, size]
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -52,6 +52,7 @@ class Objective:
     battery: bool = False
 
 
+#: The limits a problem may have, by the name used everywhere (solve keyword, sweep field, CLI flag).
 LIMITS: dict[str, Limit] = {
     "torque_limit": Limit("torque_limit", "N m", "|M1|, |M2| <= torque_limit"),
     "wheel_speed_limit": Limit("wheel_speed_limit", "rad/s", "|dalpha1|, |dalpha2| <= wheel_speed_limit"),
@@ -74,6 +75,7 @@ OBJECTIVE_SPECS: dict[str, Objective] = {
     "min-energy": Objective("min-energy", "battery energy int P_battery dt at a given T", True, False,
                             ("drive",), battery=True),
 }
+#: The objectives' names: min-torque, min-time, time-energy, min-energy.
 OBJECTIVES = tuple(OBJECTIVE_SPECS)
 
 

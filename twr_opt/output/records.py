@@ -16,8 +16,11 @@ from pathlib import Path
 import numpy as np
 
 from ..model.params import PARAM_NAMES, RobotParams
+from ..path.geometry import Path as RobotPath
+from ..path.route import Route
 
-__all__ = ["params_record", "N0_SOURCES", "finite", "write_json", "dump_json", "write_columns"]
+__all__ = ["route_record", "params_record", "N0_SOURCES", "finite", "write_json", "dump_json",
+           "write_columns"]
 
 #: Where ``N0`` comes from, by ``RobotParams.n0_mode``: for messages and reports.
 N0_SOURCES = {"table": "from the paper's table (made with g = 10)",
@@ -50,3 +53,10 @@ def write_columns(columns: dict, names, path: str | Path) -> None:
     sample under a header of the names, lossless (``%.17g``)."""
     data = np.column_stack([columns[k] for k in names])
     np.savetxt(path, data, delimiter=",", header=",".join(names), comments="", fmt="%.17g")
+
+
+def route_record(path: RobotPath) -> dict:
+    """The route as read, for ``summary.json`` (key ``route``): ``length`` (m),
+    ``curvature_max`` (1/m), the segments and their joints (the paper's path too)."""
+    route = path if isinstance(path, Route) else Route(path.segments, source={"path": path.spec})
+    return route.as_dict()

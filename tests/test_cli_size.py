@@ -1,0 +1,121 @@
+"""``twr-opt size``: the verdict table, its files, and what fails."""
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from twr_opt.cli import main
+from twr_opt.drive import DriveParams
+
+DRIVES = Path(__file__).parents[1] / "examples" / "drives"
+RMS_FAILURE = DRIVES / "gearmotor_12v_20to1.toml"
+COMFORTABLE = DRIVES / "gearmotor_24v_40to1.toml"
+
+
+def run(tmp_path, *args):
+    out = tmp_path / "size"
+    code = main(["size", "--intervals", "40", "--out", str(out), *args])
+    return code, out
+
+
+def test_folder_of_drives_writes_one_record_per_drive_and_layout(tmp_path, capsys):
+    code, out = run(tmp_path, "--drive", str(DRIVES), "--no-figures")
+    summary = json.loads((out / "summary.json").read_text())
+    records = summary["records"]
+    assert len(records) == 4 * 2 and {r["layout"] for r in records} == {"dragging", "propelling"}
+    for r in records:
+        assert {"drive", "layout", "pass", "current_peak", "current_continuous", "voltage",
+                "no_load_speed", "battery_energy_J", "minimum_time_s"} <= set(r)
+        assert r["pass"] == all(r[k] <= 1 for k in ("current_peak", "current_continuous", "voltage",
+                                                     "no_load_speed"))
+    by = {(r["drive"], r["layout"]): r for r in records}
+    assert not by[("12 V gearmotor 20:1", "dragging")]["pass"]
+    assert by[("12 V gearmotor 20:1", "dragging")]["current_continuous"] > 1
+    assert by[("24 V gearmotor 40:1", "propelling")]["pass"]
+    assert code == 0  # some drive passes on both layouts
+    assert "passes on every layout: " in capsys.readouterr().out
+
+
+def test_a_drive_over_its_rms_rating_fails_and_the_command_exits_1(tmp_path, capsys):
+    code, out = run(tmp_path, "--drive", str(RMS_FAILURE), "--no-figures")
+    assert code == 1
+    summary = json.loads((out / "summary.json").read_text())
+    assert all(not r["pass"] for r in summary["records"])
+    assert any("RMS current" in reason for r in summary["records"] for reason in r["reasons"])
+
+
+def test_csv_columns_follow_the_drive_formulas(tmp_path):
+    code, out = run(tmp_path, "--drive", str(COMFORTABLE), "--layout", "dragging", "--no-figures")
+    assert code == 0
+    drive = DriveParams.from_toml(COMFORTABLE)
+    rows = np.genfromtxt(out / "dragging_24_V_gearmotor_40_1.csv", delimiter=",", names=True)
+    n, eta, kt, R = drive.gear_ratio, drive.efficiency, drive.torque_constant, drive.resistance
+    for i in (1, 2):
+        da, dda, M = rows[f"dalpha{i}"], rows[f"ddalpha{i}"], rows[f"M{i}"]
+        factor = np.where(M * da >= 0, 1 / (n * eta), eta / n)
+        tau = drive.rotor_inertia * n * dda + M * factor
+        np.testing.assert_allclose(rows[f"w{i}"], n * da, rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(rows[f"tau{i}"], tau, rtol=1e-9, atol=1e-12)
+        np.testing.assert_allclose(rows[f"I{i}"], tau / kt, rtol=1e-9, atol=1e-12)
+        np.testing.assert_allclose(rows[f"V{i}"], R * tau / kt + kt * n * da, rtol=1e-9, atol=1e-9)
+        np.testing.assert_allclose(rows[f"P{i}"], rows[f"V{i}"] * rows[f"I{i}"], rtol=1e-9, atol=1e-9)
+    P = np.column_stack([rows["P1"], rows["P2"]])
+    battery = np.sum(np.maximum(P, 0) + drive.regeneration * np.minimum(P, 0), axis=1)
+    np.testing.assert_allclose(rows["P_battery"], battery, rtol=1e-9, atol=1e-9)
+    # The record's energy is the weighted sum of the CSV's battery power.
+    record = json.loads((out / "summary.json").read_text())["records"][0]
+    assert record["battery_energy_J"] == pytest.approx(float(np.sum(rows["w"] * rows["P_battery"])), rel=1e-9)
+
+
+def test_min_energy_duty_and_figures(tmp_path):
+    code, out = run(tmp_path, "--drive", str(COMFORTABLE), "--layout", "propelling", "--duty", "min-energy")
+    summary = json.loads((out / "summary.json").read_text())
+    (record,) = summary["records"]
+    assert record["duty"] == "min-energy" and record["figure"] and (out / record["figure"]).stat().st_size > 0
+    assert record["battery_energy_J"] > 0
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--drive", "nowhere.toml"], "nowhere.toml"),
+    (["--drive", str(COMFORTABLE), "--duty", "fastest"], "--duty"),
+    (["--drive", str(COMFORTABLE), "--gamma", "x"], "--gamma"),
+])
+def test_bad_input_is_one_line_and_exit_2(tmp_path, capsys, args, message):
+    code, out = run(tmp_path, *args)
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(err) == 1 and message in err[0] and not out.exists()
+
+
+def test_gear_ratio_grid_and_refined_best(tmp_path):
+    code, out = run(tmp_path, "--drive", str(DRIVES / "gearmotor_12v_60to1.toml"), "--layout", "dragging",
+                    "--gear-ratio", "30:110:9", "--no-figures")
+    assert code == 0
+    (study,) = json.loads((out / "summary.json").read_text())["gear_ratio"]
+    values = [v for v in study["values"] if v is not None]
+    assert study["best_value"] <= min(values) + 1e-9  # the refinement never does worse than the grid
+    assert 40 < study["best_gear_ratio"] < 80 and not study["best_at_edge_of_grid"]
+    rows = (out / "gear_ratio.csv").read_text().splitlines()
+    assert rows[0] == "layout,drive,gear_ratio,objective,value,unit,status" and len(rows) == 1 + 9
+
+
+def test_refined_gear_ratio_is_a_local_minimum():
+    """The golden-section optimum against re-solves 1 % either side of it."""
+    import dataclasses
+
+    from twr_opt import RobotParams
+    from twr_opt.ocp import PathDynamics, VelocityProfileProblem
+    from twr_opt.path import PathTracking, paper_path
+    from twr_opt.studies.gear_ratio import gear_ratio_study
+
+    drive = DriveParams.from_toml(DRIVES / "gearmotor_12v_60to1.toml")
+    params = RobotParams.paper()
+    study = gear_ratio_study(params, paper_path(), "dragging", drive, [40, 60, 80, 100], "min-time",
+                             gamma=np.pi / 24, intervals=40)
+    problem = VelocityProfileProblem(PathDynamics(PathTracking(paper_path(), params, "dragging")),
+                                     "min-time", intervals=40, limits=["drive"])
+    for factor in (0.99, 1.01):
+        near = problem.solve(gamma=np.pi / 24,
+                             drive=dataclasses.replace(drive, gear_ratio=study.best_ratio * factor))
+        assert near.success and near.duration >= study.best_value - 1e-6

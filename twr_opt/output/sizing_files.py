@@ -1,0 +1,152 @@
+"""Writing a sizing run (``twr-opt size``): ``summary.json``, a CSV and a figure per drive and layout.
+
+All or nothing (``atomic.write_files``). ``summary.json`` holds one record
+per drive and layout with ``drive`` (its name), ``layout``, ``pass``
+(true/false), the ratios ``current_peak``, ``current_continuous``,
+``voltage``, ``no_load_speed`` (needed / rated), ``battery_energy_J``, the
+minimum time the drive allows (``minimum_time_s``) and the reasons of a
+failure; and the drives as read. Each CSV holds the duty on its dense grid:
+the paper's columns, then ``ddalpha1, ddalpha2, w1, w2, tau1, tau2, I1, I2,
+V1, V2, P1, P2, P_battery`` and the quadrature weight ``w`` (s).
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+from functools import partial
+from pathlib import Path
+
+import numpy as np
+
+from .. import __version__
+from ..drive.electrical import ELECTRICAL_COLUMNS
+from ..drive.params import DRIVE_FIELDS
+from ..model.params import RobotParams
+from ..ocp.histories import HISTORY_COLUMNS
+from ..plots.drive import sizing_figure
+from ..plots.gear_ratio import gear_ratio_figure
+from ..plots.paper import save_figure
+from ..studies.gear_ratio import GearRatioStudy
+from ..studies.sizing import SizingRecord, SizingSettings
+from .atomic import write_files
+from .records import finite, params_record, write_columns, write_json
+
+__all__ = ["SIZING_COLUMNS", "RATIO_UNITS", "record_name", "sizing_record", "sizing_summary",
+           "sizing_table", "write_sizing", "write_gear_csv"]
+
+SIZING_COLUMNS = HISTORY_COLUMNS + ELECTRICAL_COLUMNS + ("w",)
+# What each ratio compares (both sides in these units).
+RATIO_UNITS = {"current_peak": "A", "current_continuous": "A (RMS)", "voltage": "V", "no_load_speed": "rad/s"}
+
+
+def record_name(record: SizingRecord) -> str:
+    """The file stem of one drive on one layout."""
+    safe = "".join(c if c.isalnum() else "_" for c in record.drive.name).strip("_")
+    return f"{record.layout.value}_{safe}"
+
+
+def drive_record(record: SizingRecord) -> dict:
+    """The drive as read (SI units of ``DriveParams``)."""
+    return {"name": record.drive.name} | {k: getattr(record.drive, k) for k in DRIVE_FIELDS}
+
+
+def sizing_record(record: SizingRecord, csv: str | None, figure: str | None) -> dict:
+    """One drive on one layout, for ``summary.json``."""
+    v = record.verdict
+    out = {"drive": record.drive.name, "layout": record.layout.value, "duty": record.duty,
+           "pass": bool(record.passed), "minimum_time_s": finite(record.minimum_time),
+           "minimum_time_status": record.min_time.status, "csv": csv, "figure": figure}
+    if v is None:
+        return out | {"battery_energy_J": None, "reasons": [record.reason]}
+    out |= {name: finite(ratio) for name, ratio in v.ratios.items()}
+    out |= {"battery_energy_J": finite(v.energy), "battery_energy_Wh": finite(v.energy_wh),
+            "duration_s": finite(v.duration), "margins": {k: finite(m) for k, m in v.margins.items()},
+            "needed": {k: finite(x) for k, x in v.needed.items()}, "rated": dict(v.rated),
+            "limiting": v.limiting, "reasons": list(v.reasons)}
+    if record.profile is not None:
+        pr = record.profile
+        out["profile"] = {"status": pr.status, "iterations": pr.iterations,
+                          "overshoot": pr.overshoot.as_dict(), "wait_s": list(pr.dwell)}
+    return out
+
+
+def sizing_summary(params: RobotParams, settings: SizingSettings, route: dict, records: list[SizingRecord],
+                   files: dict) -> dict:
+    """The JSON record of a sizing run; ``files[name] = (csv, figure)``."""
+    drives = {r.drive.name: drive_record(r) for r in records}
+    return {"tool": "twr-opt size", "version": __version__,
+            "settings": {k: (v if not isinstance(v, tuple) else [getattr(x, "value", x) for x in v])
+                         for k, v in dataclasses.asdict(settings).items()},
+            **params_record(params), "route": route, "drives": list(drives.values()),
+            "ratio_units": RATIO_UNITS,
+            "records": [sizing_record(r, *files[record_name(r)]) for r in records],
+            "all_layouts_passed_by": [name for name in drives
+                                      if all(r.passed for r in records if r.drive.name == name)]}
+
+
+def sizing_table(records: list[SizingRecord]) -> str:
+    """The verdict table: one row per drive and layout (ratios needed / rated, energy, minimum time)."""
+    head = (f"{'layout':<11}{'drive':<26}{'pass':>5}{'I_pk':>7}{'I_rms':>7}{'V':>7}{'w':>7}"
+            f"{'E [J]':>9}{'E [Wh]':>8}{'T_min [s]':>10}")
+    rows = [head, f"{'':<11}{'':<26}{'':>5}{'[-]':>7}{'[-]':>7}{'[-]':>7}{'[-]':>7}"]
+    for r in records:
+        t_min = f"{r.minimum_time:10.3f}" if r.minimum_time is not None else f"{'-':>10}"
+        v = r.verdict
+        if v is None:
+            rows.append(f"{r.layout.value:<11}{r.drive.name[:25]:<26}{'FAIL':>5}  {r.reason[:60]}")
+            continue
+        ratios = "".join(f"{v.ratios[k]:7.3f}" for k in ("current_peak", "current_continuous", "voltage",
+                                                          "no_load_speed"))
+        rows.append(f"{r.layout.value:<11}{r.drive.name[:25]:<26}{'ok' if v.passed else 'FAIL':>5}{ratios}"
+                    f"{v.energy:9.2f}{v.energy_wh:8.4f}{t_min}")
+    rows.append("ratios: needed / rated, at the worse wheel (I_pk peak current, I_rms RMS current over the "
+                "duty, V terminal voltage, w motor speed / no-load speed); pass: all <= 1")
+    return "\n".join(rows)
+
+
+def write_gear_csv(studies: list[GearRatioStudy], path) -> None:
+    """``gear_ratio.csv``: layout, drive, gear_ratio, objective, value (s or J), status."""
+    with open(path, "w", newline="") as f:
+        out = csv.writer(f)
+        out.writerow(["layout", "drive", "gear_ratio", "objective", "value", "unit", "status"])
+        for s in studies:
+            for n, v, status in zip(s.ratios, s.values, s.statuses, strict=True):
+                out.writerow([s.layout.value, s.drive.name, repr(float(n)), s.objective,
+                              repr(float(v)) if np.isfinite(v) else "", s.unit, status])
+
+
+def write_sizing(params: RobotParams, settings: SizingSettings, route: dict, records: list[SizingRecord],
+                 out_dir: str | Path, figures: bool = True,
+                 gear_studies: list[GearRatioStudy] | None = None) -> list[Path]:
+    """Every CSV, figure and ``summary.json`` of a sizing run (and of its gear-ratio
+    studies: ``gear_ratio.csv``, ``gear_ratio.png``), all or nothing."""
+    writers, files = {}, {}
+    if gear_studies:
+        writers["gear_ratio.csv"] = partial(write_gear_csv, gear_studies)
+        if figures:
+            writers["gear_ratio.png"] = partial(_write_gear_figure, gear_studies)
+    for r in records:
+        name = record_name(r)
+        csv = figure = None
+        if r.verdict is not None:
+            csv = f"{name}.csv"
+            writers[csv] = partial(write_columns, r.samples, SIZING_COLUMNS)
+            if figures:
+                figure = f"{name}.png"
+                writers[figure] = partial(_write_figure, r)
+        files[name] = (csv, figure)
+    summary = sizing_summary(params, settings, route, records, files)
+    if gear_studies:
+        summary["gear_ratio"] = [s.as_dict() for s in gear_studies]
+    writers["summary.json"] = partial(write_json, data=summary)
+    return write_files(out_dir, writers)
+
+
+def _write_gear_figure(studies: list[GearRatioStudy], path) -> None:
+    save_figure(gear_ratio_figure(studies), path)
+
+
+def _write_figure(record: SizingRecord, path) -> None:
+    title = f"{record.drive.name}, {record.layout.value}, {record.duty} duty"
+    save_figure(sizing_figure(record.drive, record.samples, record.verdict, title=title), path)

@@ -1,0 +1,168 @@
+"""The gear ratio as a design variable: the best ``n`` of a drive for minimum time or minimum energy.
+
+The drive's numbers are parameters of the optimisation problem, so one
+problem per layout serves every ratio: the ratios of a grid are solved in
+order, each warm from the last. The best ratio is then refined by golden-
+section search on the bracket around the best grid point (each evaluation a
+warm re-solve), to a relative tolerance in ``n``: the objective as a function
+of ``n`` is smooth where the binding limit does not change, and the bracket
+holds its minimum when the grid resolves it (the figure shows whether it does).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..drive.params import DriveParams
+from ..model.layout import Layout
+from ..model.params import RobotParams
+from ..ocp import OptimalProfile, PathDynamics, VelocityProfileProblem
+from ..path.geometry import Path
+from ..path.tracking import PathTracking
+from ..util.checks import check_number
+from ..util.progress import Progress, quiet
+
+__all__ = ["GearRatioStudy", "gear_ratio_study", "GEAR_OBJECTIVES"]
+
+GEAR_OBJECTIVES = {"min-time": ("T", "s"), "min-energy": ("battery energy", "J")}
+_GOLDEN = (math.sqrt(5) - 1) / 2
+
+
+@dataclass(frozen=True)
+class GearRatioStudy:
+    """One drive's objective against its gear ratio on one layout.
+
+    Attributes
+    ----------
+    drive : DriveParams
+        The drive as given (its own ratio is one design among the grid's).
+    layout : Layout
+    objective : {"min-time", "min-energy"}
+    ratios : ndarray (n,)
+        The grid of gear ratios, increasing.
+    values : ndarray (n,)
+        The optimum at each ratio: T (s) or battery energy (J); NaN where the
+        drive cannot carry the robot at that ratio (``statuses`` says why).
+    statuses : tuple of str
+    best_ratio, best_value : float
+        The refined best ratio and its optimum (NaN if no ratio worked).
+    best : OptimalProfile or None
+        The optimal profile at ``best_ratio``.
+    """
+
+    drive: DriveParams
+    layout: Layout
+    objective: str
+    ratios: np.ndarray
+    values: np.ndarray
+    statuses: tuple[str, ...]
+    best_ratio: float
+    best_value: float
+    best: OptimalProfile | None
+
+    @property
+    def unit(self) -> str:
+        """The objective's unit (s or J)."""
+        return GEAR_OBJECTIVES[self.objective][1]
+
+    @property
+    def best_at_edge(self) -> bool:
+        """The best ratio lies at an end of the grid: the optimum may lie beyond it."""
+        finite = self.ratios[np.isfinite(self.values)]
+        return bool(finite.size and (np.isclose(self.best_ratio, finite[0])
+                                     or np.isclose(self.best_ratio, finite[-1])))
+
+    def as_dict(self) -> dict:
+        """Plain numbers for JSON (NaN as None)."""
+        def num(x):
+            return float(x) if np.isfinite(x) else None
+        return {"drive": self.drive.name, "layout": self.layout.value, "objective": self.objective,
+                "unit": self.unit, "gear_ratios": [float(n) for n in self.ratios],
+                "values": [num(v) for v in self.values], "statuses": list(self.statuses),
+                "best_gear_ratio": num(self.best_ratio), "best_value": num(self.best_value),
+                "best_at_edge_of_grid": self.best_at_edge}
+
+
+def _value(objective: str, result: OptimalProfile) -> float:
+    if not result.success:
+        return float("nan")
+    return result.duration if objective == "min-time" else result.battery_energy
+
+
+def gear_ratio_study(params: RobotParams, path: Path, layout: Layout | str, drive: DriveParams,
+                     ratios: Sequence[float], objective: str = "min-time", gamma: float = 0.0,
+                     duration: float | None = None, intervals: int = 100, track_offset: float | None = None,
+                     tolerance: float = 1e-3, progress: Progress = quiet) -> GearRatioStudy:
+    """The optimum of ``objective`` at every gear ratio of ``ratios``, and the best ratio.
+
+    Parameters
+    ----------
+    ratios : sequence of float
+        Gear ratios (motor turns per wheel turn), positive, at least 2.
+    objective : {"min-time", "min-energy"}
+        Minimum time under the drive's envelope, or minimum battery energy at
+        ``duration`` (s; default the paper motion's) under the envelope and
+        the RMS rating.
+    tolerance : float
+        Relative tolerance of the refined best ratio.
+    """
+    if objective not in GEAR_OBJECTIVES:
+        raise ValueError(f"objective must be one of {', '.join(GEAR_OBJECTIVES)}, got {objective!r}")
+    ratios = np.asarray([check_number("gear ratio", n, positive=True) for n in ratios], dtype=float)
+    if ratios.size < 2 or np.any(np.diff(ratios) <= 0):
+        raise ValueError("ratios must be at least two increasing gear ratios")
+    layout = Layout.parse(layout)
+    dynamics = PathDynamics(PathTracking(path, params, layout, track_offset))
+    limits = ["drive"] if objective == "min-time" else ["drive", "current_rms"]
+    problem = VelocityProfileProblem(dynamics, objective, intervals=intervals, limits=limits)
+    values = {"gamma": gamma}
+    if objective == "min-energy":
+        values["duration"] = duration or problem.paper_guess[0]
+
+    def solve(n: float) -> OptimalProfile:
+        return problem.solve(drive=dataclasses.replace(drive, gear_ratio=float(n)), warm=True, **values)
+
+    results = []
+    for n in ratios:
+        results.append(solve(n))
+        progress(f"{layout.value}, {drive.name}, n = {n:.4g}: "
+                 + (f"{_value(objective, results[-1]):.6g} {GEAR_OBJECTIVES[objective][1]}"
+                    if results[-1].success else results[-1].status))
+    grid = np.array([_value(objective, r) for r in results])
+    statuses = tuple(r.status if r.success else f"{r.status}: {r.message}" for r in results)
+    if not np.any(np.isfinite(grid)):
+        nan = float("nan")
+        return GearRatioStudy(drive, layout, objective, ratios, grid, statuses, nan, nan, None)
+    k = int(np.nanargmin(grid))
+    lo, hi = ratios[max(k - 1, 0)], ratios[min(k + 1, ratios.size - 1)]
+    best_n, best = ratios[k], results[k]
+    # Golden section on [lo, hi]; a failed solve counts as +inf (outside what the drive can do).
+    cache = {}
+
+    def f(n):
+        if n not in cache:
+            r = solve(n)
+            cache[n] = (_value(objective, r) if r.success else math.inf, r)
+        return cache[n][0]
+
+    a, b = lo, hi
+    c, d = b - _GOLDEN * (b - a), a + _GOLDEN * (b - a)
+    while (b - a) > tolerance * best_n:
+        if f(c) < f(d):
+            b, d = d, c
+            c = b - _GOLDEN * (b - a)
+        else:
+            a, c = c, d
+            d = a + _GOLDEN * (b - a)
+    for n, (v, r) in cache.items():
+        if v < _value(objective, best) or not best.success:
+            best_n, best = n, r
+    best_value = _value(objective, best)
+    progress(f"{layout.value}, {drive.name}: best n = {best_n:.5g} ({best_value:.6g} "
+             f"{GEAR_OBJECTIVES[objective][1]})")
+    return GearRatioStudy(drive, layout, objective, ratios, grid, statuses, float(best_n), best_value, best)

@@ -1,0 +1,191 @@
+"""Which motor: every drive against a duty on both layouts (``twr-opt size``).
+
+For each layout and drive:
+
+- the *minimum time* the drive allows along the path: min-time under its
+  envelope (voltage and peak current, ``ocp`` limit ``drive``);
+- the *duty*: the paper's motion (take-off, 0.3 m/s, braking), that
+  minimum-time profile, or the min-energy profile at a given duration (battery
+  energy, under the envelope and the RMS rating);
+- the *verdict* (``drive.sizing``): peak and RMS current, terminal voltage and
+  motor speed against the ratings, battery energy, pass or fail with margins.
+
+The verdict reads the duty by the drive's exact model on a dense grid (the
+waits at rest included), not the optimiser's smoothed one, so a limit broken
+between the nodes shows. One problem per layout and objective is built and
+re-solved for every drive (the drive's numbers are NLP parameters).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..drive.electrical import Duty, duty_figures, quadrature_weights
+from ..drive.params import DriveParams
+from ..drive.sizing import SizingVerdict, size_duty
+from ..model.layout import Layout
+from ..model.params import RobotParams
+from ..ocp import OptimalProfile, PathDynamics, VelocityProfileProblem
+from ..ocp.histories import motion_histories
+from ..path.geometry import Path
+from ..path.inverse_kinematics import inverse_kinematics
+from ..path.tracking import PathTracking
+from ..util.checks import check_integer, check_number
+from ..util.progress import Progress, quiet
+
+__all__ = ["DUTIES", "SizingSettings", "SizingRecord", "size_drives", "dense_samples"]
+
+DUTIES = ("paper", "min-time", "min-energy")
+DENSE_SAMPLES = 4001  # samples of an optimal duty for the verdict (exact model, waits included)
+
+
+@dataclass(frozen=True)
+class SizingSettings:
+    """What ``size_drives`` runs.
+
+    Attributes
+    ----------
+    duty : {"paper", "min-time", "min-energy"}
+        The motion each drive is judged on.
+    gamma : float
+        Inclination (rad).
+    duration : float or None
+        ``T`` (s) of the min-energy duty; None: the paper motion's duration.
+    layouts : tuple of Layout
+    intervals : int
+        Collocation intervals of the optimal profiles.
+    track_offset : float or None
+        ``d`` (m), None for ``l5``.
+    """
+
+    duty: str = "paper"
+    gamma: float = float(np.pi / 24)
+    duration: float | None = None
+    layouts: tuple[Layout, ...] = tuple(Layout)
+    intervals: int = 100
+    track_offset: float | None = None
+
+    def __post_init__(self):
+        if self.duty not in DUTIES:
+            raise ValueError(f"duty must be one of {', '.join(DUTIES)}, got {self.duty!r}")
+        gamma = check_number("gamma", self.gamma)
+        if abs(gamma) >= np.pi / 2:
+            raise ValueError(f"gamma must lie in (-pi/2, pi/2), got {self.gamma!r}")
+        check_number("duration", self.duration, positive=True, required=False)
+        check_integer("intervals", self.intervals, minimum=2)
+        if not self.layouts:
+            raise ValueError("layouts must name at least one layout")
+        object.__setattr__(self, "layouts", tuple(Layout.parse(x) for x in self.layouts))
+
+
+@dataclass(frozen=True)
+class SizingRecord:
+    """One drive on one layout.
+
+    Attributes
+    ----------
+    drive : DriveParams
+    layout : Layout
+    duty : str
+    min_time : OptimalProfile
+        Min-time under the drive's envelope (``success`` False, with the
+        reason, where the drive cannot carry the robot along the path).
+    profile : OptimalProfile or None
+        The optimal duty (min-time or min-energy); None for the paper's motion.
+    verdict : SizingVerdict or None
+        None where the duty could not be computed (``reason`` says why): the drive fails.
+    duty_figures : Duty or None
+    samples : dict of ndarray
+        The duty's histories on the dense grid (the paper's CSV columns, the
+        electrical columns of ``drive.ELECTRICAL_COLUMNS`` and the weights ``w`` (s)).
+    reason : str
+        Why there is no verdict ("" otherwise).
+    """
+
+    drive: DriveParams
+    layout: Layout
+    duty: str
+    min_time: OptimalProfile
+    profile: OptimalProfile | None
+    verdict: SizingVerdict | None
+    duty_figures: Duty | None
+    samples: dict
+    reason: str = ""
+
+    @property
+    def passed(self) -> bool:
+        """The drive carries the duty on this layout within every rating."""
+        return self.verdict is not None and self.verdict.passed
+
+    @property
+    def minimum_time(self) -> float | None:
+        """The shortest run along the path this drive allows (s), None if none."""
+        return self.min_time.duration if self.min_time.success else None
+
+
+def dense_samples(profile: OptimalProfile, n: int = DENSE_SAMPLES) -> tuple[dict, np.ndarray]:
+    """An optimal profile on a uniform grid of ``n`` times, with trapezoid weights (s)."""
+    t = np.linspace(0.0, profile.duration, n)
+    return profile.sample(t), quadrature_weights(t)
+
+
+def _paper_samples(dynamics: PathDynamics, gamma: float, params: RobotParams) -> tuple[dict, np.ndarray]:
+    traj, _ = inverse_kinematics(dynamics.tracking, n=2001)
+    h = motion_histories(dynamics, traj.t, traj.p, traj.dp, traj.ddp, gamma, params.vector())
+    return h, quadrature_weights(traj.t)
+
+
+def size_drives(params: RobotParams, drives: Sequence[DriveParams], path: Path, settings: SizingSettings,
+                progress: Progress = quiet) -> list[SizingRecord]:
+    """Every drive of ``drives`` on every layout of ``settings`` (module notes).
+
+    A drive that cannot hold the robot, or whose duty the optimiser cannot
+    find (an RMS rating no profile meets, say), gets a record without a
+    verdict and the reason: it fails, it is never passed silently.
+    """
+    if not drives:
+        raise ValueError("no drive to size: give at least one drive file")
+    names = [d.name for d in drives]
+    if len(set(names)) != len(names):
+        raise ValueError(f"two drives share a name: {names}")
+    records = []
+    for layout in settings.layouts:
+        tracking = PathTracking(path, params, layout, settings.track_offset)
+        dynamics = PathDynamics(tracking)
+        min_time = VelocityProfileProblem(dynamics, "min-time", intervals=settings.intervals,
+                                          limits=["drive"])
+        min_energy = None
+        if settings.duty == "min-energy":
+            min_energy = VelocityProfileProblem(dynamics, "min-energy", intervals=settings.intervals,
+                                                limits=["drive", "current_rms"])
+        paper = None
+        for drive in drives:
+            fastest = min_time.solve(gamma=settings.gamma, drive=drive)
+            progress(f"{layout.value}, {drive.name}: min-time "
+                     + (f"{fastest.duration:.3f} s" if fastest.success else f"none ({fastest.message})"))
+            profile, reason = None, ""
+            if settings.duty == "paper":
+                paper = paper or _paper_samples(dynamics, settings.gamma, params)
+                samples, weights = paper
+            elif settings.duty == "min-time":
+                profile = fastest
+            else:
+                T = settings.duration or min_time.paper_guess[0]
+                profile = min_energy.solve(gamma=settings.gamma, drive=drive, duration=T)
+                progress(f"{layout.value}, {drive.name}: min-energy at T = {T:.3f} s: "
+                         + (f"{profile.battery_energy:.2f} J" if profile.success else profile.message))
+            if profile is not None:
+                if not profile.success:
+                    reason = f"no {settings.duty} duty: {profile.status}: {profile.message}"
+                    records.append(SizingRecord(drive, layout, settings.duty, fastest, profile, None, None,
+                                                {}, reason))
+                    continue
+                samples, weights = dense_samples(profile)
+            duty = duty_figures(drive, samples, weights)
+            verdict = size_duty(drive, duty)
+            records.append(SizingRecord(drive, layout, settings.duty, fastest, profile, verdict, duty,
+                                        samples | duty.columns | {"w": weights}))
+    return records
