@@ -21,6 +21,7 @@ from dataclasses import dataclass
 from ..util.checks import check_number
 
 __all__ = ["Objective", "Limit", "OBJECTIVES", "OBJECTIVE_SPECS", "LIMITS", "DEFAULT_LIMITS", "DRIVE_LIMITS",
+           "DEFAULT_TRACTION",
            "objective_spec", "problem_limits", "solve_values", "with_default_limits"]
 
 
@@ -65,6 +66,11 @@ LIMITS: dict[str, Limit] = {
 DRIVE_LIMITS = ("drive", "current_rms")
 # The paper min-time instance: what the time objectives use unless told otherwise.
 DEFAULT_LIMITS: dict[str, float] = {"torque_limit": 2.0, "wheel_speed_limit": 15.0}
+#: What the main job (``twr-opt compare``) holds its fast motions to unless told otherwise, so that
+#: the model's assumptions hold: each drive wheel within friction 0.8 (rubber on dry concrete,
+#: the lower end of 0.8-1.0), and every wheel and the caster loaded by at least 1 N (about 3 % of
+#: the caster's static load on the paper's robot).
+DEFAULT_TRACTION: dict[str, float] = {"friction": 0.8, "lift_off": 1.0}
 
 _TIMED = ("torque_limit", "wheel_speed_limit")
 OBJECTIVE_SPECS: dict[str, Objective] = {
