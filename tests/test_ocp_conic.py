@@ -99,9 +99,14 @@ def test_friction_cone_on_the_slope():
     assert r.success, r.message
     assert r.time_optimal > free.time_optimal * 1.01
     h = _node_outputs(r)
-    grip = np.hypot(h["lam1"], h["lam2"]) - 0.5 * (h["N1"] + h["N2"])
-    assert np.max(grip) <= 1e-6 * np.max(h["N1"] + h["N2"])
-    assert np.max(grip) > -1e-3  # and it binds
+    if "mu1" in h:  # per wheel: the friction each drive wheel needs
+        need = np.maximum(h["mu1"], h["mu2"])
+        assert np.max(need) <= 0.5 * (1 + 1e-6)
+        assert np.max(need) > 0.5 * (1 - 1e-5)  # and it binds
+    else:  # the axle's cone
+        grip = np.hypot(h["lam1"], h["lam2"]) - 0.5 * (h["N1"] + h["N2"])
+        assert np.max(grip) <= 1e-6 * np.max(h["N1"] + h["N2"])
+        assert np.max(grip) > -1e-3  # and it binds
 
 
 def test_refusals_name_the_limit():
@@ -114,7 +119,10 @@ def test_refusals_name_the_limit():
     p = float(r.message.split("p = ")[1].split()[0])
     zero = np.zeros(1)
     out = dynamics("dragging").evaluate(np.array([p]), zero, zero, math.pi / 24, PARAMS.vector())
-    need = float(np.hypot(out["lam1"], out["lam2"])[0] / (out["N1"] + out["N2"])[0])
+    if "mu1" in out:  # per wheel
+        need = float(max(out["mu1"][0], out["mu2"][0]))
+    else:
+        need = float(np.hypot(out["lam1"], out["lam2"])[0] / (out["N1"] + out["N2"])[0])
     assert float(r.message.split("below the ")[1].split()[0]) == pytest.approx(need, rel=1e-3)
     assert need > 0.1
 

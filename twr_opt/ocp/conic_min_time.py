@@ -43,10 +43,10 @@ from dataclasses import dataclass, fields
 
 import casadi as ca
 import numpy as np
-from scipy import sparse
 
 from ..model.params import RobotParams
 from ..util.checks import check_integer, check_number
+from . import conic_program as cp
 from .collocation import Scheme
 from .interrupt import interruptible
 from .path_dynamics import PathDynamics
@@ -68,7 +68,9 @@ DEFAULT_SMOOTHING = 1e-3
 _BASE = {"verbose": False, "presolve_enable": False, "input_sparse_dropzeros": False, "max_threads": 1}
 _MODES = {"fast": _BASE | {"iterative_refinement_enable": False}, "robust": _BASE}
 _SOLVED = ("Solved", "AlmostSolved")
-_CONIC_LIMITS = ("torque_limit", "wheel_speed_limit", "friction")
+_CONIC_LIMITS = ("torque_limit", "wheel_speed_limit", "friction", "lift_off")
+# The per-wheel friction's load shares: re-solved until they move by less than this.
+_SHARE_ROUNDS, _SHARE_TOLERANCE = 8, 1e-7
 _REQUIRED = ("torque_limit", "wheel_speed_limit")
 _DESIGNS_KEPT = 8
 _HOLD_SAMPLES = 401  # the pre-check's grid of p (with the nodes)
@@ -163,15 +165,17 @@ class ConicMinTime:
     # ------------------------------------------------------------------ solve
     def solve(self, gamma: float = 0.0, torque_limit: float | None = None,
               wheel_speed_limit: float | None = None, friction: float | None = None,
-              params: RobotParams | None = None, smoothing: float = DEFAULT_SMOOTHING) -> MinTimeProfile:
+              lift_off: float | None = None, params: RobotParams | None = None,
+              smoothing: float = DEFAULT_SMOOTHING) -> MinTimeProfile:
         """The fastest rest-to-rest motion, smoothed unless ``smoothing`` is 0.
 
         Parameters
         ----------
         gamma : float
             Inclination (rad), in (-pi/2, pi/2).
-        torque_limit, wheel_speed_limit, friction : float
-            N m, rad/s and the friction coefficient, those the problem has.
+        torque_limit, wheel_speed_limit, friction, lift_off : float
+            N m, rad/s, the friction coefficient and the wheel-load margin (N),
+            those the problem has.
         params : RobotParams, optional
             Another design on the same path (``vary_design``).
         smoothing : float
@@ -184,7 +188,9 @@ class ConicMinTime:
             unsolved program, or the pre-check's (``infeasible_torque_limit``,
             ``infeasible_friction``) naming the limit that holding the robot breaks.
         """
-        values = self._check_values(gamma, torque_limit, wheel_speed_limit, friction, params)
+        given = {"torque_limit": torque_limit, "wheel_speed_limit": wheel_speed_limit, "friction": friction,
+                 "lift_off": lift_off}
+        values = self._check_values(gamma, params, given)
         smoothing = check_number("smoothing", smoothing, non_negative=True)
         if smoothing > 0.1:
             raise ValueError(f"smoothing must be at most 0.1 (a relative slack in T), got {smoothing:g}")
@@ -192,19 +198,24 @@ class ConicMinTime:
         if refused is not None:
             return refused
         V = self._node_values(values["params"])
-        first = self._run("time", V, values)
+        shares = None
+        if "friction" in values and "F_long1" in self.model.columns:  # from rest, then settled
+            zero = np.zeros(self.intervals + 1)
+            shares = cp.load_shares(V, self.model.columns, values["gamma"], zero, zero)
+        first, shares, spent = self._settled("time", V, values, shares)
         if first["status"] not in _SOLVED:
             return self._failed(first, values)
         final, note = first, ""
         if smoothing > 0:
-            second = self._run("effort", V, values, (1 + smoothing) * first["t_sum"], first["weights"])
+            second, _, more = self._settled("effort", V, values, shares, (1 + smoothing) * first["t_sum"],
+                                            first["weights"])
             if second["status"] in _SOLVED:
                 final = second
             else:
                 note = f"; the smoothing stage did not solve ({second['status']}): torques unsmoothed"
-            iterations, solve_time = (first[k] + second[k] for k in ("iterations", "time"))
+            iterations, solve_time = (spent[k] + more[k] for k in ("iterations", "time"))
         else:
-            iterations, solve_time = first["iterations"], first["time"]
+            iterations, solve_time = spent["iterations"], spent["time"]
         status = "Solved" if all(s["status"] == "Solved" for s in (first, final)) else "AlmostSolved"
         profile = profile_of(self.nlp, self.dynamics, final["x_nlp"], final["pvec"], values, status,
                              iterations, solve_time, "cold")
@@ -214,13 +225,32 @@ class ConicMinTime:
         return _as_min_time(profile, message=message, time_optimal=first["T"], smoothing=used,
                             effort_time_optimal=first["effort"])
 
+    def _settled(self, stage_name: str, V: np.ndarray, values: dict, shares: np.ndarray | None,
+                 T_bound: float | None = None, weights: np.ndarray | None = None) -> tuple:
+        """A stage; with the per-wheel friction, repeated with the load shares of
+        its last solution until they settle (``conic_program``). Returns the last
+        solve, the shares it used, and the iterations and time of all its solves."""
+        spent = {"iterations": 0, "time": 0.0}
+        for _ in range(_SHARE_ROUNDS):
+            stage = self._run(stage_name, V, values, T_bound, weights, shares)
+            spent = {k: spent[k] + stage[k] for k in spent}
+            if stage["status"] not in _SOLVED or shares is None:
+                break
+            new = cp.load_shares(V, self.model.columns, values["gamma"], stage["u"], stage["b"])
+            if float(np.max(np.abs(new - shares))) <= _SHARE_TOLERANCE:
+                break
+            shares = new
+        return stage, shares, spent
+
     def _run(self, stage: str, V: np.ndarray, values: dict, T_bound: float | None = None,
-             weights: np.ndarray | None = None) -> dict:
+             weights: np.ndarray | None = None, shares: np.ndarray | None = None) -> dict:
         """One stage, "fast" settings then "robust" should they not solve:
         ``"time"`` (min T) or ``"effort"`` (min effort at ``T <= T_bound``)."""
-        A, b, cones = self._constraints(V, values, T_bound)
-        P, q = self._objective(V, values, weights)
-        design = (V.tobytes(), values.get("friction"), None if weights is None else weights.tobytes())
+        cols = self.model.columns
+        A, b, cones = cp.constraints(V, cols, self.widths, values, T_bound, shares)
+        P, q = cp.objective(V, cols, self.intervals, values["gamma"], weights)
+        design = tuple(None if x is None else np.asarray(x).tobytes()
+                       for x in (V, values.get("friction"), weights, shares))
         spent, iterations = 0.0, 0
         for mode in _MODES:
             clock = time.perf_counter()
@@ -230,7 +260,7 @@ class ConicMinTime:
                 settings = clarabel.DefaultSettings()
                 for name, value in _MODES[mode].items():
                     setattr(settings, name, value)
-                solver = clarabel.DefaultSolver(P, q, A, b, _cones(cones), settings)
+                solver = clarabel.DefaultSolver(P, q, A, b, cp.cone_list(cones, clarabel), settings)
                 solver.set_termination_callback(lambda info: self._stop.stop)
                 entry = self._solvers[(stage, mode)] = [solver, design]
             elif entry[1] != design:  # new matrix values, the same pattern
@@ -262,7 +292,7 @@ class ConicMinTime:
         x_nlp[self._index["u"]], x_nlp[self._index["h"]] = u, h
         pvec = self._pvec(V, values)
         effort = float(self.nlp.unpack(x_nlp, pvec)["effort"].item())
-        return {"x_nlp": x_nlp, "pvec": pvec, "T": float(h.sum()), "effort": effort,
+        return {"x_nlp": x_nlp, "pvec": pvec, "T": float(h.sum()), "effort": effort, "u": u, "b": b,
                 "t_sum": float(np.sum(x[3 * (N + 1):])), "weights": (np.r_[h, 0.0] + np.r_[0.0, h]) / 2}
 
     def _failed(self, stage: dict, values: dict) -> MinTimeProfile:
@@ -275,7 +305,7 @@ class ConicMinTime:
                                     stage["time"], "cold"))
 
     # ------------------------------------------------------------------ checks
-    def _check_values(self, gamma, torque_limit, wheel_speed_limit, friction, params) -> dict:
+    def _check_values(self, gamma, params, limit_values: dict) -> dict:
         gamma = check_number("gamma", gamma)
         if abs(gamma) >= np.pi / 2:
             raise ValueError(f"gamma must lie in (-pi/2, pi/2), got {gamma!r}")
@@ -285,8 +315,8 @@ class ConicMinTime:
         params = self.params if params is None else params
         if not isinstance(params, RobotParams):
             raise ValueError("params must be a RobotParams")
-        limit_values = {"torque_limit": torque_limit, "wheel_speed_limit": wheel_speed_limit,
-                        "friction": friction}
+        if "lift_off" not in self.limits and limit_values.get("lift_off") is None:
+            limit_values.pop("lift_off", None)  # a limit the committed spec may not know yet
         return {"gamma": gamma, "params": params.vector(),
                 **solve_values(self.spec, self.limits, limit_values=limit_values)}
 
@@ -303,14 +333,25 @@ class ConicMinTime:
                    f"to hold the robot at rest at p = {p[k]:.4g} (gravity and rolling resistance)")
             return _as_min_time(failure(self.nlp, "infeasible_torque_limit", msg, values, 0, 0.0, "cold"))
         if "friction" in values:
-            mu, load = values["friction"], out["N1"] + out["N2"]
-            grip = np.hypot(out["lam1"], out["lam2"])
-            k = int(np.argmax(grip - mu * load))
-            if grip[k] > mu * load[k]:
-                need_mu = grip[k] / load[k] if load[k] > 0 else float("inf")
-                msg = (f"friction {mu:g} is below the {need_mu:.4g} needed to hold the robot at rest at "
+            mu = values["friction"]
+            if "mu1" in out:  # per wheel, as the NLP has it
+                grip = np.maximum(out["mu1"], out["mu2"])
+            else:
+                load = out["N1"] + out["N2"]
+                grip = np.where(load > 0, np.hypot(out["lam1"], out["lam2"]) / np.where(load > 0, load, 1),
+                                np.inf)
+            k = int(np.argmax(grip))
+            if grip[k] > mu:
+                msg = (f"friction {mu:g} is below the {grip[k]:.4g} needed to hold the robot at rest at "
                        f"p = {p[k]:.4g} (the wheels slide)")
                 return _as_min_time(failure(self.nlp, "infeasible_friction", msg, values, 0, 0.0, "cold"))
+        if "lift_off" in values:
+            loads = np.vstack([out[n] for n in ("N1", "N2", "N3")])
+            k = int(np.argmin(np.min(loads, axis=0)))
+            if np.min(loads[:, k]) < values["lift_off"]:
+                msg = (f"lift-off margin {values['lift_off']:g} N is above the {np.min(loads[:, k]):.4g} N "
+                       f"a wheel carries at rest at p = {p[k]:.4g}")
+                return _as_min_time(failure(self.nlp, "infeasible_lift_off", msg, values, 0, 0.0, "cold"))
         return None
 
     # ------------------------------------------------------------------ numbers
@@ -335,113 +376,6 @@ class ConicMinTime:
         return {k: np.asarray(v, dtype=float).ravel().astype(int)
                 for k, v in zip(("p", "dp", "u", "h"), out, strict=True)}
 
-    def _objective(self, V: np.ndarray, values: dict, weights: np.ndarray | None):
-        """``(P, q)``: ``sum t_k``, or ``sum_k w_k (M1_k^2 + M2_k^2)`` (P upper triangular)."""
-        N = self.intervals
-        n = 3 * (N + 1) + N
-        q = np.zeros(n)
-        k = np.arange(N + 1)
-        rows, cols = np.r_[k, k, N + 1 + k], np.r_[k, N + 1 + k, N + 1 + k]
-        vals = np.zeros(3 * (N + 1))
-        if weights is None:
-            q[3 * (N + 1):] = 1.0
-        else:
-            cg, sg = np.cos(values["gamma"]), np.sin(values["gamma"])
-            for name in ("M1", "M2"):  # w (a u + b_ b + c)^2 = 1/2 x'Px + q'x + const
-                a, b_, cc, cs = V[self.model.columns[name]]
-                c = cc * cg + cs * sg
-                vals += 2 * np.tile(weights, 3) * np.r_[a * a, a * b_, b_ * b_]
-                q[k] += 2 * weights * a * c
-                q[N + 1 + k] += 2 * weights * b_ * c
-        return _csc(rows, cols, vals, (n, n)), q
-
-    def _constraints(self, V: np.ndarray, values: dict, T_bound: float | None):
-        """``(A, b, cones)`` of Clarabel's ``A x + s = b, s in K``; the pattern of
-        ``A`` depends on the grid, the limits and the stage only."""
-        N, w = self.intervals, self.widths
-        nodes, k = np.arange(N + 1), np.arange(N)
-        iu, ib, is_, it = nodes, N + 1 + nodes, 2 * (N + 1) + nodes, 3 * (N + 1) + k
-        n = 3 * (N + 1) + N
-        cg, sg = np.cos(values["gamma"]), np.sin(values["gamma"])
-        col = self.model.columns
-
-        def affine(name):  # (A, B, C(gamma)) at the nodes
-            Vn = V[col[name]]
-            return Vn[0], Vn[1], Vn[2] * cg + Vn[3] * sg
-
-        rows, cols, vals, rhs, cones = [], [], [], [], []
-        count = [0]
-
-        def block(J, d, entries, b):
-            """``J`` repeats of ``d`` rows; ``entries``: (row in the repeat, columns (J,),
-            values (J,)); ``b``: (J, d) or broadcastable."""
-            for r, c, v in entries:
-                rows.append(count[0] + d * np.arange(J) + r)
-                cols.append(np.broadcast_to(np.asarray(c), (J,)))
-                vals.append(np.broadcast_to(np.asarray(v, dtype=float), (J,)))
-            rhs.append(np.broadcast_to(np.asarray(b, dtype=float), (J, d)).ravel())
-            count[0] += J * d
-
-        # ---- equalities: the defects, rest at both ends
-        block(N, 1, [(0, iu[:-1], 1.0), (0, iu[1:], 1.0), (0, ib[:-1], 1 / w), (0, ib[1:], -1 / w)], 0.0)
-        block(4, 1, [(0, [ib[0], ib[-1], is_[0], is_[-1]], 1.0)], 0.0)
-        cones.append(("zero", N + 4))
-        # ---- linear inequalities: torque box, wheel speeds, the time bound
-        tau, start = values["torque_limit"], count[0]
-        for name in ("M1", "M2"):
-            a, bq, c = affine(name)
-            for sign in (1.0, -1.0):
-                block(N + 1, 1, [(0, iu, sign * a), (0, ib, sign * bq)], (tau - sign * c)[:, None])
-        D = np.maximum(np.abs(V[col["dalpha1"]][0]), np.abs(V[col["dalpha2"]][0]))[1:-1]
-        b_max = (values["wheel_speed_limit"] / np.maximum(D, 1e-9)) ** 2
-        block(N - 1, 1, [(0, ib[1:-1], 1.0)], b_max[:, None])
-        if T_bound is not None:
-            rows.append(np.full(N, count[0])), cols.append(it), vals.append(np.ones(N))
-            rhs.append(np.array([T_bound]))
-            count[0] += 1
-        cones.append(("nonneg", count[0] - start))
-        # ---- cones: friction, s^2 <= b, time, effort
-        if "friction" in values:
-            mu = values["friction"]
-            (aN1, bN1, cN1), (aN2, bN2, cN2) = affine("N1"), affine("N2")
-            (al1, bl1, cl1), (al2, bl2, cl2) = affine("lam1"), affine("lam2")
-            block(N + 1, 3, [(0, iu, -mu * (aN1 + aN2)), (0, ib, -mu * (bN1 + bN2)),
-                             (1, iu, -al1), (1, ib, -bl1), (2, iu, -al2), (2, ib, -bl2)],
-                  np.column_stack([mu * (cN1 + cN2), cl1, cl2]))
-            cones.append(("soc", 3, N + 1))
-        # (b + 1, 2 s, b - 1) in SOC: s^2 <= b
-        block(N - 1, 3, [(0, ib[1:-1], -1.0), (1, is_[1:-1], -2.0), (2, ib[1:-1], -1.0)], [1.0, 0.0, -1.0])
-        cones.append(("soc", 3, N - 1))
-        # (t + y, 2 sqrt(2 dp), t - y) in SOC: t y >= 2 dp, y = s_k + s_k+1
-        block(N, 3, [(0, it, -1.0), (0, is_[:-1], -1.0), (0, is_[1:], -1.0),
-                     (2, it, -1.0), (2, is_[:-1], 1.0), (2, is_[1:], 1.0)],
-              np.column_stack([0 * w, 2 * np.sqrt(2 * w), 0 * w]))
-        cones.append(("soc", 3, N))
-        A = _csc(*(np.concatenate(x) for x in (rows, cols, vals)), (count[0], n))
-        return A, np.concatenate(rhs), cones
-
-
-def _csc(rows, cols, vals, shape) -> sparse.csc_matrix:
-    """A CSC matrix with every entry kept (zeros too) in (column, row) order: the
-    same pattern gives the same ``data`` order, for Clarabel's updates."""
-    order = np.lexsort((rows, cols))
-    indptr = np.r_[0, np.cumsum(np.bincount(cols, minlength=shape[1]))]
-    return sparse.csc_matrix((vals[order], rows[order], indptr), shape=shape)
-
 
 def _as_min_time(profile: OptimalProfile, **extra) -> MinTimeProfile:
     return MinTimeProfile(**({f.name: getattr(profile, f.name) for f in fields(OptimalProfile)} | extra))
-
-
-def _cones(spec) -> list:
-    """Clarabel's cone list from ``(kind, size[, repeats])`` triples."""
-    clarabel = _clarabel()
-    out = []
-    for item in spec:
-        if item[0] == "zero":
-            out.append(clarabel.ZeroConeT(item[1]))
-        elif item[0] == "nonneg":
-            out.append(clarabel.NonnegativeConeT(item[1]))
-        else:
-            out += [clarabel.SecondOrderConeT(item[1]) for _ in range(item[2])]
-    return out
