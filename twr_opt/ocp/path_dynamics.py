@@ -31,6 +31,7 @@ from ..model.loads import parse_load_model
 from ..model.params import PARAM_NAMES
 from ..model.robot import MappedEvaluator, model_functions
 from ..path.tracking import PathTracking
+from .conditions import RouteConditions
 
 __all__ = ["PathDynamics", "ALONG_PATH_OUTPUTS", "SIGN_WIDTH"]
 
@@ -69,6 +70,12 @@ class PathDynamics:
     @property
     def p_end(self) -> float:
         return self.tracking.path.p_end
+
+    @cached_property
+    def conditions(self) -> RouteConditions:
+        """What the path asks besides the robot's limits (per-segment grades, speed
+        limits, friction; end speeds): ``conditions.RouteConditions``."""
+        return RouteConditions.of(self.tracking.path)
 
     @cached_property
     def function(self) -> ca.Function:
@@ -154,11 +161,15 @@ class PathDynamics:
         return ca.Function("path_geometry", [p, beta], [out[0], out[1], out[6], out[7]],
                            ["p", "beta"], ["dbeta_dp", "c", "ddbeta_dp2", "dc_dp"])
 
-    def evaluate(self, p, dp, ddp, gamma, params: np.ndarray, beta=None, psi=None) -> dict[str, np.ndarray]:
+    def evaluate(self, p, dp, ddp, gamma, params: np.ndarray, beta=None, psi=None,
+                 route_grades: bool = True) -> dict[str, np.ndarray]:
         """Every output of ``function`` at 1-D arrays ``p, dp, ddp`` (and ``beta``,
         ``psi``, by default the exact ``beta_of(p)``, ``psi_of(p)``); ``gamma``
-        (rad) a number or one per sample."""
+        (rad) a number or one per sample. With ``route_grades`` a route's segment
+        that sets its own grade has it (``conditions``), the others ``gamma``."""
         p, dp, ddp = (np.atleast_1d(np.asarray(x, dtype=float)) for x in (p, dp, ddp))
+        if route_grades and self.conditions.has_grades and np.ndim(gamma) == 0:
+            gamma = self.conditions.grade(p, gamma)
         beta = self.beta_of(p) if beta is None else np.atleast_1d(np.asarray(beta, dtype=float))
         psi = self.psi_of(p) if psi is None else np.atleast_1d(np.asarray(psi, dtype=float))
         gamma = np.asarray(gamma, dtype=float)

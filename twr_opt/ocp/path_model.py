@@ -143,8 +143,9 @@ class PathModel:
         p = np.asarray(p, dtype=float)
         zero, one = np.zeros_like(p), np.ones_like(p)
         ev = self.dynamics.evaluate
-        at_rest = ev(p, zero, zero, 0.0, params)
-        known = {"beta": at_rest["beta"], "psi": at_rest["psi"]}
+        # The coefficients of cos(gamma) and sin(gamma): the route's own grades come in later.
+        at_rest = ev(p, zero, zero, 0.0, params, route_grades=False)
+        known = {"beta": at_rest["beta"], "psi": at_rest["psi"], "route_grades": False}
         accel = ev(p, zero, one, 0.0, params, **known)
         speed = ev(p, one, zero, 0.0, params, **known)
         upright = ev(p, zero, zero, math.pi / 2, params, **known)

@@ -98,8 +98,13 @@ def profile_of(tr: Transcription, dynamics: PathDynamics, x, pvec, values: dict,
     grid = np.unique(np.r_[[0.0] if wait_start else [], node_times, points, [T] if wait_end else []])
     histories = sampler(grid)
     # What the NLP's torques (interpolated coefficient functions) missed of the full model.
-    at_points = np.clip(np.searchsorted(grid, points), 0, grid.size - 1)  # the grid holds them
-    model_error = float(max(np.max(np.abs(parts[k].ravel() - histories[k][at_points])) for k in ("M1", "M2")))
+    # Each point on the grade of its interval (a point at a joint where the grade changes
+    # belongs to the interval it closes, not to the segment after the joint).
+    xs, us = col.dense(states, points - wait_start, h)
+    own = tr.conditions.grades[tr.interval_segment[col.interval]]
+    grade = np.where(np.isnan(own), gamma, own)
+    exact = dynamics.evaluate(xs[0], xs[1], us[0], grade, params, route_grades=False)
+    model_error = float(max(np.max(np.abs(parts[k].ravel() - exact[k])) for k in ("M1", "M2")))
     # Dense check between the nodes: the limits where the NLP did not look.
     fine_t = np.unique(np.concatenate([np.linspace(a, a + hk, DENSE_PER_INTERVAL)
                                        for a, hk in zip(node_times[:-1], h, strict=True)]))
@@ -112,6 +117,13 @@ def profile_of(tr: Transcription, dynamics: PathDynamics, x, pvec, values: dict,
     if "lift_off" in values:
         lowest = min(float(np.min(fine[k])) for k in ("N1", "N2", "N3"))
         lift_off = max(0.0, values["lift_off"] - lowest)
+    speed = 0.0
+    cond = tr.conditions
+    if cond.has_speed_limits:  # H's speed on the segments with a limit of their own
+        limit = cond.speed_limits[cond.segment_at(fine_p)]
+        v_H = fine_dp * np.linalg.norm(dynamics.tracking.path.sample(fine_p)["dP"], axis=1)
+        limited = np.isfinite(limit)
+        speed = float(max(0.0, np.max((v_H - limit)[limited]))) if np.any(limited) else 0.0
     current = voltage = 0.0
     battery_energy = float("nan")
     drive = values.get("drive_params")
@@ -127,7 +139,8 @@ def profile_of(tr: Transcription, dynamics: PathDynamics, x, pvec, values: dict,
                                + wait_start * rest["P_battery"][0] + wait_end * rest["P_battery"][1])
     overshoot = Overshoot(torque=_excess(fine, ("M1", "M2"), values.get("torque_limit")),
                           wheel_speed=_excess(fine, ("dalpha1", "dalpha2"), values.get("wheel_speed_limit")),
-                          friction=friction, current=current, voltage=voltage, lift_off=lift_off)
+                          friction=friction, current=current, voltage=voltage, lift_off=lift_off,
+                          speed=speed)
     verdict = judge(fine, values, overshoot, model_error, histories)
     objective = float(parts["f"].item())
     message = (f"{tr.objective.name}: objective {objective:.6g}, T = {T:.4g} s, "
@@ -167,6 +180,9 @@ def judge(fine: dict, values: dict, overshoot: Overshoot, model_error: float, hi
             if excess > BETWEEN_NODES_TOL * rating:
                 findings.append(Finding("limit between nodes", f"the drive's {field} exceeds its {rating:g} "
                                         f"{unit} by {excess:.3g} {unit} between the nodes", excess, rating))
+    if overshoot.speed > BETWEEN_NODES_TOL * 0.1:  # m/s: 1e-3 of a slow speed limit (0.1 m/s)
+        findings.append(Finding("limit between nodes", f"H's speed exceeds its segment's speed limit by "
+                                f"{overshoot.speed:.3g} m/s between the nodes", overshoot.speed, 0.0))
     peak = max(float(np.max(np.abs(histories["M1"]))), float(np.max(np.abs(histories["M2"]))), 1e-9)
     if model_error > MODEL_ERROR_TOL * peak:
         findings.append(Finding("model error", f"the optimiser's torques miss the full model by "

@@ -57,6 +57,9 @@ _WARM = {push: {"warm_start_init_point": "yes", "warm_start_bound_push": push,
 # must meet (PathModel.check, relative): degree 5 does at N = 200 on the paper's path.
 MODEL_DEGREES = range(4, 13)
 MODEL_TOLERANCE = 1e-9
+# Where only some of a route's segments set a friction limit, the others get this one:
+# no limit in effect (a wheel needs friction 1e3 only at a vanishing load).
+ROUTE_ONLY_FRICTION = 1e3
 _DESIGNS_KEPT = 16  # a sweep walks through designs: keep the latest path models
 # Beyond this the build alone takes minutes and gigabytes on a 2-core, 24 GB machine
 # (100 000 intervals: 130 s to build, 2.9 GB, and no solve in 3 minutes); a long
@@ -102,6 +105,12 @@ class VelocityProfileProblem:
             intervals = nodes.size - 1
         self.intervals = check_integer("intervals", intervals, minimum=2, maximum=MAX_INTERVALS)
         self.limits = problem_limits(self.spec, limits)
+        if dynamics.conditions.has_frictions and "friction" not in self.limits:
+            # The route's own friction limits need the limit; elsewhere it is off (ROUTE_ONLY_FRICTION).
+            self.limits = problem_limits(self.spec, (*self.limits, "friction"))
+            self._route_friction_only = True
+        else:
+            self._route_friction_only = False
         self.dynamics = dynamics
         self.scheme = Scheme.parse(scheme)
         self.params = dynamics.tracking.params
@@ -220,6 +229,8 @@ class VelocityProfileProblem:
         params = self.params if params is None else params
         if not isinstance(params, RobotParams):
             raise ValueError("params must be a RobotParams")
+        if self._route_friction_only and friction is None:
+            friction = ROUTE_ONLY_FRICTION
         limit_values = {"torque_limit": torque_limit, "wheel_speed_limit": wheel_speed_limit,
                         "friction": friction, "lift_off": lift_off}
         values = {"gamma": gamma, "params": params.vector(),

@@ -19,8 +19,9 @@ class Overshoot:
     ``friction`` the largest ``mu_i - friction`` (the friction a wheel needs
     beyond the limit), ``current`` (A) and ``voltage`` (V) beyond the drive's
     peak current and supply, by its exact model, ``lift_off`` how far (N) a
-    normal load falls below its margin; 0 where the limit holds everywhere or
-    is not set.
+    normal load falls below its margin, ``speed`` (m/s) how far H's speed
+    exceeds a route segment's speed limit; 0 where the limit holds everywhere
+    or is not set.
     """
 
     torque: float = 0.0
@@ -29,12 +30,13 @@ class Overshoot:
     current: float = 0.0
     voltage: float = 0.0
     lift_off: float = 0.0
+    speed: float = 0.0
 
     def as_dict(self) -> dict[str, float]:
         """The overshoots by name with their units."""
         return {"torque_Nm": self.torque, "wheel_speed_rad_s": self.wheel_speed,
                 "friction": self.friction, "current_A": self.current, "voltage_V": self.voltage,
-                "lift_off_N": self.lift_off}
+                "lift_off_N": self.lift_off, "speed_m_s": self.speed}
 
 
 @dataclass(frozen=True)

@@ -30,6 +30,7 @@ import numpy as np
 from ..drive.envelope import envelope_terms
 from ..drive.params import DRIVE_FIELDS
 from .collocation import Scheme, make_collocation
+from .conditions import RouteConditions
 from .path_model import PathModel
 from .spec import Objective
 
@@ -83,11 +84,17 @@ class Transcription:
     collocation : Collocation
     """
 
-    def __init__(self, model: PathModel, objective: Objective, scheme: Scheme, limits: tuple[str, ...]):
+    def __init__(self, model: PathModel, objective: Objective, scheme: Scheme, limits: tuple[str, ...],
+                 conditions: RouteConditions | None = None):
         opti = self.opti = ca.Opti()
         self.model, self.objective, self.scheme, self.limits = model, objective, scheme, limits
         p_nodes = model.p_nodes
         N = p_nodes.size - 1
+        cond = self.conditions = conditions or RouteConditions.of(model.dynamics.tracking.path)
+        # The segment of each interval (a joint node belongs to the segment after it), and the
+        # path's parameter speed |P'(p)| at the nodes (H's speed is dp |P'|).
+        self.interval_segment = cond.segment_at(0.5 * (p_nodes[:-1] + p_nodes[1:]))
+        self.node_scale = np.linalg.norm(model.dynamics.tracking.path.sample(p_nodes)["dP"], axis=1)
         # ---- parameters (declaration order = order in opti.p)
         par = {"gamma": opti.parameter(), "node_model": opti.parameter(model.n_columns, N + 1)}
         if scheme.has_interior_points:
@@ -111,8 +118,13 @@ class Transcription:
         ode = ca.Function("path_ode", [x, u], [ca.vertcat(x[1], u)], ["x", "u"], ["xdot"])
         col = self.collocation = make_collocation(opti, scheme, N, ode, h)
         out = self._outputs(par, col.interval, col.fraction, col.x, col.u)
+        # What each column of ``out`` is, for the per-segment limits: segment, speed, |P'|.
+        columns = {"segment": self.interval_segment[col.interval], "dp": col.x[1, :],
+                   "scale": self._point_scale(col.interval, col.fraction)}
         effort = col.integral(out["M1"] ** 2 + out["M2"] ** 2)
-        hold = model.at_nodes(par["node_model"], np.array([0, N]), 0.0, 0.0, par["gamma"])
+        ends = self.interval_segment[[0, -1]]
+        hold = model.at_nodes(par["node_model"], np.array([0, N]), 0.0, 0.0,
+                              cond.grade_rows(ends, par["gamma"]))
         if dwell is not None:
             effort = effort + ca.dot(dwell, (hold["M1"] ** 2 + hold["M2"] ** 2).T)
         torques_at_points = {"M1": out["M1"], "M2": out["M2"]}
@@ -132,13 +144,18 @@ class Transcription:
                     if dwell is not None:
                         heat = heat + ca.dot(dwell, (rest[i] ** 2).T)
                     opti.subject_to(heat <= rated**2 * T)
-        # Limits hold at the evaluation points and at the nodes they miss.
+        # Limits hold at the evaluation points and at the nodes they miss, and at a joint
+        # where the grade changes with the grade before it too.
         extra = col.boundary_points()
-        if extra is not None and limits:
+        if extra is not None and (limits or cond.has_speed_limits):
             xb, ub = extra
-            out_b = model.at_nodes(par["node_model"], np.arange(xb.shape[1]), xb[1, :], ub[0, :],
-                                   par["gamma"])
-            out = {k: ca.horzcat(out[k], out_b[k]) for k in out}
+            nodes = np.arange(xb.shape[1])
+            out, columns = self._more_columns(out, columns, par, nodes, xb[1, :], ub[0, :],
+                                              self.interval_segment[np.minimum(nodes, N - 1)])
+        for k, before in cond.grade_changes():
+            j = int(np.argmin(np.abs(p_nodes - cond.breakpoints[k])))
+            out, columns = self._more_columns(out, columns, par, np.array([j]), col.X[1, j], col.U[0, j],
+                                              np.array([before]))
         # ---- objective (with a drive, the energy is the battery's)
         energy = battery if battery is not None else effort
         if objective.name == "min-torque":
@@ -149,18 +166,19 @@ class Transcription:
             opti.minimize(T)
         else:
             opti.minimize(T + par["weight"] * energy)
-        # ---- rest to rest (the nodes' p, p(0) = 0 and p(T) = p_end among them, are bounds below)
-        opti.subject_to(col.X[1, 0] == 0)
-        opti.subject_to(col.X[1, -1] == 0)
+        # ---- from rest to rest, or the route's end speeds (H's, over |P'| at the ends); the
+        # nodes' p, p(0) = 0 and p(T) = p_end among them, are bounds below
+        opti.subject_to(col.X[1, 0] == cond.start_speed / self.node_scale[0])
+        opti.subject_to(col.X[1, -1] == cond.end_speed / self.node_scale[-1])
         # never backwards; each time once, the ends excluded (fixed by the conditions above)
         opti.subject_to(ca.vec(col.interior_states()[1, :]) >= 0)
         if objective.fixed_duration:
             opti.subject_to(T == par["duration"])
-        self._limit_constraints(opti, par, out)
+        self._limit_constraints(opti, par, out, columns)
         # ---- the NLP, taken out of Opti so that cold and warm solvers share it
         self.nlp = {"x": opti.x, "p": opti.p, "f": opti.f, "g": opti.g}
         self.bounds = ca.Function("bounds", [opti.p], [opti.lbg, opti.ubg])
-        self._simple_bounds(h, dwell, p_nodes)
+        self._simple_bounds(h, dwell, p_nodes, cond)
         # Opti keeps only the parameters the problem uses (a Legendre min-torque
         # problem has no node outputs, for instance).
         used = {k: v for k, v in par.items() if ca.depends_on(opti.p, v)}
@@ -180,15 +198,37 @@ class Transcription:
         at_node = (fraction == 0.0) | (fraction == 1.0)
         inner = np.flatnonzero(~at_node).tolist()
         nodes = np.flatnonzero(at_node).tolist()
+        grade = self.conditions.grade_rows(self.interval_segment[interval], par["gamma"])
+
+        def at(k):  # the grade row at some of the points
+            return grade if grade.numel() == 1 else grade[:, k]
+
         parts = [(nodes, self.model.at_nodes(par["node_model"], interval[nodes] + (fraction[nodes] == 1.0),
-                                             x[1, nodes], u[0, nodes], par["gamma"]))]
+                                             x[1, nodes], u[0, nodes], at(nodes)))]
         if inner:
             parts.append((inner, self.model.inside(par["model"], interval[inner], x[0, inner], x[1, inner],
-                                                   u[0, inner], par["gamma"])))
+                                                   u[0, inner], at(inner))))
         order = np.argsort(np.concatenate([np.asarray(i, dtype=int) for i, _ in parts])).tolist()
         return {k: ca.horzcat(*[o[k] for _, o in parts])[:, order] for k in parts[0][1]}
 
-    def _limit_constraints(self, opti, par, out) -> None:
+    def _point_scale(self, interval, fraction) -> np.ndarray:
+        """|P'(p)| at evaluation points: the node's at a node, the larger of the
+        interval's two nodes' inside it (the points' p is a variable there)."""
+        s = self.node_scale
+        inside = np.maximum(s[interval], s[interval + 1])
+        return np.where(fraction == 0.0, s[interval], np.where(fraction == 1.0, s[interval + 1], inside))
+
+    def _more_columns(self, out, columns, par, nodes, dp, ddp, segments):
+        """``out`` and ``columns`` with the outputs at ``nodes`` (speeds ``dp``, accelerations
+        ``ddp``) on the grades of ``segments`` appended."""
+        more = self.model.at_nodes(par["node_model"], nodes, dp, ddp,
+                                   self.conditions.grade_rows(segments, par["gamma"]))
+        out = {k: ca.horzcat(out[k], more[k]) for k in out}
+        columns = {"segment": np.r_[columns["segment"], segments], "dp": ca.horzcat(columns["dp"], dp),
+                   "scale": np.r_[columns["scale"], self.node_scale[nodes]]}
+        return out, columns
+
+    def _limit_constraints(self, opti, par, out, columns) -> None:
         if "torque_limit" in self.limits:
             tau = par["torque_limit"]
             opti.subject_to(opti.bounded(-tau, ca.vec(ca.horzcat(out["M1"], out["M2"])), tau))
@@ -199,10 +239,22 @@ class Transcription:
             terms = _envelope(par["drive"], out)
             opti.subject_to(opti.bounded(-1, ca.vec(terms["current"]), 1))
             opti.subject_to(opti.bounded(-1, ca.vec(terms["voltage"]), 1))
+        cond, segments = self.conditions, columns["segment"]
+        if cond.has_speed_limits:
+            # H's speed dp |P'(p)| within the segment's limit, where it has one.
+            limit = cond.speed_limits[segments]
+            k = np.flatnonzero(np.isfinite(limit)).tolist()
+            if k:
+                opti.subject_to(ca.vec(columns["dp"][:, k] * columns["scale"][k][None, :]) <= limit[k])
         if "friction" in self.limits:
             # Per wheel: F_long_i^2 + F_lat_i^2 <= mu^2 N_i^2 with the axle's side force shared
             # in proportion to the loads, F_lat_i = N_i lam_perp / (N1 + N2); times (N1 + N2)^2.
-            mu, total = par["friction"], out["N1"] + out["N2"]
+            # A segment's own friction limit stands in for the solve's there.
+            own = cond.frictions[segments]
+            mu = par["friction"]
+            if np.any(np.isfinite(own)):
+                mu = ca.DM(np.isnan(own).astype(float)[None, :]) * mu + ca.DM(np.nan_to_num(own)[None, :])
+            total = out["N1"] + out["N2"]
             for i in ("1", "2"):
                 N = out["N" + i]
                 opti.subject_to(ca.vec((out["F_long" + i] * total) ** 2 + (N * out["lam_perp"]) ** 2
@@ -211,7 +263,7 @@ class Transcription:
             margin = par["lift_off"]
             opti.subject_to(ca.vec(ca.horzcat(out["N1"], out["N2"], out["N3"])) >= margin)
 
-    def _simple_bounds(self, h, dwell, p_nodes) -> None:
+    def _simple_bounds(self, h, dwell, p_nodes, cond: RouteConditions) -> None:
         opti, col = self.opti, self.collocation
 
         def index(expr):  # positions of plain variables in opti.x
@@ -224,6 +276,9 @@ class Transcription:
         self.lbx[index(h)] = H_MIN
         if dwell is not None:
             self.lbx[index(dwell)] = 0.0
+            # A motion that starts (ends) moving cannot wait at rest there.
+            moving = np.array([cond.start_speed > 0, cond.end_speed > 0])
+            self.ubx[index(dwell)[moving]] = 0.0
         # The nodes' p as equal bounds: IPOPT takes fixed variables out of the problem.
         self.lbx[index(col.X[0, :])] = self.ubx[index(col.X[0, :])] = p_nodes
         inside = col.between_nodes()

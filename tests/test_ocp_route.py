@@ -1,0 +1,84 @@
+"""Routes in the optimiser: per-segment grades, speed limits and friction, moving ends, TOPP-RA."""
+
+from functools import cache
+from pathlib import Path as FilePath
+
+import numpy as np
+import pytest
+
+from twr_opt import RobotParams
+from twr_opt.ocp import PathDynamics, VelocityProfileProblem
+from twr_opt.ocp.topp_reference import topp_min_time
+from twr_opt.path.geometry import Path
+from twr_opt.path.route import Route
+from twr_opt.path.tracking import PathTracking
+
+PARAMS = RobotParams.paper()
+ROUTES = FilePath(__file__).parents[1] / "examples" / "routes"
+
+
+@cache
+def route(name: str) -> Route:
+    return Route.from_toml(ROUTES / f"{name}.toml")
+
+
+@cache
+def dynamics(name: str, layout: str = "dragging") -> PathDynamics:
+    return PathDynamics(PathTracking(route(name), PARAMS, layout))
+
+
+@cache
+def ramp_min_torque():
+    problem = VelocityProfileProblem(dynamics("ramp"), "min-torque", scheme="radau-3", intervals=80)
+    return problem.solve(gamma=0.0, duration=20.0)
+
+
+def test_each_segment_has_its_own_grade():
+    """The ramp's 5 deg and the landing's 0: the histories are the inverse dynamics on each
+    segment's own plane (a plain path of the same segments, evaluated at each grade), and the
+    NLP saw them too (its torques equal the full model's, also at the joint where the grade jumps)."""
+    result = ramp_min_torque()
+    assert result.success
+    h = result.histories
+    plain = PathDynamics(PathTracking(Path(route("ramp").segments), PARAMS, "dragging"))
+    on_ramp = h["p"] < 2.0
+    for grade, where in ((np.radians(5.0), on_ramp), (0.0, ~on_ramp)):
+        ref = plain.evaluate(h["p"][where], h["dp"][where], h["ddp"][where], grade, PARAMS.vector())
+        np.testing.assert_allclose(h["M1"][where], ref["M1"], rtol=0, atol=1e-9)
+    assert result.model_error < 1e-6
+
+
+def test_segment_speed_and_friction_limits_hold():
+    result = ramp_min_torque()
+    assert result.valid, result.verdict.reasons
+    h = result.histories
+    ramp = h["p"] < 2.0
+    v_H = h["dp"] * np.linalg.norm(route("ramp").sample(h["p"])["dP"], axis=1)
+    assert np.max(v_H[ramp]) <= 0.5 * (1 + 1e-6)
+    assert np.max(v_H[ramp]) > 0.49  # it binds: the optimum would go faster
+    assert np.max(np.maximum(h["mu1"], h["mu2"])[ramp]) <= 0.6 * (1 + 1e-6)
+    assert result.overshoot.speed < 1e-3
+
+
+def test_a_leg_that_starts_and_ends_moving():
+    moving = Route(route("corridor_corner").segments, start_speed=0.3, end_speed=0.2)
+    dyn = PathDynamics(PathTracking(moving, PARAMS, "dragging"))
+    result = VelocityProfileProblem(dyn, "min-torque", intervals=80).solve(gamma=0.0, duration=15.0)
+    assert result.success
+    h = result.histories
+    speed = np.linalg.norm(moving.sample(h["p"][[0, -1]])["dP"], axis=1) * h["dp"][[0, -1]]
+    np.testing.assert_allclose(speed, [0.3, 0.2], rtol=1e-9)
+    assert result.dwell == (0.0, 0.0)  # no wait at rest where the leg is moving
+
+
+@pytest.mark.parametrize("name", ["s_bend", "corridor_corner"])
+def test_min_time_on_a_route_agrees_with_toppra(name):
+    """A route without grades or speed limits of its own (s_bend), and one with a speed limit
+    on its corner left out (the segments alone): TOPP-RA on the same model, 0.5 %."""
+    path = route(name) if name == "s_bend" else Route(route(name).segments)
+    dyn = PathDynamics(PathTracking(path, PARAMS, "dragging"))
+    ours = VelocityProfileProblem(dyn, "min-time", intervals=100).solve(gamma=0.0, torque_limit=2.0,
+                                                                         wheel_speed_limit=15.0)
+    ref = topp_min_time(dyn, 0.0, 2.0, 15.0, gridpoints=101)
+    assert ours.success and ref.success
+    assert ours.duration == pytest.approx(ref.duration, rel=5e-3)
