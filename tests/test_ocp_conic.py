@@ -101,8 +101,8 @@ def test_friction_cone_on_the_slope():
     h = _node_outputs(r)
     if "mu1" in h:  # per wheel: the friction each drive wheel needs
         need = np.maximum(h["mu1"], h["mu2"])
-        assert np.max(need) <= 0.5 * (1 + 1e-6)
-        assert np.max(need) > 0.5 * (1 - 1e-5)  # and it binds
+        assert np.max(need) <= 0.5 * (1 + 2e-5)  # the load shares settle to 1e-5
+        assert np.max(need) > 0.5 * (1 - 1e-4)  # and it binds
     else:  # the axle's cone
         grip = np.hypot(h["lam1"], h["lam2"]) - 0.5 * (h["N1"] + h["N2"])
         assert np.max(grip) <= 1e-6 * np.max(h["N1"] + h["N2"])
@@ -134,6 +134,7 @@ def test_an_infeasible_program_is_a_failure_with_the_solver_status(monkeypatch):
     r = problem.solve(gamma=math.pi / 24, torque_limit=0.3, wheel_speed_limit=WHEEL_SPEED)
     assert not r.success
     assert "Infeasible" in r.status and "clarabel" in r.message
+    assert "points at the torque limit" in r.message
     assert not r.histories
 
 

@@ -70,7 +70,7 @@ _MODES = {"fast": _BASE | {"iterative_refinement_enable": False}, "robust": _BAS
 _SOLVED = ("Solved", "AlmostSolved")
 _CONIC_LIMITS = ("torque_limit", "wheel_speed_limit", "friction", "lift_off")
 # The per-wheel friction's load shares: re-solved until they move by less than this.
-_SHARE_ROUNDS, _SHARE_TOLERANCE = 8, 1e-7
+_SHARE_ROUNDS, _SHARE_TOLERANCE = 8, 1e-5
 _REQUIRED = ("torque_limit", "wheel_speed_limit")
 _DESIGNS_KEPT = 8
 _HOLD_SAMPLES = 401  # the pre-check's grid of p (with the nodes)
@@ -199,9 +199,8 @@ class ConicMinTime:
             return refused
         V = self._node_values(values["params"])
         shares = None
-        if "friction" in values and "F_long1" in self.model.columns:  # from rest, then settled
-            zero = np.zeros(self.intervals + 1)
-            shares = cp.load_shares(V, self.model.columns, values["gamma"], zero, zero)
+        if "friction" in values and "F_long1" in self.model.columns:
+            shares = self._first_shares(V, values)
         first, shares, spent = self._settled("time", V, values, shares)
         if first["status"] not in _SOLVED:
             return self._failed(first, values)
@@ -225,6 +224,17 @@ class ConicMinTime:
         return _as_min_time(profile, message=message, time_optimal=first["T"], smoothing=used,
                             effort_time_optimal=first["effort"])
 
+    def _first_shares(self, V: np.ndarray, values: dict) -> np.ndarray:
+        """Load shares to start the per-wheel friction from: those of the fastest motion
+        without the friction limit (a motion at the friction limit is fast too; the
+        shares at rest led the iteration to a crawl on a flat corner), at rest should
+        that not solve."""
+        zero = np.zeros(self.intervals + 1)
+        free = self._run("free", V, {k: v for k, v in values.items() if k != "friction"})
+        if free["status"] in _SOLVED:
+            return cp.load_shares(V, self.model.columns, values["gamma"], free["u"], free["b"])
+        return cp.load_shares(V, self.model.columns, values["gamma"], zero, zero)
+
     def _settled(self, stage_name: str, V: np.ndarray, values: dict, shares: np.ndarray | None,
                  T_bound: float | None = None, weights: np.ndarray | None = None) -> tuple:
         """A stage; with the per-wheel friction, repeated with the load shares of
@@ -247,7 +257,7 @@ class ConicMinTime:
         """One stage, "fast" settings then "robust" should they not solve:
         ``"time"`` (min T) or ``"effort"`` (min effort at ``T <= T_bound``)."""
         cols = self.model.columns
-        A, b, cones = cp.constraints(V, cols, self.widths, values, T_bound, shares)
+        A, b, cones, groups = cp.constraints(V, cols, self.widths, values, T_bound, shares)
         P, q = cp.objective(V, cols, self.intervals, values["gamma"], weights)
         design = tuple(None if x is None else np.asarray(x).tobytes()
                        for x in (V, values.get("friction"), weights, shares))
@@ -276,6 +286,10 @@ class ConicMinTime:
             if status == "Solved" or status == "CallbackTerminated":
                 break
         out = {"status": status, "iterations": iterations, "time": spent}
+        if "Infeasible" in status:  # the certificate's weight on each limit's rows
+            z = np.abs(np.asarray(sol.z, dtype=float))
+            weight = {name: float(np.sum(z[a:b])) for name, (a, b) in groups.items()}
+            out["binding"] = max(weight, key=weight.get)
         if status not in _SOLVED:
             return out
         return out | self._read(np.asarray(sol.x, dtype=float), V, values)
@@ -299,7 +313,9 @@ class ConicMinTime:
         what = {"PrimalInfeasible": "no motion meets the limits (the cone program is infeasible)",
                 "AlmostPrimalInfeasible": "no motion meets the limits (nearly infeasible)",
                 "CallbackTerminated": "stopped"}
-        message = (f"min-time (conic): {what.get(stage['status'], 'the solver did not converge')} "
+        binding = stage.get("binding")
+        why = f": the certificate points at the {binding.replace('_', ' ')}" if binding else ""
+        message = (f"min-time (conic): {what.get(stage['status'], 'the solver did not converge')}{why} "
                    f"[clarabel: {stage['status']}, {stage['iterations']} iterations]")
         return _as_min_time(failure(self.nlp, stage["status"], message, values, stage["iterations"],
                                     stage["time"], "cold"))
@@ -364,7 +380,8 @@ class ConicMinTime:
         return self._designs[key]
 
     def _pvec(self, V: np.ndarray, values: dict) -> np.ndarray:
-        numbers = values | {"node_model": V}
+        # (a limit left out, as for the shares' first solve, enters no figure read here)
+        numbers = {k: 1.0 for k in self.nlp.parameter_names} | values | {"node_model": V}
         return np.asarray(self.nlp.pack(*[numbers[k] for k in self.nlp.parameter_names]), dtype=float).ravel()
 
     def _nlp_index(self) -> dict[str, np.ndarray]:

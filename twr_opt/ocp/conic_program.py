@@ -61,14 +61,15 @@ def objective(V: np.ndarray, columns: dict, N: int, gamma: float, weights: np.nd
 
 def constraints(V: np.ndarray, columns: dict, widths: np.ndarray, values: dict,
                 T_bound: float | None = None, shares: np.ndarray | None = None):
-    """``(A, b, cones)``: the defects and rest at both ends, the limits of ``values``
-    (``torque_limit``, ``wheel_speed_limit``, ``friction`` with the load ``shares``
-    (2, N+1), ``lift_off``), ``T <= T_bound`` when given, and the time cones."""
+    """``(A, b, cones, groups)``: the defects and rest at both ends, the limits of
+    ``values`` (``torque_limit``, ``wheel_speed_limit``, ``friction`` with the load
+    ``shares`` (2, N+1), ``lift_off``), ``T <= T_bound`` when given, and the time
+    cones; ``groups`` maps each limit's name to its rows ``(start, stop)``."""
     N, w = widths.size, widths
     ix = variables(N)
     iu, ib, is_, it = ix["u"], ix["b"], ix["s"], ix["t"]
     gamma = values["gamma"]
-    rows, cols, vals, rhs, cones = [], [], [], [], []
+    rows, cols, vals, rhs, cones, groups = [], [], [], [], [], {}
     count = [0]
 
     def out(name):
@@ -90,14 +91,17 @@ def constraints(V: np.ndarray, columns: dict, widths: np.ndarray, values: dict,
     cones.append(("zero", N + 4))
     # ---- linear inequalities: torque box, wheel speeds, lift-off, the time bound
     tau, start = values["torque_limit"], count[0]
+    groups["torque_limit"] = (start, start + 4 * (N + 1))
     for name in ("M1", "M2"):
         a, bb, c = out(name)
         for sign in (1.0, -1.0):
             block(N + 1, 1, [(0, iu, sign * a), (0, ib, sign * bb)], (tau - sign * c)[:, None])
     D = np.maximum(np.abs(V[columns["dalpha1"]][0]), np.abs(V[columns["dalpha2"]][0]))[1:-1]
     b_max = (values["wheel_speed_limit"] / np.maximum(D, 1e-9)) ** 2
+    groups["wheel_speed_limit"] = (count[0], count[0] + N - 1)
     block(N - 1, 1, [(0, ib[1:-1], 1.0)], b_max[:, None])
     if "lift_off" in values:  # N_i >= margin
+        groups["lift_off"] = (count[0], count[0] + 3 * (N + 1))
         for name in ("N1", "N2", "N3"):
             a, bb, c = out(name)
             block(N + 1, 1, [(0, iu, -a), (0, ib, -bb)], (c - values["lift_off"])[:, None])
@@ -109,6 +113,7 @@ def constraints(V: np.ndarray, columns: dict, widths: np.ndarray, values: dict,
     # ---- cones: friction, s^2 <= b, time
     if "friction" in values:
         mu = values["friction"]
+        groups["friction"] = (count[0], count[0] + 3 * (N + 1) * (2 if "F_long1" in columns else 1))
         if "F_long1" in columns:
             (ap, bp, cp) = out("lam_perp")
             for i in (1, 2):
@@ -133,7 +138,7 @@ def constraints(V: np.ndarray, columns: dict, widths: np.ndarray, values: dict,
           np.column_stack([0 * w, 2 * np.sqrt(2 * w), 0 * w]))
     cones.append(("soc", 3, N))
     A = _csc(*(np.concatenate(x) for x in (rows, cols, vals)), (count[0], ix["n"]))
-    return A, np.concatenate(rhs), cones
+    return A, np.concatenate(rhs), cones, groups
 
 
 def load_shares(V: np.ndarray, columns: dict, gamma: float, u, b) -> np.ndarray:
