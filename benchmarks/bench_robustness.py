@@ -1,0 +1,205 @@
+"""Robustness of the default solves: instances each solved (and valid) or refused for the right reason.
+
+The defaults a designer gets: min-time by the conic program with its
+smoothing stage and mesh refinement (``ocp.refine.solve_refined``),
+min-torque by the NLP (default scheme) with the same refinement. An instance
+is *solved* when the result succeeds, which for a refined result means the
+limits hold between the nodes within the tolerance (1e-3 relative); an
+instance built to be infeasible must come back unsuccessful, naming the
+limit that binds.
+
+The suite: both layouts; the paper's path (and with amplitude 0.5 m, with
+1 m lead-in and lead-out), d in {l3, l5}; the corridor corner and the S-bend
+routes (examples/routes, at their own grades: gamma = 0); per robot and path:
+
+- min-time (2 N m, 15 rad/s) at gamma = 0, pi/24 and 0.9 of the steepest
+  slope holding allows (the torque at rest, found by bisection);
+- a tight torque limit (1.15 times the holding torque at pi/24), a tight
+  wheel-speed limit (4 rad/s), friction 0.5 and 1.1 times the friction
+  holding needs (at least 0.1), on pi/24;
+- min-torque on pi/24 at T = 1.05, 1.5 and 4 times the least time (with the
+  torque and wheel-speed limits);
+- infeasible: the slope 1.05 times the steepest (torque), friction 0.9 times
+  what holding needs, min-torque at 0.95 times the least time.
+
+Prints the success rate, iterations and times (median, 90 %, max) and every
+miss. Run: ``python benchmarks/bench_robustness.py [--quick]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from twr_opt import Layout, RobotParams
+from twr_opt.ocp import PathDynamics
+from twr_opt.ocp.conic_min_time import ConicMinTime
+from twr_opt.ocp.refine import solve_refined
+from twr_opt.path.geometry import paper_path
+from twr_opt.path.route import Route
+from twr_opt.path.tracking import PathTracking
+
+ROUTES = Path(__file__).resolve().parent.parent / "examples" / "routes"
+TORQUE, WHEEL_SPEED = 2.0, 15.0
+BOX = {"torque_limit": TORQUE, "wheel_speed_limit": WHEEL_SPEED}
+WITH_FRICTION = ("torque_limit", "wheel_speed_limit", "friction")
+TOLERANCE = 1e-3
+
+
+@dataclass(frozen=True)
+class Instance:
+    """One solve of the suite and what it must give (``expect``: "solve" or a
+    word the refusal's message must contain)."""
+
+    name: str
+    robot: str
+    objective: str
+    values: dict = field(default_factory=dict)
+    limits: tuple | None = None
+    expect: str = "solve"
+
+
+def _holding(dyn: PathDynamics, gamma: float) -> tuple[float, float]:
+    """Torque (N m) and friction coefficient holding the robot at rest needs, the worst along the path."""
+    p = np.linspace(0.0, dyn.p_end, 401)
+    out = dyn.evaluate(p, 0 * p, 0 * p, gamma, dyn.tracking.params.vector())
+    torque = float(np.max(np.maximum(np.abs(out["M1"]), np.abs(out["M2"]))))
+    if "mu1" in out:  # per wheel
+        return torque, float(np.max(np.maximum(out["mu1"], out["mu2"])))
+    load = np.maximum(out["N1"] + out["N2"], 1e-12)
+    return torque, float(np.max(np.hypot(out["lam1"], out["lam2"]) / load))
+
+
+def steepest(dyn: PathDynamics, torque: float = TORQUE) -> float:
+    """The steepest slope (rad) at which the torque limit still holds the robot at rest (bisection)."""
+    lo, hi = 0.0, 1.5
+    for _ in range(40):
+        mid = (lo + hi) / 2
+        lo, hi = (mid, hi) if _holding(dyn, mid)[0] <= torque else (lo, mid)
+    return lo
+
+
+def robots(quick: bool = False) -> dict[str, PathDynamics]:
+    """The robots on their paths of the suite, by name."""
+    params = RobotParams.paper()
+    paths = {"paper": paper_path(), "A0=0.5": paper_path(amplitude=0.5),
+             "lead=1": paper_path(lead_in=1.0, lead_out=1.0)}
+    out = {}
+    for layout in Layout:
+        for path_name, path in paths.items():
+            for d_name in ("l5", "l3"):
+                if quick and (path_name != "paper" or d_name != "l5"):
+                    continue
+                out[f"{layout.value} {path_name} d={d_name}"] = PathDynamics(
+                    PathTracking(path, params, layout, getattr(params, d_name)))
+        for route in ("corridor_corner", "s_bend"):
+            if quick and (route != "corridor_corner" or layout is not Layout.DRAGGING):
+                continue
+            out[f"{layout.value} {route}"] = PathDynamics(
+                PathTracking(Route.from_toml(ROUTES / f"{route}.toml"), params, layout, params.l5))
+    return out
+
+
+def instances(dyn: PathDynamics, robot: str, quick: bool = False) -> list[Instance]:
+    """The instances of one robot on its path (a route has grades of its own: gamma = 0 there)."""
+    own_grades = isinstance(dyn.tracking.path, Route)
+    slope = 0.0 if own_grades else math.pi / 24
+    g_max = steepest(dyn)
+    hold_torque, hold_mu = _holding(dyn, slope)
+    least = ConicMinTime(dyn, intervals=200).solve(gamma=slope, **BOX, smoothing=0)
+    assert least.success, least.message
+    T = least.duration
+    out = [
+        Instance("min-time gamma=0", robot, "min-time", {"gamma": 0.0} | BOX),
+        Instance("min-time gamma=pi/24", robot, "min-time", {"gamma": slope} | BOX),
+        Instance(f"min-time gamma=0.9 max ({0.9 * g_max:.3f})", robot, "min-time",
+                 {"gamma": 0.9 * g_max} | BOX),
+        Instance(f"min-time tight torque {1.15 * hold_torque:.3f}", robot, "min-time",
+                 {"gamma": slope, "torque_limit": 1.15 * hold_torque, "wheel_speed_limit": WHEEL_SPEED}),
+        Instance("min-time wheel speed 4", robot, "min-time",
+                 {"gamma": slope, "torque_limit": TORQUE, "wheel_speed_limit": 4.0}),
+        Instance("min-time friction 0.5", robot, "min-time", {"gamma": slope, "friction": 0.5} | BOX,
+                 WITH_FRICTION),
+        Instance(f"min-time friction {max(1.1 * hold_mu, 0.1):.3f} (tight)", robot, "min-time",
+                 {"gamma": slope, "friction": max(1.1 * hold_mu, 0.1)} | BOX, WITH_FRICTION),
+        Instance("min-torque T=1.05 T*", robot, "min-torque", {"gamma": slope, "duration": 1.05 * T} | BOX,
+                 tuple(BOX)),
+        Instance("min-torque T=1.5 T*", robot, "min-torque", {"gamma": slope, "duration": 1.5 * T} | BOX,
+                 tuple(BOX)),
+        Instance("min-torque T=4 T*", robot, "min-torque", {"gamma": slope, "duration": 4 * T} | BOX,
+                 tuple(BOX)),
+        Instance(f"infeasible: slope 1.05 max ({1.05 * g_max:.3f})", robot, "min-time",
+                 {"gamma": 1.05 * g_max} | BOX, expect="torque limit"),
+        Instance(f"infeasible: friction {0.9 * hold_mu:.3f} (0.9 x holding)", robot, "min-time",
+                 {"gamma": slope, "friction": 0.9 * hold_mu} | BOX, WITH_FRICTION, expect="friction"),
+        Instance("infeasible: min-torque T=0.95 T*", robot, "min-torque",
+                 {"gamma": slope, "duration": 0.95 * T} | BOX, tuple(BOX), expect="torque|wheel speed"),
+    ]
+    if own_grades:  # no slopes of ours
+        out = [i for i in out if "max" not in i.name and "gamma=" not in i.name]
+    return [out[k] for k in (1, 5, 8, -3)] if quick else out
+
+
+def run(instance: Instance, dyn: PathDynamics) -> dict:
+    """Solve one instance the default way; whether it met its expectation, and the figures."""
+    clock = time.perf_counter()
+    r = solve_refined(dyn, instance.objective, tolerance=TOLERANCE, limits=instance.limits,
+                      **instance.values)
+    wall = time.perf_counter() - clock
+    if instance.expect == "solve":
+        ok = bool(r.success)
+    else:
+        ok = not r.success and any(word in r.message for word in instance.expect.split("|"))
+    return {"ok": ok, "success": bool(r.success), "status": r.status, "message": r.message,
+            "iterations": r.iterations, "solve_time": r.solve_time, "wall": wall,
+            "rounds": len(r.rounds), "intervals": r.rounds[-1].intervals}
+
+
+def distribution(values, unit: str = "", scale: float = 1.0, fmt: str = ".0f") -> str:
+    v = np.asarray(values, dtype=float) * scale
+    if v.size == 0:
+        return "-"
+    q = np.percentile(v, [50, 90, 100])
+    return f"median {q[0]:{fmt}}{unit}, 90 % {q[1]:{fmt}}{unit}, max {q[2]:{fmt}}{unit}"
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="a few instances only")
+    args = parser.parse_args(argv)
+    clock = time.perf_counter()
+    records = []
+    for robot, dyn in robots(args.quick).items():
+        for inst in instances(dyn, robot, args.quick):
+            rec = run(inst, dyn) | {"instance": inst}
+            records.append(rec)
+            if not rec["ok"]:
+                print(f"   MISSED {robot}: {inst.name}: {rec['status']}: {rec['message']}", flush=True)
+    feasible = [r for r in records if r["instance"].expect == "solve"]
+    infeasible = [r for r in records if r["instance"].expect != "solve"]
+    print(f"robustness: {len(records)} instances ({time.perf_counter() - clock:.0f} s in all, builds "
+          f"included), tolerance {TOLERANCE:g} between the nodes")
+    print(f"   feasible solved: {sum(r['ok'] for r in feasible)} of {len(feasible)} "
+          f"({100 * sum(r['ok'] for r in feasible) / max(len(feasible), 1):.1f} %)")
+    print(f"   infeasible refused naming the limit: {sum(r['ok'] for r in infeasible)} of {len(infeasible)}")
+    for objective in ("min-time", "min-torque"):
+        solved = [r for r in feasible if r["ok"] and r["instance"].objective == objective]
+        if not solved:
+            continue
+        iterations = distribution([r["iterations"] for r in solved])
+        print(f"   {objective} ({len(solved)} solved): iterations {iterations}")
+        print(f"      solver time {distribution([r['solve_time'] for r in solved], ' ms', 1e3)}; "
+              f"wall (builds, refinement) {distribution([r['wall'] for r in solved], ' ms', 1e3)}")
+        print(f"      solves per instance {distribution([r['rounds'] for r in solved])}; "
+              f"final N {distribution([r['intervals'] for r in solved])}")
+    return 0 if all(r["ok"] for r in records) else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
