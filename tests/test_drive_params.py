@@ -36,7 +36,7 @@ def test_reads_the_brief_example(tmp_path):
 @pytest.mark.parametrize("field", [k for k in DRIVE_FIELDS if k not in ("rotor_inertia", "regeneration")])
 def test_non_positive_field_names_field_and_file(tmp_path, field):
     path = _write(tmp_path, {**GOOD, field: 0.0})
-    with pytest.raises(ValueError, match=rf"drive\.toml: drive\.{field} must be > 0"):
+    with pytest.raises(ValueError, match=rf"drive\.toml: drive\.{field} must be positive"):
         DriveParams.from_toml(path)
     with pytest.raises(ValueError, match=field):
         DriveParams(**{**GOOD, field: -1.0})
@@ -62,12 +62,12 @@ def test_unknown_key_and_table(tmp_path):
 
 @pytest.mark.parametrize(("field", "value", "message"), [
     ("efficiency", 1.01, r"efficiency must be in \(0, 1\]"),
-    ("efficiency", 0.0, "efficiency must be > 0"),
+    ("efficiency", 0.0, "efficiency must be positive"),
     ("regeneration", 1.5, r"regeneration must be in \[0, 1\]"),
     ("regeneration", -0.1, "regeneration must be >= 0"),
     ("rotor_inertia", -1e-6, "rotor_inertia must be >= 0"),
-    ("voltage", math.inf, "voltage must be finite"),
-    ("voltage", math.nan, "voltage must be finite"),
+    ("voltage", math.inf, "voltage must be a finite number"),
+    ("voltage", math.nan, "voltage must be a finite number"),
     ("voltage", "12", "voltage must be a number"),
     ("voltage", True, "voltage must be a number"),
     ("name", "", "name must be a non-empty string"),
@@ -86,9 +86,9 @@ def test_boundary_values_accepted():
 def test_bad_toml_and_missing_file(tmp_path):
     path = tmp_path / "bad.toml"
     path.write_text("[drive\n")
-    with pytest.raises(ValueError, match="bad.toml: not valid TOML"):
+    with pytest.raises(ValueError, match="bad.toml: the drive file is not valid TOML"):
         DriveParams.from_toml(path)
-    with pytest.raises(ValueError, match="nothere.toml: cannot read"):
+    with pytest.raises(ValueError, match="drive file not found: .*nothere.toml"):
         DriveParams.from_toml(tmp_path / "nothere.toml")
 
 

@@ -20,13 +20,13 @@ not a default. The model built on these numbers is in ``electrical.py``.
 
 from __future__ import annotations
 
-import math
-import tomllib
 from collections.abc import Iterable
 from dataclasses import dataclass, fields
 from pathlib import Path
 
 import numpy as np
+
+from ..util.checks import check_number, read_toml
 
 __all__ = ["DriveParams", "DRIVE_FIELDS", "load_drives"]
 
@@ -88,17 +88,8 @@ class DriveParams:
         if not isinstance(self.name, str) or not self.name.strip():
             raise ValueError(f"name must be a non-empty string, got {self.name!r}")
         for key in DRIVE_FIELDS:
-            value = getattr(self, key)
-            if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-                raise ValueError(f"{key} must be a number, got {value!r}")
-            value = float(value)
-            if not math.isfinite(value):
-                raise ValueError(f"{key} must be finite, got {value!r}")
-            if key in _NON_NEGATIVE:
-                if value < 0:
-                    raise ValueError(f"{key} must be >= 0, got {value!r}")
-            elif value <= 0:
-                raise ValueError(f"{key} must be > 0, got {value!r}")
+            value = check_number(key, getattr(self, key), positive=key not in _NON_NEGATIVE,
+                                 non_negative=key in _NON_NEGATIVE)
             object.__setattr__(self, key, value)
         if self.efficiency > 1:
             raise ValueError(f"efficiency must be in (0, 1], got {self.efficiency!r}")
@@ -109,15 +100,7 @@ class DriveParams:
     @classmethod
     def from_toml(cls, path: str | Path) -> DriveParams:
         """Read a drive file (module docstring); errors name the field and the file."""
-        path = Path(path)
-        try:
-            with path.open("rb") as f:
-                data = tomllib.load(f)
-        except OSError as err:
-            raise ValueError(f"{path}: cannot read the drive file ({err.strerror})") from err
-        except tomllib.TOMLDecodeError as err:
-            raise ValueError(f"{path}: not valid TOML ({err})") from err
-        return cls.from_mapping(data, source=str(path))
+        return cls.from_mapping(read_toml(path, "drive file"), source=str(path))
 
     @classmethod
     def from_mapping(cls, data: dict, source: str = "drive") -> DriveParams:

@@ -10,11 +10,12 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+
+from ..util.checks import check_number, read_toml
 
 __all__ = ["RobotParams", "PARAM_NAMES", "N0_MODES", "TABLE_G"]
 
@@ -82,18 +83,10 @@ class RobotParams:
             if getattr(self, name) is None:
                 object.__setattr__(self, name, getattr(self, twin))
         for name in PARAM_NAMES:
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
-                raise ValueError(f"parameter {name!r} must be a number, got {value!r}")
-            value = float(value)
+            lower = name in _NON_NEGATIVE
+            value = check_number(f"parameter {name!r}", getattr(self, name), positive=not lower,
+                                 non_negative=lower)
             object.__setattr__(self, name, value)
-            if not math.isfinite(value):
-                raise ValueError(f"parameter {name!r} must be finite, got {value!r}")
-            if name in _NON_NEGATIVE:
-                if value < 0:
-                    raise ValueError(f"parameter {name!r} must be >= 0, got {value!r}")
-            elif value <= 0:
-                raise ValueError(f"parameter {name!r} must be positive, got {value!r}")
         if self.l2 >= self.l:
             raise ValueError(f"parameter 'l2' ({self.l2}) must be smaller than 'l' ({self.l}): "
                              "S must lie between the axle and the caster")
@@ -177,13 +170,7 @@ class RobotParams:
         The optional key ``n0 = "table" | "derived"`` selects how ``N0``
         follows the masses; a key ``N0`` sets it instead (``paper``).
         """
-        path = Path(path)
-        try:
-            data = tomllib.loads(path.read_text())
-        except FileNotFoundError:
-            raise ValueError(f"parameter file not found: {path}") from None
-        except tomllib.TOMLDecodeError as exc:
-            raise ValueError(f"parameter file {path} is not valid TOML: {exc}") from None
+        data = read_toml(path, "parameter file")
         n0 = data.pop("n0", "table")
         return cls.paper(n0=n0, **data)
 

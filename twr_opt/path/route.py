@@ -20,13 +20,13 @@ from __future__ import annotations
 import copy
 import csv
 import math
-import tomllib
 from pathlib import Path as FilePath
 
 import casadi as ca
 import numpy as np
 
 from ..model.params import RobotParams
+from ..util.checks import read_toml
 from .clothoid import Clothoid
 from .geometry import CircularArc, Line, Path, Segment, SineArc
 from .route_file import RouteSpec, SegmentSpec, parse_route
@@ -207,12 +207,7 @@ class Route(Path):
                   margin_deg: float = 10.0) -> Route:
         """Read a route file (its ``[route]`` table); messages start with the file name."""
         path = FilePath(path)
-        try:
-            data = tomllib.loads(path.read_text())
-        except FileNotFoundError:
-            raise ValueError(f"route file not found: {path}") from None
-        except tomllib.TOMLDecodeError as exc:
-            raise ValueError(f"{path}: not valid TOML: {exc}") from None
+        data = read_toml(path, "route file")
         extra = sorted(set(data) - {"route"})
         if "route" not in data or extra:
             raise ValueError(f"{path}: a route file has one table, [route]"

@@ -13,7 +13,7 @@ import math
 import re
 from numbers import Integral, Real
 
-__all__ = ["check_number", "check_integer", "parse_number", "parse_integer", "parse_angle"]
+__all__ = ["read_toml", "check_number", "check_integer", "parse_number", "parse_integer", "parse_angle"]
 
 # [k][*]pi[/n]: "pi/24", "-pi/2", "2*pi/3", ".5 pi".
 _PI = re.compile(r"^\s*([+-]?(?:\d+(?:\.\d*)?|\.\d+)?)\s*\*?\s*pi\s*(?:/\s*(\d+(?:\.\d*)?|\.\d+))?\s*$")
@@ -38,7 +38,9 @@ def check_number(name: str, value, *, positive: bool = False, non_negative: bool
         if required:
             raise ValueError(f"{name} is required")
         return None
-    if isinstance(value, bool) or not isinstance(value, Real) or not math.isfinite(value):
+    if isinstance(value, bool) or not isinstance(value, Real):
+        raise ValueError(f"{name} must be a number, got {value!r}")
+    if not math.isfinite(value):
         raise ValueError(f"{name} must be a finite number, got {value!r}")
     value = float(value)
     if positive and value <= 0:
@@ -91,3 +93,20 @@ def parse_angle(name: str, text: str) -> float:
     if divisor == 0:
         raise ValueError(f"{name} divides by zero: {text!r}")
     return factor * math.pi / divisor
+
+
+def read_toml(path, what: str) -> dict:
+    """The tables of the TOML file ``path``; a missing or unreadable file, or one that is not
+    TOML, is a ``ValueError`` naming ``what`` (``"route file"``) and the file."""
+    import tomllib
+    from pathlib import Path
+
+    path = Path(path)
+    try:
+        return tomllib.loads(path.read_text())
+    except FileNotFoundError:
+        raise ValueError(f"{what} not found: {path}") from None
+    except OSError as exc:
+        raise ValueError(f"{path}: cannot read the {what} ({exc.strerror})") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ValueError(f"{path}: the {what} is not valid TOML: {exc}") from None
