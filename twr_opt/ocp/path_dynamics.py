@@ -29,7 +29,7 @@ import numpy as np
 
 from ..model.loads import parse_load_model
 from ..model.params import PARAM_NAMES
-from ..model.robot import MappedEvaluator, model_functions
+from ..model.robot import MappedEvaluator, bind_params, model_functions
 from ..path.tracking import PathTracking
 from .conditions import RouteConditions
 
@@ -125,11 +125,7 @@ class PathDynamics:
         """``function`` with the robot parameters fixed to numbers:
         ``(p, dp, ddp, beta, psi, gamma) -> ...``; constants fold, common
         subexpressions merge (about a third of the operations)."""
-        f = self.function
-        inputs = [ca.SX.sym(f.name_in(i)) for i in range(6)]
-        outputs = f(*inputs, ca.DM(np.asarray(params, dtype=float)))
-        return ca.Function("along_path_bound", inputs, list(outputs), f.name_in()[:6], f.name_out(),
-                           {"cse": True})
+        return bind_params(self.function, np.asarray(params, dtype=float))
 
     @cached_property
     def heading_rate(self) -> ca.Function:
