@@ -17,11 +17,21 @@
    radau-3; its set-up, three inverse-dynamics calls per grid point from
    Python, reported apart).
 
+4. *Min-time solvers beside TOPP-RA*, in one run (paper's slope, each
+   layout, N = 200 and 400): TOPP-RA's solve on N + 1 points, the conic
+   min-time (``ocp/conic_min_time.py``: its least-time stage alone, and with
+   the smoothing stage, the default), IPOPT trapezoidal and radau-3 (cold),
+   each as a ratio to TOPP-RA's solve. Targets for the conic default: 3x at
+   N = 200, 4x at N = 400.
+5. *Ratios*: min-torque warm re-solve / cold solve (target <= 0.4); the
+   whole ``solve()`` call / the solver's call (target <= 1.2), for the NLP
+   min-torque, the NLP min-time and the conic min-time.
+
 The machine's other load makes single timings noisy: every time printed is
 a median over ``--repeats`` runs (builds: over ``--build-repeats``).
 
 Run: ``python benchmarks/bench_ocp.py [--repeats N] [--intervals N] [--scheme NAME]
-[--skip-robustness] [--skip-toppra]``.
+[--skip-robustness] [--skip-toppra] [--skip-solvers] [--only-solvers]``.
 """
 
 from __future__ import annotations
@@ -167,6 +177,74 @@ def min_time_vs_toppra(params: RobotParams, intervals: int, repeats: int, scheme
           f"T fine topp: TOPP-RA on {8 * grid} points")
 
 
+def _timed(call, repeats: int) -> tuple[list, list]:
+    """``repeats`` results of ``call()`` and the wall time of each (s)."""
+    results, walls = [], []
+    for _ in range(repeats):
+        clock = time.perf_counter()
+        results.append(call())
+        walls.append(time.perf_counter() - clock)
+    return results, walls
+
+
+def min_time_solvers(params: RobotParams, repeats: int) -> None:
+    from twr_opt.ocp.conic_min_time import ConicMinTime
+    from twr_opt.ocp.topp_reference import topp_min_time
+
+    print(f"4. min-time solvers beside TOPP-RA in the same run, gamma = pi/24 ({TORQUE:g} N m, "
+          f"{WHEEL_SPEED:g} rad/s; medians of {repeats}; solve times, ratio to TOPP-RA's solve)")
+    print(f"   {'layout':<11} {'N':>4} {'topp[ms]':>8} {'conic T*[ms]':>12} {'ratio':>6} "
+          f"{'conic[ms]':>9} {'ratio':>6} {'ipopt trap[ms]':>14} {'ratio':>6} {'radau-3[ms]':>11} "
+          f"{'ratio':>6} {'T* conic/ipopt - 1':>18}")
+    limits = {"gamma": GAMMA, "torque_limit": TORQUE, "wheel_speed_limit": WHEEL_SPEED}
+    for layout in Layout:
+        dyn = PathDynamics(PathTracking(paper_path(), params, layout))
+        for N in (200, 400):
+            conic = ConicMinTime(dyn, intervals=N)
+            trap = VelocityProfileProblem(dyn, "min-time", scheme="trapezoidal", intervals=N)
+            radau = VelocityProfileProblem(dyn, "min-time", scheme="radau-3", intervals=N)
+            topp = [topp_min_time(dyn, GAMMA, TORQUE, WHEEL_SPEED, gridpoints=N + 1) for _ in range(repeats)]
+            raw = [conic.solve(**limits, smoothing=0) for _ in range(repeats)]
+            smooth = [conic.solve(**limits) for _ in range(repeats)]
+            ipopt = [trap.solve(**limits) for _ in range(repeats)]
+            rad = [radau.solve(**limits) for _ in range(max(1, repeats // 2))]
+            assert all(r.success for r in raw + smooth + ipopt + rad)
+            ms = {k: median(r.solve_time for r in v) * 1e3 for k, v in
+                  (("topp", topp), ("raw", raw), ("smooth", smooth), ("ipopt", ipopt), ("radau", rad))}
+            print(f"   {layout.value:<11} {N:>4} {ms['topp']:>8.1f} {ms['raw']:>12.1f} "
+                  f"{ms['raw'] / ms['topp']:>6.2f} {ms['smooth']:>9.1f} {ms['smooth'] / ms['topp']:>6.2f} "
+                  f"{ms['ipopt']:>14.1f} "
+                  f"{ms['ipopt'] / ms['topp']:>6.2f} {ms['radau']:>11.0f} {ms['radau'] / ms['topp']:>6.1f} "
+                  f"{raw[0].duration / ipopt[0].duration - 1:>18.1e}")
+    print("   conic T*: the least-time stage alone; conic: with the smoothing stage (the default, "
+          "T <= 1.001 T*); targets for the default: ratio <= 3 at N = 200, <= 4 at N = 400")
+
+
+def ratios(params: RobotParams, intervals: int, repeats: int) -> None:
+    from twr_opt.ocp.conic_min_time import ConicMinTime
+
+    print(f"5. ratios, N = {intervals}, dragging, gamma = pi/24 (medians of {repeats})")
+    dyn = PathDynamics(PathTracking(paper_path(), params, Layout.DRAGGING))
+    problem = VelocityProfileProblem(dyn, "min-torque", intervals=intervals)
+    cold, cold_walls = _timed(lambda: problem.solve(gamma=GAMMA, duration=T), repeats)
+    flip = iter(range(10 * repeats))
+    warm, warm_walls = _timed(lambda: problem.solve(gamma=GAMMA + (0.01 if next(flip) % 2 == 0 else 0.0),
+                                                    duration=T, warm=True), repeats)
+    cold_ms, warm_ms = (median(r.solve_time for r in v) * 1e3 for v in (cold, warm))
+    print(f"   min-torque warm re-solve / cold: {warm_ms:.1f} / {cold_ms:.1f} ms = {warm_ms / cold_ms:.2f} "
+          "(target <= 0.4)")
+    limits = {"gamma": GAMMA, "torque_limit": TORQUE, "wheel_speed_limit": WHEEL_SPEED}
+    nlp_time = VelocityProfileProblem(dyn, "min-time", intervals=intervals)
+    conic = ConicMinTime(dyn, intervals=intervals)
+    cases = (("NLP min-torque, cold", cold, cold_walls), ("NLP min-torque, warm", warm, warm_walls),
+             ("NLP min-time, cold", *_timed(lambda: nlp_time.solve(**limits), repeats)),
+             ("conic min-time", *_timed(lambda: conic.solve(**limits), repeats)))
+    for name, results, walls in cases:
+        solver, wall = median(r.solve_time for r in results) * 1e3, median(walls) * 1e3
+        print(f"   {name:<22} solve() {wall:>7.1f} ms, solver {solver:>7.1f} ms: ratio {wall / solver:.2f} "
+              "(target <= 1.2)")
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=7, help="repeats of each timed solve (median)")
@@ -175,13 +253,22 @@ def main() -> int:
     parser.add_argument("--scheme", default=DEFAULT_SCHEME, help="scheme of parts 2 and 3")
     parser.add_argument("--skip-robustness", action="store_true")
     parser.add_argument("--skip-toppra", action="store_true")
+    parser.add_argument("--skip-solvers", action="store_true", help="leave out parts 4 and 5")
+    parser.add_argument("--only-solvers", action="store_true", help="parts 4 and 5 only")
     args = parser.parse_args()
     params = RobotParams.paper()
+    if args.only_solvers:
+        min_time_solvers(params, args.repeats)
+        ratios(params, args.intervals, args.repeats)
+        return 0
     min_torque(params, args.intervals, args.repeats, args.build_repeats)
     if not args.skip_robustness:
         robustness(params, args.intervals, args.scheme)
     if not args.skip_toppra:
         min_time_vs_toppra(params, args.intervals, args.repeats, args.scheme)
+    if not args.skip_solvers:
+        min_time_solvers(params, args.repeats)
+        ratios(params, args.intervals, args.repeats)
     return 0
 
 

@@ -1,7 +1,8 @@
 """Robustness of the default solves: instances each solved (and valid) or refused for the right reason.
 
 The defaults a designer gets: min-time by the conic program with its
-smoothing stage and mesh refinement (``ocp.refine.solve_refined``),
+smoothing stage and mesh refinement (``ocp.refine.solve_refined``; on a
+route with conditions of its own, speed limits or grades, the NLP),
 min-torque by the NLP (default scheme) with the same refinement. An instance
 is *solved* when the result succeeds, which for a refined result means the
 limits hold between the nodes within the tolerance (1e-3 relative); an
@@ -39,7 +40,6 @@ import numpy as np
 
 from twr_opt import Layout, RobotParams
 from twr_opt.ocp import PathDynamics
-from twr_opt.ocp.conic_min_time import ConicMinTime
 from twr_opt.ocp.refine import solve_refined
 from twr_opt.path.geometry import paper_path
 from twr_opt.path.route import Route
@@ -99,7 +99,7 @@ def robots(quick: bool = False) -> dict[str, PathDynamics]:
                 out[f"{layout.value} {path_name} d={d_name}"] = PathDynamics(
                     PathTracking(path, params, layout, getattr(params, d_name)))
         for route in ("corridor_corner", "s_bend"):
-            if quick and (route != "corridor_corner" or layout is not Layout.DRAGGING):
+            if quick and (route != "s_bend" or layout is not Layout.DRAGGING):
                 continue
             out[f"{layout.value} {route}"] = PathDynamics(
                 PathTracking(Route.from_toml(ROUTES / f"{route}.toml"), params, layout, params.l5))
@@ -112,7 +112,7 @@ def instances(dyn: PathDynamics, robot: str, quick: bool = False) -> list[Instan
     slope = 0.0 if own_grades else math.pi / 24
     g_max = steepest(dyn)
     hold_torque, hold_mu = _holding(dyn, slope)
-    least = ConicMinTime(dyn, intervals=200).solve(gamma=slope, **BOX, smoothing=0)
+    least = solve_refined(dyn, "min-time", gamma=slope, **BOX)  # the default way (conic or NLP)
     assert least.success, least.message
     T = least.duration
     out = [

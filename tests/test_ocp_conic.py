@@ -177,3 +177,19 @@ def test_invalid_values(kwargs):
 def test_unsupported_limits_are_refused(limits):
     with pytest.raises(ValueError):
         ConicMinTime(dynamics("dragging"), intervals=20, limits=limits)
+
+
+def test_route_conditions_are_refused_until_modelled():
+    """A route with per-segment speed limits or grades is the NLP's (ocp/conditions.py); the
+    refinement then picks the NLP by itself, and a route without conditions stays conic."""
+    from pathlib import Path
+
+    from twr_opt.path.route import Route
+
+    routes = Path(__file__).resolve().parent.parent / "examples" / "routes"
+    corner = PathDynamics(PathTracking(Route.from_toml(routes / "corridor_corner.toml"), PARAMS, "dragging"))
+    with pytest.raises(ValueError, match="speed limits"):
+        ConicMinTime(corner, intervals=40)
+    bend = PathDynamics(PathTracking(Route.from_toml(routes / "s_bend.toml"), PARAMS, "dragging"))
+    r = ConicMinTime(bend, intervals=60).solve(gamma=0.0, **LIMITS)
+    assert r.success, r.message

@@ -1,6 +1,6 @@
 """A fast subset of benchmarks/bench_robustness.py: each instance solved, or refused naming the limit.
 
-The quick suite (paper path and the corridor corner, both layouts, d = l5)
+The quick suite (paper path, both layouts, d = l5, and the S-bend route)
 runs min-time on the slope, friction 0.5 on it (where the IPOPT trapezoidal
 NLP stopped at its iteration limit), min-torque near the least time and an
 infeasible instance per robot: every feasible one must solve, with the limits

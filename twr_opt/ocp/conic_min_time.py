@@ -57,7 +57,7 @@ from .result import OptimalProfile
 from .spec import objective_spec, problem_limits, solve_values
 from .transcription import Transcription, model_outputs
 
-__all__ = ["ConicMinTime", "MinTimeProfile", "DEFAULT_SMOOTHING", "CLARABEL_INSTALL_HINT"]
+__all__ = ["ConicMinTime", "MinTimeProfile", "DEFAULT_SMOOTHING", "CLARABEL_INSTALL_HINT", "route_conditions"]
 
 CLARABEL_INSTALL_HINT = "the conic min-time solver needs the clarabel package: pip install clarabel"
 # Slack in T of the smoothing stage: 1e-3 of T (5 ms in 5.3 s) smooths the paper's
@@ -141,6 +141,10 @@ class ConicMinTime:
             raise ValueError(f"the conic min-time takes the limits {', '.join(_CONIC_LIMITS)} (torque and "
                              f"wheel speed required), not {', '.join(unsupported) or 'these'}: "
                              "use VelocityProfileProblem")
+        asks = route_conditions(dynamics.tracking.path)
+        if asks:
+            raise ValueError(f"the conic min-time models no route conditions yet (this route sets "
+                             f"{', '.join(asks)}): use VelocityProfileProblem")
         if nodes is not None:
             nodes = check_nodes(nodes, dynamics.tracking.path.breakpoints)
             intervals = nodes.size - 1
@@ -392,6 +396,17 @@ class ConicMinTime:
         out = f(np.arange(opti.nx, dtype=float))
         return {k: np.asarray(v, dtype=float).ravel().astype(int)
                 for k, v in zip(("p", "dp", "u", "h"), out, strict=True)}
+
+
+def route_conditions(path) -> list[str]:
+    """What a route asks of the motion beyond the robot's limits (per-segment grades,
+    speed limits, frictions; moving ends), by name; empty for a plain path."""
+    asks = [name for attr, name in (("gammas", "grades"), ("speed_limits", "speed limits"),
+                                    ("frictions", "frictions"))
+            if any(v is not None for v in (getattr(path, attr, None) or ()))]
+    if getattr(path, "start_speed", 0.0) or getattr(path, "end_speed", 0.0):
+        asks.append("moving ends")
+    return asks
 
 
 def _as_min_time(profile: OptimalProfile, **extra) -> MinTimeProfile:

@@ -158,8 +158,8 @@ def solve_refined(dynamics: PathDynamics, objective: str, tolerance: float = DEF
     limits : iterable of str, optional
         As ``VelocityProfileProblem``.
     solver : {"conic", "ipopt"}, optional
-        For min-time, the cone program (``conic_min_time``, the default) or the
-        NLP; other objectives are the NLP's.
+        For min-time, the cone program (``conic_min_time``, the default where
+        the path sets no route conditions) or the NLP; other objectives are the NLP's.
     **solve_values
         ``gamma``, ``duration``, the limit values... as the problem's ``solve``
         takes them (``smoothing`` for the conic min-time).
@@ -173,7 +173,12 @@ def solve_refined(dynamics: PathDynamics, objective: str, tolerance: float = DEF
         raise ValueError(f"tolerance must be at most 0.5 (relative), got {tolerance:g}")
     max_rounds = check_integer("max_rounds", max_rounds, minimum=0, maximum=50)
     max_intervals = check_integer("max_intervals", max_intervals, minimum=2, maximum=MAX_INTERVALS)
-    solver = solver or ("conic" if objective == "min-time" and scheme in (None, "trapezoidal") else "ipopt")
+    if solver is None:
+        from .conic_min_time import route_conditions
+
+        conic = objective == "min-time" and scheme in (None, "trapezoidal") \
+            and not route_conditions(dynamics.tracking.path)
+        solver = "conic" if conic else "ipopt"
     if solver not in ("conic", "ipopt"):
         raise ValueError(f"solver must be 'conic' or 'ipopt', got {solver!r}")
     if solver == "conic" and (objective != "min-time" or scheme not in (None, "trapezoidal")):
