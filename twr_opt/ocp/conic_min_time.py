@@ -57,7 +57,7 @@ from .result import OptimalProfile
 from .spec import objective_spec, problem_limits, solve_values
 from .transcription import Transcription, model_outputs
 
-__all__ = ["ConicMinTime", "MinTimeProfile", "DEFAULT_SMOOTHING", "CLARABEL_INSTALL_HINT", "route_conditions"]
+__all__ = ["ConicMinTime", "MinTimeProfile", "DEFAULT_SMOOTHING", "CLARABEL_INSTALL_HINT"]
 
 CLARABEL_INSTALL_HINT = "the conic min-time solver needs the clarabel package: pip install clarabel"
 # Slack in T of the smoothing stage: 1e-3 of T (5 ms in 5.3 s) smooths the paper's
@@ -141,7 +141,7 @@ class ConicMinTime:
             raise ValueError(f"the conic min-time takes the limits {', '.join(_CONIC_LIMITS)} (torque and "
                              f"wheel speed required), not {', '.join(unsupported) or 'these'}: "
                              "use VelocityProfileProblem")
-        asks = route_conditions(dynamics.tracking.path)
+        asks = cp.route_conditions(dynamics.tracking.path)
         if asks:
             raise ValueError(f"the conic min-time models no route conditions yet (this route sets "
                              f"{', '.join(asks)}): use VelocityProfileProblem")
@@ -164,6 +164,7 @@ class ConicMinTime:
         self._designs: dict[bytes, np.ndarray] = {}
         self._solvers: dict[tuple, list] = {}
         self._stop = _Stop()
+        self._rest = None
         self.build_time = time.perf_counter() - t0
 
     # ------------------------------------------------------------------ solve
@@ -344,35 +345,18 @@ class ConicMinTime:
         """Refuse what no motion can meet: holding the robot at rest somewhere on
         the path (every motion starts and ends at rest, and a slow one passes
         close to it) beyond the torque limit or the friction."""
-        p = np.unique(np.r_[np.linspace(0.0, self.dynamics.p_end, _HOLD_SAMPLES), self.p_nodes])
-        out = self.dynamics.evaluate(p, 0 * p, 0 * p, values["gamma"], values["params"])
-        need = np.maximum(np.abs(out["M1"]), np.abs(out["M2"]))
-        k = int(np.argmax(need))
-        if need[k] > values["torque_limit"]:
-            msg = (f"torque limit {values['torque_limit']:g} N m is below the {need[k]:.4g} N m needed "
-                   f"to hold the robot at rest at p = {p[k]:.4g} (gravity and rolling resistance)")
-            return _as_min_time(failure(self.nlp, "infeasible_torque_limit", msg, values, 0, 0.0, "cold"))
-        if "friction" in values:
-            mu = values["friction"]
-            if "mu1" in out:  # per wheel, as the NLP has it
-                grip = np.maximum(out["mu1"], out["mu2"])
-            else:
-                load = out["N1"] + out["N2"]
-                grip = np.where(load > 0, np.hypot(out["lam1"], out["lam2"]) / np.where(load > 0, load, 1),
-                                np.inf)
-            k = int(np.argmax(grip))
-            if grip[k] > mu:
-                msg = (f"friction {mu:g} is below the {grip[k]:.4g} needed to hold the robot at rest at "
-                       f"p = {p[k]:.4g} (the wheels slide)")
-                return _as_min_time(failure(self.nlp, "infeasible_friction", msg, values, 0, 0.0, "cold"))
-        if "lift_off" in values:
-            loads = np.vstack([out[n] for n in ("N1", "N2", "N3")])
-            k = int(np.argmin(np.min(loads, axis=0)))
-            if np.min(loads[:, k]) < values["lift_off"]:
-                msg = (f"lift-off margin {values['lift_off']:g} N is above the {np.min(loads[:, k]):.4g} N "
-                       f"a wheel carries at rest at p = {p[k]:.4g}")
-                return _as_min_time(failure(self.nlp, "infeasible_lift_off", msg, values, 0, 0.0, "cold"))
-        return None
+        refusal = cp.holding_refusal(*self._at_rest(values["gamma"], values["params"]), values)
+        if refusal is None:
+            return None
+        return _as_min_time(failure(self.nlp, *refusal, values, 0, 0.0, "cold"))
+
+    def _at_rest(self, gamma: float, params: np.ndarray) -> tuple[np.ndarray, dict]:
+        """The loads at rest along the path (the nodes among the samples), for the last slope and design."""
+        key = (gamma, np.asarray(params, dtype=float).tobytes())
+        if self._rest is None or self._rest[0] != key:
+            p = np.unique(np.r_[np.linspace(0.0, self.dynamics.p_end, _HOLD_SAMPLES), self.p_nodes])
+            self._rest = (key, p, self.dynamics.evaluate(p, 0 * p, 0 * p, gamma, params))
+        return self._rest[1], self._rest[2]
 
     # ------------------------------------------------------------------ numbers
     def _node_values(self, params: np.ndarray) -> np.ndarray:
@@ -396,17 +380,6 @@ class ConicMinTime:
         out = f(np.arange(opti.nx, dtype=float))
         return {k: np.asarray(v, dtype=float).ravel().astype(int)
                 for k, v in zip(("p", "dp", "u", "h"), out, strict=True)}
-
-
-def route_conditions(path) -> list[str]:
-    """What a route asks of the motion beyond the robot's limits (per-segment grades,
-    speed limits, frictions; moving ends), by name; empty for a plain path."""
-    asks = [name for attr, name in (("gammas", "grades"), ("speed_limits", "speed limits"),
-                                    ("frictions", "frictions"))
-            if any(v is not None for v in (getattr(path, attr, None) or ()))]
-    if getattr(path, "start_speed", 0.0) or getattr(path, "end_speed", 0.0):
-        asks.append("moving ends")
-    return asks
 
 
 def _as_min_time(profile: OptimalProfile, **extra) -> MinTimeProfile:

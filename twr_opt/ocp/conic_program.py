@@ -25,7 +25,8 @@ from __future__ import annotations
 import numpy as np
 from scipy import sparse
 
-__all__ = ["constraints", "objective", "node_output", "load_shares", "cone_list", "variables"]
+__all__ = ["constraints", "objective", "node_output", "load_shares", "cone_list", "variables",
+           "holding_refusal", "route_conditions"]
 
 
 def variables(N: int) -> dict[str, np.ndarray]:
@@ -159,6 +160,49 @@ def cone_list(spec, clarabel) -> list:
         else:
             made += [clarabel.SecondOrderConeT(item[1]) for _ in range(item[2])]
     return made
+
+
+def route_conditions(path) -> list[str]:
+    """What a route asks of the motion beyond the robot's limits (per-segment grades,
+    speed limits, frictions; moving ends), by name; empty for a plain path."""
+    asks = [name for attr, name in (("gammas", "grades"), ("speed_limits", "speed limits"),
+                                    ("frictions", "frictions"))
+            if any(v is not None for v in (getattr(path, attr, None) or ()))]
+    if getattr(path, "start_speed", 0.0) or getattr(path, "end_speed", 0.0):
+        asks.append("moving ends")
+    return asks
+
+
+def holding_refusal(p: np.ndarray, out: dict, values: dict) -> tuple[str, str] | None:
+    """``(status, message)`` when holding the robot at rest somewhere on the path
+    (every motion starts and ends at rest, a slow one passes close to it) breaks a
+    limit of ``values``: the torque, the friction, the lift-off margin; else None.
+    ``out``: the loads at rest at the samples ``p`` (``PathDynamics.evaluate``)."""
+    need = np.maximum(np.abs(out["M1"]), np.abs(out["M2"]))
+    k = int(np.argmax(need))
+    if need[k] > values["torque_limit"]:
+        return "infeasible_torque_limit", (f"torque limit {values['torque_limit']:g} N m is below the "
+                                           f"{need[k]:.4g} N m needed to hold the robot at rest at "
+                                           f"p = {p[k]:.4g} (gravity and rolling resistance)")
+    if "friction" in values:
+        if "mu1" in out:  # per wheel, as the NLP has it
+            grip = np.maximum(out["mu1"], out["mu2"])
+        else:
+            load = out["N1"] + out["N2"]
+            grip = np.where(load > 0, np.hypot(out["lam1"], out["lam2"]) / np.where(load > 0, load, 1),
+                            np.inf)
+        k = int(np.argmax(grip))
+        if grip[k] > values["friction"]:
+            return "infeasible_friction", (f"friction {values['friction']:g} is below the {grip[k]:.4g} "
+                                           f"needed to hold the robot at rest at p = {p[k]:.4g} "
+                                           "(the wheels slide)")
+    if "lift_off" in values:
+        low = np.min(np.vstack([out[n] for n in ("N1", "N2", "N3")]), axis=0)
+        k = int(np.argmin(low))
+        if low[k] < values["lift_off"]:
+            return "infeasible_lift_off", (f"lift-off margin {values['lift_off']:g} N is above the "
+                                           f"{low[k]:.4g} N a wheel carries at rest at p = {p[k]:.4g}")
+    return None
 
 
 def _csc(rows, cols, vals, shape) -> sparse.csc_matrix:

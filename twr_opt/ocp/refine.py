@@ -174,7 +174,7 @@ def solve_refined(dynamics: PathDynamics, objective: str, tolerance: float = DEF
     max_rounds = check_integer("max_rounds", max_rounds, minimum=0, maximum=50)
     max_intervals = check_integer("max_intervals", max_intervals, minimum=2, maximum=MAX_INTERVALS)
     if solver is None:
-        from .conic_min_time import route_conditions
+        from .conic_program import route_conditions
 
         conic = objective == "min-time" and scheme in (None, "trapezoidal") \
             and not route_conditions(dynamics.tracking.path)
