@@ -17,13 +17,14 @@ import argparse
 import math
 import sys
 import time
+from dataclasses import replace
 
 import numpy as np
 
 from twr_opt import Layout, RobotParams
 from twr_opt.model.robot import Robot
 from twr_opt.output.paper_files import write_results
-from twr_opt.paper.case import CaseResult, PaperResults, PaperSettings, check_propelling_claim
+from twr_opt.paper.case import CaseResult, PaperResults, PaperSettings, case_verdict, check_propelling_claim
 from twr_opt.paper.claims import crest_changes, straight_line_rates
 from twr_opt.paper.round_trip import RoundTrip
 from twr_opt.path.inverse_kinematics import inverse_kinematics
@@ -46,7 +47,9 @@ def main(argv: list[str] | None = None) -> int:
     # ------------------------------------------------------------------ model
     # Per layout: the robot (energy, constraints, AD-derived equations of motion)
     # and the tracking geometry, H = A + d e(beta) on the path P(p).
-    robots = {layout: Robot(params, layout) for layout in Layout}
+    # The paper's wheel loads, eqs. (18)/(24), as it prints them (twr-opt paper --wheel-loads dynamic
+    # takes them from the dynamics).
+    robots = {layout: Robot(params, layout, wheel_loads="paper") for layout in Layout}
     trackings = {layout: PathTracking(path, params, layout, settings.track_offset) for layout in Layout}
 
     # ------------------------------------------------------------------ variables
@@ -88,8 +91,9 @@ def main(argv: list[str] | None = None) -> int:
                                                        trajectory.v_A / params.r, trajectory.dv_A / params.r,
                                                        gamma)
             check = None if checker is None else checker.run(gamma, trajectory.p)
-            cases.append(CaseResult(layout, gamma, trajectory, dynamics, profile, path,
-                                    trackings[layout].d, check))
+            case = CaseResult(layout, gamma, trajectory, dynamics, profile, path, trackings[layout].d, check)
+            # The verdict: no wheel or caster lifts off, each wheel's friction within 1.0, the round trip.
+            cases.append(replace(case, verdict=case_verdict(case)))
 
     # ------------------------------------------------------------------ post-processing
     print(f"{'layout':<11} {'gamma[deg]':>10} {'T[s]':>7} {'|M1|max':>8} {'|M2|max':>8} {'|lam1|max':>9} "
@@ -107,12 +111,15 @@ def main(argv: list[str] | None = None) -> int:
         ratio = np.mean([x.concentration for x in crest_changes(c)])
         print(f"{c.layout.value}: the rates change {ratio:.2f} times faster near the crests than on average")
     print(check_propelling_claim(cases).line())
+    invalid = [f"{c.layout.value}, gamma = {c.gamma:.4g}: {'; '.join(c.verdict.reasons)}" for c in cases
+               if not c.valid]
+    print("every case valid" if not invalid else "INVALID: " + " | ".join(invalid))
     if args.out:
         results = PaperResults(params, settings, path, cases[0].track_offset, tuple(cases))
         written = write_results(results, args.out)
         print(f"wrote {len(written)} files to {args.out}/", file=sys.stderr)
     print(f"done in {time.perf_counter() - clock:.2f} s", file=sys.stderr)
-    return 0
+    return 1 if invalid else 0
 
 
 if __name__ == "__main__":

@@ -21,6 +21,7 @@ def test_fast_run_prints_every_case(tmp_path):
     assert sum(line.startswith(("dragging ", "propelling ")) for line in lines) == 4
     assert "lead-in: max |dbeta| = 0 rad/s, max |dpsi| = 0 rad/s (zero)" in proc.stdout
     assert "lead-out" in proc.stdout and "paper's claim" in proc.stdout
+    assert "every case valid" in proc.stdout
     assert list(tmp_path.iterdir()) == []  # writes nothing unless asked
 
 
@@ -30,7 +31,8 @@ def test_run_writes_the_paper_outputs(tmp_path):
     summary = json.loads((tmp_path / "out" / "summary.json").read_text())
     assert [(c["layout"], c["samples"]) for c in summary["cases"]] == [
         ("dragging", 501), ("dragging", 501), ("propelling", 501), ("propelling", 501)]
-    assert "wrote 14 files" in proc.stderr
+    assert "wrote 18 files" in proc.stderr
+    assert summary["wheel_loads"] == "paper" and summary["valid"] is True
 
 
 def test_script_reads_like_the_mathematics():

@@ -11,11 +11,13 @@ from functools import partial
 from pathlib import Path
 
 from .. import __version__
-from ..paper.case import CSV_COLUMNS, CaseResult, PaperResults
+from ..model.validity import FRICTION_CEILING
+from ..paper.case import COLUMN_UNITS, CSV_COLUMNS, LOAD_MODEL_TEXT, ROUND_TRIP_TOL, CaseResult, PaperResults
+from ..path.route import Route
 from ..plots.paper import case_name, figure_set, save_figure
 from ..util.progress import Progress, quiet
 from .atomic import check_out_dir, write_files
-from .records import finite, params_record, write_columns, write_json
+from .records import finite, params_record, route_record, write_columns, write_json
 
 __all__ = ["case_csv_name", "summary_dict", "write_case_csv", "write_results"]
 
@@ -30,15 +32,25 @@ def write_case_csv(case: CaseResult, path: str | Path) -> None:
     write_columns(case.columns(), CSV_COLUMNS, path)
 
 
-def summary_dict(results: PaperResults, figures: list[str] | None = None) -> dict:
-    """The JSON record of a run: parameters, path, settings, cases, the claim."""
+def summary_dict(results: PaperResults, figures: list[str] | None = None,
+                 friction: float | None = None) -> dict:
+    """The JSON record of a run: parameters, load model, column units, path, settings,
+    cases with their verdicts, the claim."""
     params, path = results.params, results.path
     cases = []
     for c in results.cases:
+        dy = c.dynamics
         entry = {"layout": c.layout.value, "gamma": c.gamma, "csv": case_csv_name(c),
+                 "wheel_loads": c.wheel_loads, "valid": c.valid, "reasons": c.verdict.reasons,
+                 "findings": [f.as_dict() for f in c.verdict.findings], "checks": list(c.verdict.checks),
                  "samples": int(c.trajectory.t.size), "duration": c.duration,
                  "round_trip_error_m": finite(c.round_trip_error), "end_error_m": c.end_error,
-                 "peaks": c.peaks, "rms": c.rms, "energy_J": c.energy}
+                 "peaks": c.peaks, "rms": c.rms, "energy_J": c.energy,
+                 "friction_needed": {k: float(max(getattr(dy, k).max(), 0.0)) for k in ("mu1", "mu2")},
+                 "least_load_N": {k: float(getattr(dy, k).min()) for k in ("N1", "N2", "N3")}}
+        if c.gammas is not None:
+            entry["gamma_per_sample"] = {"min": float(c.gammas.min()), "max": float(c.gammas.max()),
+                                         "note": "a route segment's own gamma applies to its samples"}
         if c.round_trip is not None:
             rt = c.round_trip
             entry["round_trip"] = {"max_heading_error_rad": rt.max_heading_error,
@@ -47,10 +59,18 @@ def summary_dict(results: PaperResults, figures: list[str] | None = None) -> dic
         cases.append(entry)
     claim = results.claim()
     settings = results.settings.describe() | {"track_offset": results.track_offset}
-    return {
+    wheel_loads = results.settings.wheel_loads
+    record = {
         "tool": "twr-opt paper", "version": __version__,
         **params_record(params),
         "n0_derived": params.n0_derived,
+        "wheel_loads": wheel_loads, "wheel_loads_text": LOAD_MODEL_TEXT[wheel_loads],
+        "valid": all(c.valid for c in results.cases),
+        "verdict_limits": {"friction": friction if friction is not None else
+                           "a route segment's own, else the ceiling",
+                           "friction_ceiling": FRICTION_CEILING, "lift_off_N": 0.0,
+                           "round_trip_tol_m": ROUND_TRIP_TOL},
+        "columns": {k: COLUMN_UNITS[k] for k in CSV_COLUMNS},
         "settings": settings,
         "path": {"spec": path.spec, "p_end": path.p_end, "length_m": path.arc_length(),
                  "start": path.start.tolist(), "end": path.end.tolist(),
@@ -68,11 +88,16 @@ def summary_dict(results: PaperResults, figures: list[str] | None = None) -> dic
                   "line": claim.line()},
         "figures": figures or [],
     }
+    if isinstance(path, Route):
+        record["route"] = route_record(path)
+    return record
 
 
 def write_results(results: PaperResults, out_dir: str | Path, figures: bool = True,
-                  progress: Progress = quiet) -> list[Path]:
+                  progress: Progress = quiet, friction: float | None = None) -> list[Path]:
     """Write every CSV, ``summary.json`` and (optionally) the figures into ``out_dir``.
+
+    ``friction``: the coefficient the verdicts were judged against, if one was given.
 
     Returns the paths written, in ``out_dir``. All or nothing (``output.atomic.write_files``).
     """
@@ -85,7 +110,7 @@ def write_results(results: PaperResults, out_dir: str | Path, figures: bool = Tr
     drawn = figure_set(results.cases) if figures else {}
     writers = {name: partial(write_case_csv, c) for c, name in zip(results.cases, csv_names, strict=True)}
     writers |= {name: partial(_save, fig) for name, fig in drawn.items()}
-    writers["summary.json"] = partial(write_json, data=summary_dict(results, list(drawn)))
+    writers["summary.json"] = partial(write_json, data=summary_dict(results, list(drawn), friction))
     written = write_files(out_dir, writers)
     if figures:
         progress(f"figures: {len(drawn)} PNG ({time.perf_counter() - clock:.2f} s with the data)")

@@ -3,9 +3,19 @@
 For each layout, the inverse kinematics is solved once (it does not depend on
 the inclination); for each ``gamma`` one mapped call of the inverse dynamics
 over the whole grid gives the torques and multipliers (Figs. 12-15), and a
-round trip through the forward dynamics checks them (``round_trip``). The
-wheel loads are the paper's, eqs. (18)/(24) (``Robot(..., wheel_loads="paper")``),
-as in the equations of motion the paper prints.
+round trip through the forward dynamics checks them (``round_trip``).
+
+The wheel loads are by default the paper's, eqs. (18)/(24), as in the
+equations of motion the paper prints (``PaperSettings.wheel_loads = "paper"``:
+it reproduces the paper); ``"dynamic"`` takes them from the dynamics, with the
+caster's contact placed by the bracket angle ``psi`` of the inverse
+kinematics (``model.robot.Robot``). Along a ``Route`` a segment's own
+``gamma`` applies to its samples, the case's ``gamma`` elsewhere.
+
+Every case carries a verdict (``case_verdict``, ``model.validity``): no
+wheel or caster lifts off, the friction each drive wheel needs is within the
+floor's (a route segment's own, or ``FRICTION_CEILING``), and the round trip
+keeps H within ``ROUND_TRIP_TOL`` of the path.
 """
 
 from __future__ import annotations
@@ -13,111 +23,46 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from ..model.layout import Layout
 from ..model.params import RobotParams
 from ..model.robot import InverseDynamics, Robot
-from ..path.geometry import Path, paper_path
+from ..model.validity import Verdict
+from ..path.geometry import Path
 from ..path.inverse_kinematics import KINEMATIC_COLUMNS, Trajectory, inverse_kinematics
 from ..path.phases import PhaseProfile
 from ..path.tracking import PathTracking
-from ..util.checks import check_integer, check_number
 from ..util.progress import Progress, quiet
 from ..util.quadrature import integrate
 from .round_trip import RoundTrip, RoundTripResult
+from .settings import NON_NEGATIVE_FIELDS, PaperSettings, check_inclination
+from .verdict import ROUND_TRIP_TOL, case_verdict, sample_gammas
 
 __all__ = ["PaperSettings", "CaseResult", "PaperResults", "ClaimCheck", "run_layout", "run_case",
-           "run_paper", "check_feasible", "check_propelling_claim", "check_inclination", "CSV_COLUMNS",
-           "DYNAMIC_COLUMNS", "PEAK_QUANTITIES", "NON_NEGATIVE_FIELDS"]
+           "run_paper", "check_feasible", "check_propelling_claim", "check_inclination", "case_verdict",
+           "sample_gammas", "CSV_COLUMNS", "COLUMN_UNITS", "DYNAMIC_COLUMNS", "PEAK_QUANTITIES",
+           "NON_NEGATIVE_FIELDS", "ROUND_TRIP_TOL", "LOAD_MODEL_TEXT"]
 
-DYNAMIC_COLUMNS = ("M1", "M2", "lam1", "lam2", "N1", "N2")
+DYNAMIC_COLUMNS = ("M1", "M2", "lam1", "lam2", "N1", "N2", "N3", "mu1", "mu2")
 #: The columns of every time history the package writes (SI units): the paper's
 #: case, the optimal profiles (``ocp``) and the samples of the comparison.
 CSV_COLUMNS = KINEMATIC_COLUMNS + DYNAMIC_COLUMNS
+#: The unit of each column of ``CSV_COLUMNS`` (and of the samples' ``dp``, ``ddp``, ``w``);
+#: ``"-"``: dimensionless. ``p`` is the path parameter (m of arc on lines and arcs).
+COLUMN_UNITS = {
+    "t": "s", "p": "m", "x_A": "m", "y_A": "m", "x_H": "m", "y_H": "m",
+    "beta": "rad", "dbeta": "rad/s", "ddbeta": "rad/s^2", "psi": "rad", "dpsi": "rad/s",
+    "alpha1": "rad", "alpha2": "rad", "alpha3": "rad", "dalpha1": "rad/s", "dalpha2": "rad/s",
+    "dalpha3": "rad/s", "v_A": "m/s", "dv_A": "m/s^2", "M1": "N m", "M2": "N m", "lam1": "N", "lam2": "N",
+    "N1": "N", "N2": "N", "N3": "N", "mu1": "-", "mu2": "-", "dp": "m/s", "ddp": "m/s^2", "w": "s",
+}
 PEAK_QUANTITIES = ("M1", "M2", "lam1", "lam2")
-
-
-def check_inclination(name: str, value) -> float:
-    """``value`` as an inclination of the motion plane (rad, finite, ``|gamma| < pi/2``),
-    or a ``ValueError`` naming ``name``."""
-    value = check_number(name, value)
-    if not abs(value) < math.pi / 2:
-        raise ValueError(f"{name} must lie in (-pi/2, pi/2) rad, got {value:g}")
-    return value
-
-
-#: Settings that may be 0 (a path without its tangent lines); the other numbers are positive.
-NON_NEGATIVE_FIELDS = ("lead_in", "lead_out")
-
-
-@dataclass(frozen=True)
-class PaperSettings:
-    """Settings of the paper's case (§6; defaults from docs/conventions.md).
-
-    Parameters
-    ----------
-    amplitude, period : float
-        ``A0`` and ``L`` of the sine (m).
-    lead_in, lead_out : float
-        Lengths of the tangent lines before and after the sine (m, >= 0).
-    track_offset : float or None
-        ``d = |AH|`` (m, > 0); ``None`` takes ``params.l5``.
-    speed : float
-        Steady speed of A (m/s).
-    take_off, braking : float
-        Ramp durations (s).
-    samples : int
-        Points of the uniform time grid (>= 3).
-    layouts : tuple of Layout
-    gammas : tuple of float
-        Inclinations of the motion plane (rad, ``|gamma| < pi/2``).
-    round_trip_tol : float
-        CVODES tolerance of the round trip (see ``round_trip``).
-    """
-
-    amplitude: float = 1.0
-    period: float = 2.45
-    lead_in: float = 0.5
-    lead_out: float = 0.5
-    track_offset: float | None = None
-    speed: float = 0.3
-    take_off: float = 1.0
-    braking: float = 1.0
-    samples: int = 2001
-    layouts: tuple[Layout, ...] = (Layout.DRAGGING, Layout.PROPELLING)
-    gammas: tuple[float, ...] = (math.pi / 24, 0.0)
-    round_trip_tol: float = 1e-13
-
-    def __post_init__(self):
-        for name in ("amplitude", "period", "speed", "take_off", "braking", "round_trip_tol",
-                     "track_offset", "lead_in", "lead_out"):
-            value = check_number(name, getattr(self, name), positive=name not in NON_NEGATIVE_FIELDS,
-                                 non_negative=name in NON_NEGATIVE_FIELDS, required=name != "track_offset")
-            object.__setattr__(self, name, value)
-        object.__setattr__(self, "samples", check_integer("samples", self.samples, minimum=3))
-        layouts = tuple(Layout.parse(x) for x in self.layouts)
-        if not layouts or len(set(layouts)) != len(layouts):
-            raise ValueError(f"layouts must be distinct and at least one, got {self.layouts!r}")
-        object.__setattr__(self, "layouts", layouts)
-        gammas = tuple(check_inclination("gamma", g) for g in self.gammas)
-        if not gammas or len(set(gammas)) != len(gammas):
-            raise ValueError(f"gammas must be distinct and at least one, got {self.gammas!r}")
-        object.__setattr__(self, "gammas", gammas)
-
-    def path(self) -> Path:
-        """The paper's path with these dimensions."""
-        return paper_path(self.amplitude, self.period, self.lead_in, self.lead_out)
-
-    def describe(self) -> dict:
-        """A JSON-ready record of the settings."""
-        return {"amplitude": self.amplitude, "period": self.period, "lead_in": self.lead_in,
-                "lead_out": self.lead_out, "track_offset": self.track_offset, "speed": self.speed,
-                "take_off": self.take_off, "braking": self.braking, "samples": int(self.samples),
-                "layouts": [x.value for x in self.layouts], "gammas": list(self.gammas),
-                "round_trip_tol": self.round_trip_tol}
+#: How each load model is named in the outputs.
+LOAD_MODEL_TEXT = {"paper": "the paper's wheel loads, eqs. (18)/(24)",
+                   "dynamic": "wheel loads from the dynamics (load transfer, the caster at its contact)"}
 
 
 @dataclass(frozen=True)
@@ -127,6 +72,9 @@ class CaseResult:
     ``trajectory`` (SI units, see ``Trajectory``) and ``dynamics``
     (``InverseDynamics``, N m and N) share the time grid ``trajectory.t``;
     ``round_trip`` is ``None`` if it was not run. ``track_offset`` is ``d`` (m).
+    ``wheel_loads`` the load model; ``gammas`` the inclination per sample (rad,
+    (n,)) where a route sets its own on some segment, else None (``gamma``
+    everywhere); ``verdict`` whether the case can be trusted (``case_verdict``).
     """
 
     layout: Layout
@@ -138,6 +86,14 @@ class CaseResult:
     track_offset: float
     round_trip: RoundTripResult | None = None
     timings: dict = field(default_factory=dict)
+    wheel_loads: str = "paper"
+    gammas: np.ndarray | None = field(default=None, repr=False)
+    verdict: Verdict = field(default_factory=Verdict)
+
+    @property
+    def valid(self) -> bool:
+        """Every check of ``verdict`` passed."""
+        return self.verdict.valid
 
     @property
     def duration(self) -> float:
@@ -289,13 +245,13 @@ def run_layout(params: RobotParams, layout: Layout | str, settings: PaperSetting
     params : RobotParams
     layout : Layout or str
     settings : PaperSettings, optional
-        Defaults to the paper's case.
+        Defaults to the paper's case; ``settings.wheel_loads`` is the load model.
     gammas : sequence of float, optional
         Overrides ``settings.gammas`` (rad).
     round_trip : bool
         Run the forward-dynamics check (``round_trip.RoundTrip``).
     path : Path, optional
-        Defaults to ``settings.path()``.
+        Defaults to ``settings.path()``; a ``Route``'s segment gammas apply to their samples.
     progress : callable
         Receives one line of text per step.
     """
@@ -304,7 +260,7 @@ def run_layout(params: RobotParams, layout: Layout | str, settings: PaperSetting
     gammas = settings.gammas if gammas is None else tuple(float(g) for g in gammas)
     path = settings.path() if path is None else path
     tracking = PathTracking(path, params, layout, settings.track_offset)
-    robot = Robot(params, layout, wheel_loads="paper")  # eqs. (18)/(24), as printed
+    robot = Robot(params, layout, wheel_loads=settings.wheel_loads)
 
     clock = time.perf_counter()
     trajectory, profile = inverse_kinematics(tracking, settings.speed, settings.take_off,
@@ -318,51 +274,62 @@ def run_layout(params: RobotParams, layout: Layout | str, settings: PaperSetting
     results = []
     for gamma in gammas:
         clock = time.perf_counter()
-        # Formative wheel (eq. 6): dalpha = v_A/r, ddalpha = dv_A/r. One mapped call.
+        per_sample = sample_gammas(path, trajectory.p, gamma)
+        # Formative wheel (eq. 6): dalpha = v_A/r, ddalpha = dv_A/r; psi places the
+        # caster in the dynamic load model (the paper's ignores it). One mapped call.
         dynamics = robot.inverse_dynamics(trajectory.beta, trajectory.dbeta, trajectory.ddbeta,
-                                          trajectory.v_A / r, trajectory.dv_A / r, gamma)
+                                          trajectory.v_A / r, trajectory.dv_A / r,
+                                          gamma if per_sample is None else per_sample, psi=trajectory.psi)
         timings = {"inverse_kinematics_s": kinematics_time,
                    "inverse_dynamics_s": time.perf_counter() - clock}
         check = None
         if round_trip:
             clock = time.perf_counter()
             if checker is None:
-                checker = RoundTrip(tracking, profile, trajectory.t, settings.round_trip_tol)
+                checker = RoundTrip(tracking, profile, trajectory.t, settings.round_trip_tol,
+                                    wheel_loads=settings.wheel_loads)
             check = checker.run(gamma, trajectory.p)
             timings["round_trip_s"] = time.perf_counter() - clock
-        case = CaseResult(layout, gamma, trajectory, dynamics, profile, path, tracking.d, check, timings)
+        case = CaseResult(layout, gamma, trajectory, dynamics, profile, path, tracking.d, check, timings,
+                          settings.wheel_loads, per_sample)
+        case = replace(case, verdict=case_verdict(case))
         results.append(case)
         rt = "" if check is None else f", round trip {check.max_path_distance:.3g} m"
         progress(f"{layout.value}, gamma = {gamma:.6g} rad: inverse dynamics "
-                 f"({timings['inverse_dynamics_s'] * 1e3:.1f} ms){rt}")
+                 f"({timings['inverse_dynamics_s'] * 1e3:.1f} ms){rt}"
+                 + ("" if case.valid else "; INVALID: " + "; ".join(case.verdict.reasons)))
     return results
 
 
 def run_case(params: RobotParams, layout: Layout | str, gamma: float,
-             settings: PaperSettings | None = None, round_trip: bool = True) -> CaseResult:
+             settings: PaperSettings | None = None, round_trip: bool = True,
+             path: Path | None = None) -> CaseResult:
     """One layout at one inclination (rad)."""
-    return run_layout(params, layout, settings, gammas=(gamma,), round_trip=round_trip)[0]
+    return run_layout(params, layout, settings, gammas=(gamma,), round_trip=round_trip, path=path)[0]
 
 
-def check_feasible(params: RobotParams, settings: PaperSettings) -> PhaseProfile:
+def check_feasible(params: RobotParams, settings: PaperSettings, path: Path | None = None) -> PhaseProfile:
     """Raise ValueError unless the case can be solved: a valid path and offset,
     the heading within 90 deg of the path, the phases shorter than the run.
 
     Cheap (one integration of the geometry over ``p``); ``run_paper`` calls it
     before reporting any progress, so a bad setting is one error and nothing else.
+    ``path`` defaults to ``settings.path()``.
     """
     # The distance A travels depends on beta(p) only, the same for both layouts.
-    tracking = PathTracking(settings.path(), params, settings.layouts[0], settings.track_offset)
+    path = settings.path() if path is None else path
+    tracking = PathTracking(path, params, settings.layouts[0], settings.track_offset)
     distance = float(tracking.geometry(n=max(settings.samples, 2001)).s_A[-1])
     return PhaseProfile(distance, settings.speed, settings.take_off, settings.braking)
 
 
 def run_paper(params: RobotParams, settings: PaperSettings | None = None, round_trip: bool = True,
-              progress: Progress = quiet) -> PaperResults:
-    """Every layout and inclination of ``settings`` (default: the paper's four cases)."""
+              progress: Progress = quiet, path: Path | None = None) -> PaperResults:
+    """Every layout and inclination of ``settings`` (default: the paper's four cases),
+    along ``path`` (default ``settings.path()``, e.g. a ``Route``)."""
     settings = settings or PaperSettings()
-    check_feasible(params, settings)
-    path = settings.path()
+    path = settings.path() if path is None else path
+    check_feasible(params, settings, path)
     for jump in path.curvature_jumps:
         progress(f"warning: {jump}")
     tracking_offset = params.l5 if settings.track_offset is None else settings.track_offset

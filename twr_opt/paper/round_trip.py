@@ -10,7 +10,13 @@ One CVODES integrator carries two systems side by side:
   ``(dbeta, dalpha)``, driven open loop by those torques through the forward
   dynamics, A moving along its heading (eq. 1).
 
-Both use the paper's wheel loads, eqs. (18)/(24), as the paper's case does.
+Both use the load model of the case (``wheel_loads``): the paper's, eqs.
+(18)/(24), or the loads from the dynamics, which place the caster's contact
+by the bracket angle ``psi``; then both systems carry ``psi`` as a state too,
+the reference by the same ODE as ``inverse_kinematics`` (``dpsi/dp`` of the
+geometry), the simulated robot by its own rates (eqs. 4/9). The inclination
+is ``gamma`` where the path sets none, or a ``Route`` segment's own, taken at
+the reference's path parameter for both systems.
 
 If the inverse and the forward dynamics agree, the simulated point
 ``H = A + d e(beta)`` stays on the path up to the integration error, which
@@ -33,6 +39,7 @@ from ..model.params import RobotParams
 from ..model.robot import Robot
 from ..path.geometry import Path
 from ..path.phases import PhaseProfile
+from ..path.route import Route
 from ..path.tracking import PathTracking
 from ..util.checks import check_number
 
@@ -45,7 +52,8 @@ class RoundTripResult:
 
     Arrays of shape (n,) on the time grid ``t`` (s): the simulated
     ``x_A, y_A`` (m), ``beta`` (rad), ``dbeta`` (rad/s), ``alpha`` and
-    ``dalpha`` (formative wheel, rad, rad/s), the simulated tracked point
+    ``dalpha`` (formative wheel, rad, rad/s), ``psi`` (rad, the bracket; in
+    the dynamic load model, else the reference's), the simulated tracked point
     ``x_H, y_H`` (m) and its ``path_distance`` from the path (m).
 
     ``max_path_distance`` (m) is the figure of merit; ``max_heading_error``
@@ -64,6 +72,7 @@ class RoundTripResult:
     dbeta: np.ndarray
     alpha: np.ndarray
     dalpha: np.ndarray
+    psi: np.ndarray
     x_H: np.ndarray
     y_H: np.ndarray
     path_distance: np.ndarray
@@ -95,18 +104,21 @@ class RoundTrip:
         Parameters of the simulated robot, if not those the torques were
         computed for (``tracking.params``): a model-mismatch study, and the
         proof that the check has teeth.
+    wheel_loads : {"paper", "dynamic"}
+        The load model of both systems (``Robot``).
     """
 
     def __init__(self, tracking: PathTracking, profile: PhaseProfile, t: np.ndarray,
-                 tol: float = 1e-13, plant: RobotParams | None = None):
+                 tol: float = 1e-13, plant: RobotParams | None = None, wheel_loads: str = "paper"):
         t = np.asarray(t, dtype=float)
         if t.ndim != 1 or t.size < 2 or t[0] != 0.0 or np.any(np.diff(t) <= 0):
             raise ValueError("the round-trip grid must be increasing, start at 0 and have >= 2 points")
         if not check_number("round-trip tolerance", tol, positive=True) < 1e-3:
             raise ValueError(f"round-trip tolerance must be in (0, 1e-3), got {tol!r}")
         self.tracking, self.profile, self.t, self.tol = tracking, profile, t, float(tol)
-        self.robot = Robot(tracking.params, tracking.layout, wheel_loads="paper")
-        self.plant = self.robot if plant is None else Robot(plant, tracking.layout, wheel_loads="paper")
+        self.robot = Robot(tracking.params, tracking.layout, wheel_loads=wheel_loads)
+        self.wheel_loads = self.robot.wheel_loads
+        self.plant = self.robot if plant is None else Robot(plant, tracking.layout, wheel_loads=wheel_loads)
         self.integrator = self._build()
 
     def _build(self) -> ca.Function:
@@ -114,26 +126,32 @@ class RoundTrip:
         inverse = self.robot.bound("inverse_dynamics")
         forward = self.plant.bound("forward_dynamics")
         geometry = self.tracking.functions["geometry"]
+        dynamic = self.wheel_loads == "dynamic"
 
-        t, gamma = ca.SX.sym("t"), ca.SX.sym("gamma")
-        x = ca.SX.sym("x", 8)  # p, beta_ref | x_A, y_A, beta, dbeta, alpha, dalpha
-        p, beta_ref = x[0], x[1]
-        beta, dbeta, dalpha = x[4], x[5], x[7]  # x_A, y_A, alpha are cyclic: not in the ODE
+        t, gamma0 = ca.SX.sym("t"), ca.SX.sym("gamma")
+        # p, beta_ref, psi_ref | x_A, y_A, beta, dbeta, alpha, dalpha, psi
+        x = ca.SX.sym("x", 10)
+        p, beta_ref, psi_ref = x[0], x[1], x[2]
+        beta, dbeta, dalpha, psi = x[5], x[6], x[8], x[9]  # x_A, y_A, alpha are cyclic
+        gamma = _grade(self.tracking.path, p, gamma0)
 
-        # Reference: the ODE of inverse_kinematics (psi does not enter dbeta_dp, c).
+        # Reference: the ODE of inverse_kinematics.
         v, a = self.profile.expressions(t)
-        dbeta_dp, c, _, _, _, _, ddbeta_dp2, dc_dp = geometry(p, beta_ref, 0)
+        dbeta_dp, c, dpsi_dp, _, _, _, ddbeta_dp2, dc_dp = geometry(p, beta_ref, psi_ref)
         dp = v / c
         ddp = (a - dc_dp * dp**2) / c
         dbeta_ref = dbeta_dp * dp
         ddbeta_ref = ddbeta_dp2 * dp**2 + dbeta_dp * ddp
-        M1, M2, *_ = inverse(beta_ref, dbeta_ref, ddbeta_ref, v / r, a / r, gamma)
+        args = (beta_ref, dbeta_ref, ddbeta_ref, v / r, a / r, gamma) + ((psi_ref,) if dynamic else ())
+        M1, M2, *_ = inverse(*args)
 
         # Simulation: open loop under M1, M2.
-        ddbeta, ddalpha, *_ = forward(beta, dbeta, dalpha, M1, M2, gamma)
-        ode = ca.vertcat(dp, dbeta_ref, r_plant * dalpha * ca.cos(beta), r_plant * dalpha * ca.sin(beta),
-                         dbeta, ddbeta, dalpha, ddalpha)
-        return ca.integrator("round_trip", "cvodes", {"t": t, "x": x, "p": gamma, "ode": ode},
+        ddbeta, ddalpha, *_ = forward(beta, dbeta, dalpha, M1, M2, gamma, *((psi,) if dynamic else ()))
+        dpsi = self.plant.bound("rates")(beta, dbeta, r_plant * dalpha, psi)[0] if dynamic else dpsi_dp * dp
+        ode = ca.vertcat(dp, dbeta_ref, dpsi_dp * dp,
+                         r_plant * dalpha * ca.cos(beta), r_plant * dalpha * ca.sin(beta),
+                         dbeta, ddbeta, dalpha, ddalpha, dpsi)
+        return ca.integrator("round_trip", "cvodes", {"t": t, "x": x, "p": gamma0, "ode": ode},
                              0.0, self.t[1:],
                              {"abstol": self.tol, "reltol": self.tol, "max_num_steps": 1_000_000})
 
@@ -147,7 +165,7 @@ class RoundTrip:
         beta0 = tracking.initial_heading
         start = tracking.path.start - tracking.d * np.array([np.cos(beta0), np.sin(beta0)])
         # The same initial state as the reference: at rest, aligned, H at the path start.
-        x0 = np.array([0.0, beta0, start[0], start[1], beta0, 0.0, 0.0, 0.0])
+        x0 = np.array([0.0, beta0, 0.0, start[0], start[1], beta0, 0.0, 0.0, 0.0, 0.0])
         clock = time.perf_counter()
         try:
             xf = self.integrator(x0=x0, p=float(gamma))["xf"]
@@ -156,18 +174,29 @@ class RoundTrip:
             raise ValueError(f"the round-trip simulation failed at gamma = {gamma:g} ({first})") from None
         solve_time = time.perf_counter() - clock
         xs = np.hstack([x0[:, None], np.asarray(xf)])
-        p, beta_ref, x_A, y_A, beta, dbeta, alpha, dalpha = xs
+        p, beta_ref, _, x_A, y_A, beta, dbeta, alpha, dalpha, psi = xs
         d = tracking.d
         x_H, y_H = x_A + d * np.cos(beta), y_A + d * np.sin(beta)
         distance, _ = distance_to_path(tracking.path, np.column_stack([x_H, y_H]), p)
         mismatch = float("nan") if p_reference is None else float(np.max(np.abs(p - p_reference)))
         return RoundTripResult(
             gamma=float(gamma), t=self.t, x_A=x_A, y_A=y_A, beta=beta, dbeta=dbeta,
-            alpha=alpha, dalpha=dalpha, x_H=x_H, y_H=y_H, path_distance=distance,
+            alpha=alpha, dalpha=dalpha, psi=psi, x_H=x_H, y_H=y_H, path_distance=distance,
             max_path_distance=float(np.max(distance)),
             max_heading_error=float(np.max(np.abs(beta - beta_ref))),
             reference_mismatch=mismatch, tol=self.tol,
             steps=int(self.integrator.stats().get("nsteps", -1)), solve_time=solve_time)
+
+
+def _grade(path: Path, p, gamma):
+    """The inclination at ``p`` (SX): a ``Route`` segment's own, else ``gamma``."""
+    own = getattr(path, "gammas", None) if isinstance(path, Route) else None
+    if not own or all(g is None for g in own):
+        return gamma
+    grade = gamma if own[-1] is None else ca.SX(own[-1])
+    for k in range(len(own) - 2, -1, -1):  # a joint belongs to the segment after it
+        grade = ca.if_else(p < float(path.breakpoints[k + 1]), gamma if own[k] is None else own[k], grade)
+    return grade
 
 
 def distance_to_path(path: Path, points: np.ndarray, p_guess: np.ndarray,

@@ -5,7 +5,9 @@ global state) and saved through the Agg canvas, so nothing here needs a
 display. Per layout: the wheels (rates and angles of wheels 1-3, cf. Figs.
 8/10) and the chassis and bracket (``beta, psi`` and their rates, cf. Figs.
 9/11); per layout and inclination: the torques (a) and multipliers (b),
-cf. Figs. 12-15; and one overlay of dragging against propelling.
+cf. Figs. 12-15, and the wheel loads with the friction each drive wheel
+needs; and one overlay of dragging against propelling. Every dynamics figure
+names its load model.
 """
 
 from __future__ import annotations
@@ -20,10 +22,15 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from ..model.layout import Layout
+from ..model.validity import FRICTION_CEILING
 from ..paper.case import CaseResult
 
-__all__ = ["wheels_figure", "chassis_figure", "dynamics_figure", "overlay_figure", "figure_set",
-           "save_figure", "gamma_label", "case_name"]
+__all__ = ["wheels_figure", "chassis_figure", "dynamics_figure", "loads_figure", "overlay_figure",
+           "figure_set", "save_figure", "gamma_label", "case_name", "LOAD_MODEL_LABELS"]
+
+#: The load model as a figure names it.
+LOAD_MODEL_LABELS = {"paper": "paper's wheel loads, eqs. (18)/(24)",
+                     "dynamic": "wheel loads from the dynamics"}
 
 _PAPER_KINEMATICS = {Layout.DRAGGING: (8, 9), Layout.PROPELLING: (10, 11)}
 _PAPER_DYNAMICS = {(Layout.DRAGGING, math.pi / 24): 12, (Layout.DRAGGING, 0.0): 13,
@@ -48,7 +55,7 @@ def _new(rows: int) -> tuple[Figure, list]:
     # Fixed margins: a layout engine costs more than drawing the figure.
     fig = Figure(figsize=(8.0, 3.0 * rows + 0.6))
     FigureCanvasAgg(fig)
-    fig.subplots_adjust(left=0.11, right=0.97, bottom=0.09, top=0.89, hspace=0.3)
+    fig.subplots_adjust(left=0.11, right=0.97, bottom=0.09, top=0.86, hspace=0.3)
     axes = fig.subplots(rows, 1, sharex=True, squeeze=False)[:, 0]
     return fig, list(axes)
 
@@ -63,7 +70,7 @@ def _phases(ax, case: CaseResult) -> None:
 def _finish(axes, case: CaseResult | None = None) -> None:
     for ax in axes:
         ax.grid(True, lw=0.4, alpha=0.6)
-        ax.legend(loc="upper right", fontsize=8)
+        ax.legend(loc="best", fontsize=8, framealpha=0.85)
         if case is not None:
             _phases(ax, case)
     axes[-1].set_xlabel("t [s]")
@@ -117,7 +124,37 @@ def dynamics_figure(case: CaseResult) -> Figure:
     b.set_title("(b) Lagrange multipliers", fontsize=10)
     number = _paper_dynamics_number(case)
     fig.suptitle(f"{case.layout.value} system, gamma = {case.gamma:.6g} rad "
-                 f"({math.degrees(case.gamma):.4g} deg){_cf(number)}")
+                 f"({math.degrees(case.gamma):.4g} deg){_cf(number)}\n{_loads_label(case)}", fontsize=11)
+    _finish([a, b], case)
+    return fig
+
+
+def _loads_label(case: CaseResult) -> str:
+    route = "; a route segment's own gamma on its samples" if case.gammas is not None else ""
+    return LOAD_MODEL_LABELS[case.wheel_loads] + route
+
+
+def loads_figure(case: CaseResult) -> Figure:
+    """(a) normal loads ``N1, N2`` (drive wheels) and ``N3`` (caster) [N], (b) the
+    friction ``mu1, mu2`` each drive wheel needs, with ``FRICTION_CEILING``."""
+    tr, dy = case.trajectory, case.dynamics
+    fig, (a, b) = _new(2)
+    a.plot(tr.t, dy.N1, label="$N_1$ (wheel 1)")
+    a.plot(tr.t, dy.N2, label="$N_2$ (wheel 2)", ls="--")
+    a.plot(tr.t, dy.N3, label="$N_3$ (caster)")
+    a.axhline(0.0, color="k", lw=0.8)
+    b.plot(tr.t, dy.mu1, label=r"$\mu_1$")
+    b.plot(tr.t, dy.mu2, label=r"$\mu_2$", ls="--")
+    b.axhline(FRICTION_CEILING, color="tab:red", lw=0.8, ls=":", label=f"ceiling {FRICTION_CEILING:g}")
+    a.set_ylabel("normal load [N]")
+    b.set_ylabel("friction needed [-]")
+    a.set_title("(a) normal loads of the drive wheels and the caster (lift-off below 0)", fontsize=10)
+    b.set_title("(b) friction coefficient each drive wheel needs to roll without slipping", fontsize=10)
+    a.set_ylim(bottom=min(0.0, float(min(dy.N1.min(), dy.N2.min(), dy.N3.min()))) - 2.0)
+    b.set_ylim(0.0, max(1.1 * FRICTION_CEILING, 1.05 * float(max(dy.mu1.max(), dy.mu2.max()))))
+    verdict = "valid" if case.valid else "INVALID: " + case.verdict.reasons[0][:80]
+    fig.suptitle(f"Loads, {case.layout.value} system, gamma = {math.degrees(case.gamma):.4g} deg ({verdict})"
+                 f"\n{_loads_label(case)}", fontsize=11)
     _finish([a, b], case)
     return fig
 
@@ -133,7 +170,7 @@ def overlay_figure(cases: Sequence[CaseResult]) -> Figure:
     """Dragging against propelling: ``M1, M2`` [N m] and ``lam1, lam2`` [N] of every case."""
     fig = Figure(figsize=(11.0, 7.0))
     FigureCanvasAgg(fig)
-    fig.subplots_adjust(left=0.07, right=0.98, bottom=0.08, top=0.92, hspace=0.15, wspace=0.18)
+    fig.subplots_adjust(left=0.07, right=0.98, bottom=0.08, top=0.89, hspace=0.15, wspace=0.18)
     axes = fig.subplots(2, 2, sharex=True)
     quantities = (("M1", "$M_1$ [N m]"), ("M2", "$M_2$ [N m]"),
                   ("lam1", r"$\lambda_1$ [N]"), ("lam2", r"$\lambda_2$ [N]"))
@@ -149,8 +186,12 @@ def overlay_figure(cases: Sequence[CaseResult]) -> Figure:
         ax.grid(True, lw=0.4, alpha=0.6)
     for ax in axes[-1]:
         ax.set_xlabel("t [s]")
-    axes[0, 0].legend(loc="upper right", fontsize=7)
-    fig.suptitle("Dragging vs propelling: driving torques and Lagrange multipliers")
+    handles, labels = axes[0, 0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="upper center", bbox_to_anchor=(0.5, 0.955), ncol=4, fontsize=8,
+               frameon=False)
+    loads = sorted({LOAD_MODEL_LABELS[c.wheel_loads] for c in cases})
+    fig.suptitle("Dragging vs propelling: driving torques and Lagrange multipliers ("
+                 + "; ".join(loads) + ")", fontsize=11)
     return fig
 
 
@@ -165,6 +206,7 @@ def figure_set(cases: Sequence[CaseResult]) -> dict[str, Figure]:
             figures[f"kinematics_{c.layout.value}_chassis.png"] = chassis_figure(c)
     for c in cases:
         figures[f"dynamics_{case_name(c.layout, c.gamma)}.png"] = dynamics_figure(c)
+        figures[f"loads_{case_name(c.layout, c.gamma)}.png"] = loads_figure(c)
     if len(seen) == len(Layout):
         figures["overlay_dragging_vs_propelling.png"] = overlay_figure(cases)
     return figures

@@ -1,0 +1,78 @@
+"""The verdict of a run of the paper's case: the model's assumptions and the round trip.
+
+A case is valid when no drive wheel or the caster lifts off, the friction
+each drive wheel needs stays within the floor's (a route segment's own, or
+``model.validity.FRICTION_CEILING``), and the round trip through the forward
+dynamics keeps H within ``ROUND_TRIP_TOL`` of the path (``model.validity``).
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ..model.validity import Finding, Verdict, assumption_findings
+from ..path.geometry import Path
+from ..path.route import Route
+
+if TYPE_CHECKING:
+    from .case import CaseResult
+
+__all__ = ["ROUND_TRIP_TOL", "case_verdict", "sample_gammas"]
+
+#: The largest distance (m) of the round trip's simulated H from the path for a valid case:
+#: the integration error is about 1e-5 m on the paper's slope (propelling), a model that
+#: disagrees with itself leaves the path by centimetres (tests/test_paper_case.py).
+ROUND_TRIP_TOL = 1e-3
+
+
+def sample_gammas(path: Path, p: np.ndarray, gamma: float) -> np.ndarray | None:
+    """The inclination at each path parameter ``p`` (rad, (n,)): a ``Route``
+    segment's own ``gamma`` where it sets one, ``gamma`` elsewhere; None where
+    the path sets none (``gamma`` everywhere)."""
+    own = path.gammas if isinstance(path, Route) else ()
+    if all(g is None for g in own):
+        return None
+    values = np.array([np.nan if g is None else float(g) for g in own])[path.segment_at(p)]
+    return np.where(np.isnan(values), float(gamma), values)
+
+
+def case_verdict(case: CaseResult, friction: float | None = None, lift_off: float = 0.0,
+                 round_trip_tol: float = ROUND_TRIP_TOL) -> Verdict:
+    """Whether a case can be trusted (``model.validity``).
+
+    Parameters
+    ----------
+    case : CaseResult
+    friction : float, optional
+        The floor's friction coefficient; None: a route segment's own where it
+        sets one, else ``FRICTION_CEILING``. A number applies everywhere.
+    lift_off : float
+        The least normal load (N) each wheel and the caster must keep.
+    round_trip_tol : float
+        The largest distance (m) of the round trip's H from the path.
+    """
+    dy, tr = case.dynamics, case.trajectory
+    samples = {"t": tr.t, "p": tr.p} | {k: getattr(dy, k) for k in ("N1", "N2", "N3", "mu1", "mu2")}
+    own = case.path.frictions if isinstance(case.path, Route) and friction is None else ()
+    per_segment = any(f is not None for f in own)
+    findings = [f for f in assumption_findings(samples, friction, lift_off)
+                if not (per_segment and f.check == "friction")]
+    if per_segment:
+        limits = np.array([np.nan if f is None else f for f in own])[case.path.segment_at(tr.p)]
+        for value in np.unique(limits):  # NaN (the ceiling's samples) is its own group
+            mask = np.isnan(limits) if np.isnan(value) else limits == value
+            if mask.any():
+                part = {k: samples[k][mask] for k in ("t", "p", "mu1", "mu2")}
+                findings += assumption_findings(part, None if np.isnan(value) else float(value))
+    checks = ["lift-off", "friction"]
+    if case.round_trip is not None:
+        checks.append("round trip")
+        distance = case.round_trip.max_path_distance
+        if not distance <= round_trip_tol:
+            findings.append(Finding("round trip", f"the simulated H leaves the path by {distance:.3g} m "
+                                    f"(tolerance {round_trip_tol:g} m): the forward dynamics does not "
+                                    "return the motion the torques were computed for", distance,
+                                    round_trip_tol))
+    return Verdict(tuple(findings), tuple(checks))
