@@ -1,12 +1,14 @@
 """Ctrl-C during a long solve: ``twr-opt optimize`` exits with 130 within seconds and writes nothing.
 
 A real process and a real SIGINT: the command runs a large min-time problem
-(8000 intervals, seconds of IPOPT iterations), the test waits for the
-progress line that says the problem is built (the solve starts right after
-it), lets the solve run a moment, sends SIGINT and times the exit. The ocp
-layer stops IPOPT at its next iteration (``ocp/interrupt.py``) and the
-command line turns the ``KeyboardInterrupt`` into 130; the writing is all or
-nothing, so no output directory may appear.
+(8000 intervals: seconds of solver iterations, IPOPT's or the cone
+program's), the test waits for the progress line that says the problem is
+built (the solve starts right after it) or, where the command prints none
+before solving, for its first progress line and a few seconds more, sends
+SIGINT and times the exit. The ocp layer stops IPOPT at its next iteration
+(``ocp/interrupt.py``; Clarabel by its termination callback) and the command
+line turns the ``KeyboardInterrupt`` into 130; the writing is all or nothing,
+so no output directory may appear.
 """
 
 import os
@@ -22,6 +24,7 @@ import pytest
 _MAIN = "import sys; from twr_opt.cli import main; sys.exit(main())"
 EXIT_WITHIN = 5.0  # s from the signal
 BUILT_WITHIN = 120.0  # s for the build (2 shared cores)
+STARTED_WAIT = 8.0  # s after the first progress line, where no "built in" line comes
 
 
 @pytest.mark.skipif(sys.platform == "win32", reason="SIGINT to a child process is POSIX")
@@ -32,22 +35,27 @@ def test_sigint_during_a_solve_exits_130_and_writes_nothing(tmp_path: Path):
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                             env=os.environ | {"PYTHONUNBUFFERED": "1"})
     lines: list[str] = []
-    built = threading.Event()
+    built, started = threading.Event(), threading.Event()
 
     def read_stderr():
         for line in proc.stderr:
             lines.append(line)
+            started.set()
             if "built in" in line:
                 built.set()
 
     reader = threading.Thread(target=read_stderr, daemon=True)
     reader.start()
     try:
-        deadline = time.perf_counter() + BUILT_WITHIN
-        while not built.wait(0.2) and proc.poll() is None and time.perf_counter() < deadline:
-            pass
-        assert built.is_set(), f"no 'built in' progress line (exit {proc.poll()}); stderr: {''.join(lines)}"
-        time.sleep(1.0)  # inside the solve: IPOPT iterating
+        clock = time.perf_counter()
+        first = None
+        while not built.wait(0.2) and proc.poll() is None and time.perf_counter() - clock < BUILT_WITHIN:
+            if started.is_set() and first is None:
+                first = time.perf_counter()
+            if first is not None and time.perf_counter() - first > STARTED_WAIT:
+                break
+        assert started.is_set(), f"no progress line (exit {proc.poll()}); stderr: {''.join(lines)}"
+        time.sleep(1.0)  # inside the solve: the solver iterating
         assert proc.poll() is None, f"the solve ended before the signal; stderr: {''.join(lines)}"
         sent = time.perf_counter()
         proc.send_signal(signal.SIGINT)

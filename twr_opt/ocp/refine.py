@@ -153,8 +153,8 @@ def solve_refined(dynamics: PathDynamics, objective: str, tolerance: float = DEF
     max_intervals : int
         No grid beyond this many intervals (the refinement stops there).
     scheme : str, optional
-        Collocation scheme of the NLP (default ``DEFAULT_SCHEME``); the conic
-        min-time is trapezoidal.
+        Collocation scheme of the NLP (default ``DEFAULT_SCHEME``, radau-3 for
+        min-time); the conic min-time is trapezoidal.
     limits : iterable of str, optional
         As ``VelocityProfileProblem``.
     solver : {"conic", "ipopt"}, optional
@@ -185,13 +185,16 @@ def solve_refined(dynamics: PathDynamics, objective: str, tolerance: float = DEF
         raise ValueError("the conic solver does min-time on the trapezoidal scheme only")
 
     intervals = intervals if intervals is not None else (200 if solver == "conic" else 100)
+    # The NLP's min-time: radau-3, whose torques do not zig-zag as the trapezoidal ones do
+    # (there the wheel speed bulges between the nodes and refining does not cure it).
+    nlp_scheme = "radau-3" if objective == "min-time" else DEFAULT_SCHEME
 
     def build(nodes=None):
         if solver == "conic":
             from .conic_min_time import ConicMinTime
 
             return ConicMinTime(dynamics, intervals=intervals, nodes=nodes, limits=limits)
-        return VelocityProfileProblem(dynamics, objective, scheme=scheme or DEFAULT_SCHEME,
+        return VelocityProfileProblem(dynamics, objective, scheme=scheme or nlp_scheme,
                                       intervals=intervals, limits=limits, nodes=nodes)
 
     problem = build()
