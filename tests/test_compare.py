@@ -1,10 +1,12 @@
 """``twr-opt compare``: the report it writes, and its numbers against independent runs.
 
 The command runs once (``--quick``: 40 intervals, 501 samples) through
-``twr_opt.cli.main``; the paper's case and every optimisation are then
-solved again here, independently (cold, one problem per solve), and the
-report's numbers are checked against them and against the report's own data
-files.
+``twr_opt.cli.main``, in its default load model (the loads from the
+dynamics) and traction limits (friction 0.8 per drive wheel, loads >= 1 N);
+the paper's case and the min-torque optimisations are then solved again
+here, independently (cold, one problem per solve), the min-time profiles
+checked on a dense grid of their own, and the report's numbers are checked
+against them and against the report's own data files.
 """
 
 import contextlib
@@ -20,6 +22,7 @@ import pytest
 from twr_opt import Layout, RobotParams
 from twr_opt.cli import main
 from twr_opt.ocp import PathDynamics, VelocityProfileProblem
+from twr_opt.output.report import CSV_FIELDS
 from twr_opt.paper.case import PaperSettings, run_paper
 from twr_opt.path.geometry import paper_path
 from twr_opt.path.tracking import PathTracking
@@ -32,7 +35,9 @@ QUICK = CompareSettings.quick()
 GAMMAS = (math.pi / 24, 0.0)
 PROFILES = ("paper", "min-torque", "min-time")
 FIGURE_KEYS = ("duration", "peak_M1", "peak_M2", "rms_M1", "rms_M2", "peak_lambda", "peak_wheel_speed",
-               "energy", "effort", "friction_needed")
+               "energy", "effort", "friction_needed", "mu1_needed", "mu2_needed", "least_load")
+NUMBER_KEYS = FIGURE_KEYS + ("saving", "time_saved", "duration_unlimited", "traction_cost", "objective",
+                             "gamma")
 
 
 def _cli(argv):
@@ -55,8 +60,7 @@ def report(tmp_path_factory):
 def _row(report, layout, gamma, profile):
     for row in report["rows"]:
         if row["layout"] == layout and float(row["gamma"]) == gamma and row["profile"] == profile:
-            return {k: (float(v) if k in FIGURE_KEYS + ("saving", "objective", "gamma") and v != "" else v)
-                    for k, v in row.items()}
+            return {k: (float(v) if k in NUMBER_KEYS and v != "" else v) for k, v in row.items()}
     raise KeyError((layout, gamma, profile))
 
 
@@ -64,23 +68,33 @@ def _row(report, layout, gamma, profile):
 def independent():
     """The paper's case and every optimal profile, solved here from scratch."""
     params = RobotParams.paper()
-    paper = run_paper(params, PaperSettings(samples=QUICK.samples), round_trip=False)
+    paper = run_paper(params, PaperSettings(samples=QUICK.samples, wheel_loads="dynamic"), round_trip=False)
     optimal = {}
     for layout in Layout:
-        dynamics = PathDynamics(PathTracking(paper_path(), params, layout))
-        for objective in ("min-torque", "min-time"):
-            for gamma in GAMMAS:
-                problem = VelocityProfileProblem(dynamics, objective, scheme=QUICK.scheme,
-                                                 intervals=QUICK.intervals)
-                values = ({"duration": paper.case(layout, gamma).duration} if objective == "min-torque"
-                          else {"torque_limit": 2.0, "wheel_speed_limit": 15.0})
-                result = problem.solve(gamma=gamma, **values)
-                assert result.success, result.message
-                optimal[(layout.value, gamma, objective)] = result
+        dynamics = PathDynamics(PathTracking(paper_path(), params, layout), wheel_loads="dynamic")
+        for gamma in GAMMAS:
+            problem = VelocityProfileProblem(dynamics, "min-torque", scheme=QUICK.scheme,
+                                             intervals=QUICK.intervals)
+            result = problem.solve(gamma=gamma, duration=paper.case(layout, gamma).duration)
+            assert result.success, result.message
+            optimal[(layout.value, gamma, "min-torque")] = result
     return paper, optimal
 
 
 # ---------------------------------------------------------------- what is written
+def test_every_row_is_valid_exit_0(report):
+    assert report["code"] == 0, report["stderr"]
+    assert all(r["valid"] == "True" and r["reasons"] == "" for r in report["rows"])
+    assert report["json"]["valid"] is True and report["json"]["wheel_loads"] == "dynamic"
+    assert report["json"]["traction_limits"]["friction"] == 0.8
+    assert report["json"]["traction_limits"]["lift_off_N"] == 1.0
+    for run in report["json"]["runs"]:
+        assert run["valid"] is True and run["findings"] == [] and "friction" in run["checks"]
+    # The min-time profile without the traction limits breaks them: it is kept beside, not as a row.
+    for run in report["json"]["unlimited"]:
+        assert run["valid"] is False and {f["check"] for f in run["findings"]} >= {"lift-off"}
+
+
 def test_writes_every_file(report):
     assert report["code"] == 0, report["stderr"]
     out = report["out"]
@@ -102,9 +116,12 @@ def test_progress_on_stderr_table_on_stdout(report):
     assert "twr-opt compare:" in report["stderr"] and "problem built" in report["stderr"]
     assert "wrote 20 files" in report["stderr"]
     lines = report["stdout"].strip().splitlines()
-    assert lines[0].split()[:4] == ["layout", "gamma", "profile", "T"]
-    assert len(lines) == 2 + 12
-    assert "twr-opt" not in report["stdout"]
+    assert lines[0].startswith("wheel loads: dynamic") and "friction 0.8 per drive wheel" in lines[0]
+    assert lines[1].split()[:4] == ["layout", "gamma", "profile", "T"]
+    assert lines[1].split()[-1] == "verdict" and all(line.endswith(" ok") for line in lines[3:15])
+    assert lines[15] == "" and lines[16].startswith("what the traction limits")
+    assert len(lines) == 1 + 2 + 12 + 1 + 3 + 4
+    assert "twr-opt" not in report["stdout"] and "INVALID:" not in report["stdout"]
 
 
 def _markdown_rows(md: str, first_header: str) -> list[list[str]]:
@@ -120,7 +137,7 @@ def _markdown_rows(md: str, first_header: str) -> list[list[str]]:
 
 
 def test_report_holds_every_table_row(report):
-    printed = [line.split() for line in report["stdout"].strip().splitlines()[2:]]
+    printed = [line.split() for line in report["stdout"].strip().splitlines()[3:15]]
     in_report = _markdown_rows(report["md"], "layout")
     assert len(printed) == 12 and printed == in_report
 
@@ -140,7 +157,36 @@ def test_report_states_the_findings(report):
     md = report["md"]
     for finding in report["json"]["findings"]:
         assert f"- {finding}" in md
-    assert "paper's claim" in md and "Every solve converged." in md
+    assert "paper's claim" in md and "Every run is valid" in md
+
+
+def test_report_reads_right(report):
+    """What min-torque minimises, no saving for min-time, the units of every column."""
+    md, js = report["md"], report["json"]
+    assert "minimises ∫(M1²+M2²)dt in the paper's time T" in md and "its peak torque may be higher" in md
+    assert "## What the traction limits cost in time" in md and "## Units" in md
+    for row in report["rows"]:
+        if row["profile"] == "min-torque":
+            assert 0 < float(row["saving"]) < 0.5 and row["time_saved"] == ""
+        elif row["profile"] == "min-time":
+            paper = _row(report, row["layout"], float(row["gamma"]), "paper")
+            assert row["saving"] == ""
+            assert float(row["time_saved"]) == pytest.approx(1 - float(row["duration"]) / paper["duration"])
+            assert float(row["traction_cost"]) == pytest.approx(
+                float(row["duration"]) - float(row["duration_unlimited"]), rel=1e-12)
+            assert float(row["traction_cost"]) > 0
+        else:
+            assert row["saving"] == row["time_saved"] == ""
+    assert not re.search(r"\|\s*-\d{2,}\.\d\s*\|", md)  # no saving like -101.6
+    units = js["units"]
+    assert list(units["samples"]) == list(SAMPLE_COLUMNS)
+    assert list(units["comparison_csv"]) == list(CSV_FIELDS)
+    header = (report["out"] / "comparison.csv").read_text().splitlines()[0].split(",")
+    assert header == list(CSV_FIELDS)
+    assert units["samples"]["M1"] == "N m" and units["samples"]["w"] == "s" and units["samples"]["mu1"] == "-"
+    assert units["comparison_csv"]["effort"] == "N^2 m^2 s" and units["comparison_csv"]["least_load"] == "N"
+    for column, unit in units["samples"].items():
+        assert f"`{column}` [{unit}]" in md
 
 
 # ---------------------------------------------------------------- the numbers
@@ -162,8 +208,10 @@ def test_numbers_are_those_of_the_data_files(report):
                     np.sum(w * (s["M1"] * s["dalpha1"] + s["M2"] * s["dalpha2"])), rel=1e-12)
                 assert row["rms_M2"] == pytest.approx(math.sqrt(np.sum(w * s["M2"] ** 2) / s["t"][-1]),
                                                       rel=1e-12)
-                assert row["friction_needed"] == pytest.approx(
-                    np.max(np.hypot(s["lam1"], s["lam2"]) / (s["N1"] + s["N2"])), rel=1e-14)
+                for i in ("1", "2"):
+                    assert row[f"mu{i}_needed"] == np.max(s["mu" + i][s["N" + i] > 0])
+                assert row["friction_needed"] == max(row["mu1_needed"], row["mu2_needed"])
+                assert row["least_load"] == min(np.min(s[k]) for k in ("N1", "N2", "N3"))
                 assert np.sum(w) == pytest.approx(row["duration"], rel=1e-12)
 
 
@@ -193,11 +241,12 @@ def test_paper_rows_equal_the_paper_case(report, independent):
         assert row["effort"] == pytest.approx(simpson, rel=1e-10)
         lam = np.hypot(dy.lam1, dy.lam2)
         assert row["peak_lambda"] == pytest.approx(np.max(lam), rel=1e-12)
-        assert row["friction_needed"] == pytest.approx(np.max(lam / (dy.N1 + dy.N2)), rel=1e-12)
+        assert row["friction_needed"] == pytest.approx(max(np.max(dy.mu1), np.max(dy.mu2)), rel=1e-12)
+        assert row["least_load"] == pytest.approx(min(dy.N1.min(), dy.N2.min(), dy.N3.min()), rel=1e-12)
         assert row["saving"] == "" and row["objective"] == ""
 
 
-def test_optimal_rows_equal_independent_solves(report, independent):
+def test_min_torque_rows_equal_independent_solves(report, independent):
     paper, optimal = independent
     for (layout, gamma, objective), result in optimal.items():
         row = _row(report, layout, gamma, objective)
@@ -208,42 +257,64 @@ def test_optimal_rows_equal_independent_solves(report, independent):
         # The effort from the histories against the solver's own quadrature of it.
         assert row["effort"] == pytest.approx(result.effort, rel=1e-4)
         assert row["saving"] == pytest.approx(1 - row["effort"] / reference["effort"], rel=1e-12)
-        # The work of the drives is fixed by the path (loads depend on the position only).
-        assert row["energy"] == pytest.approx(paper.case(layout, gamma).energy, rel=1e-5)
         # Peaks against a dense sampling of the independent solution.
         t = np.linspace(0.0, result.duration, 40001)
         dense = result.sample(t)
         hist = result.histories
         for key in ("M1", "M2"):
             expected = max(np.max(np.abs(dense[key])), np.max(np.abs(hist[key])))
-            # Where the torque limit binds (min-time) the peak is the limit plus the overshoot
-            # between collocation points, which differs between the command's warm solve and
-            # this cold one by up to the overshoot itself: the optimal T is unique, the torque
-            # between the points is not.
-            slack = 2 * result.overshoot.torque if objective == "min-time" else 0.0
-            assert abs(row[f"peak_{key}"] - expected) <= max(2e-3 * expected, slack)
+            assert abs(row[f"peak_{key}"] - expected) <= 2e-3 * expected
             assert row[f"rms_{key}"] == pytest.approx(
                 math.sqrt(np.trapezoid(dense[key] ** 2, t) / result.duration), rel=1e-2)
         lam = np.hypot(dense["lam1"], dense["lam2"])
         assert row["peak_lambda"] == pytest.approx(np.max(lam), rel=2e-3)
-        assert row["friction_needed"] == pytest.approx(np.max(lam / (dense["N1"] + dense["N2"])), rel=2e-3)
+        assert row["friction_needed"] == pytest.approx(max(np.max(dense["mu1"]), np.max(dense["mu2"])),
+                                                       rel=2e-3)
         speed = max(np.max(np.abs(dense["dalpha1"])), np.max(np.abs(dense["dalpha2"])))
         assert row["peak_wheel_speed"] == pytest.approx(speed, rel=2e-3)
-        if objective == "min-time":  # the wheel-speed limit binds (exceeded a little between the points)
-            assert row["peak_wheel_speed"] >= 15.0 * (1 - 1e-6)
+
+
+def test_min_time_keeps_every_limit_on_a_dense_grid(report):
+    """The min-time samples CSV, checked on its own rows (8 Gauss points per interval, none of
+    them the verdict's): torque, wheel speed, each wheel's friction, every load; and the limits
+    bind (the friction reaches 0.8 on both wheels, the wheel speed 15 rad/s)."""
+    out = report["out"]
+    for layout in Layout:
+        for gamma in GAMMAS:
+            data = np.loadtxt(out / f"{layout.value}_gamma_{gamma_label(gamma)}_min-time.csv",
+                              delimiter=",", skiprows=1)
+            s = dict(zip(SAMPLE_COLUMNS, data.T, strict=True))
+            tol = 1e-3  # the verdict's and the refinement's (relative)
+            assert np.max(np.abs(np.r_[s["M1"], s["M2"]])) <= 2.0 * (1 + tol)
+            assert np.max(np.abs(np.r_[s["dalpha1"], s["dalpha2"]])) <= 15.0 * (1 + tol)
+            for i in ("1", "2"):
+                assert np.all(s["N" + i] > 0)
+                assert np.max(s["mu" + i]) <= 0.8 * (1 + tol)
+                assert np.max(s["mu" + i]) >= 0.8 * (1 - 1e-2)  # it binds
+            assert min(np.min(s[k]) for k in ("N1", "N2", "N3")) >= 1.0 - 0.01
+            assert np.max(np.abs(np.r_[s["dalpha1"], s["dalpha2"]])) >= 15.0 * (1 - 1e-3)
+            row = _row(report, layout.value, gamma, "min-time")
+            assert 5.0 < row["duration"] < 6.0 and row["duration"] > row["duration_unlimited"]
 
 
 # ---------------------------------------------------------------- pieces and refusals
 def test_figures_of_known_motion():
-    """M1 = M2 = 1, dalpha = 2, lam = (3, 4), N1 + N2 = 10 over 2 s."""
+    """M1 = M2 = 1, dalpha = 2, lam = (3, 4) over 2 s; wheel 2 lifts at one sample, where its
+    mu (meaningless there) is not counted."""
     t = np.linspace(0.0, 2.0, 11)
     one = np.ones_like(t)
+    N2 = 6 * one
+    N2[5] = -1.0
+    mu2 = 0.2 * one
+    mu2[5] = 9.0
     samples = {"t": t, "w": simpson_weights(t), "M1": one, "M2": -one, "dalpha1": 2 * one,
-               "dalpha2": -2 * one, "lam1": 3 * one, "lam2": 4 * one, "N1": 4 * one, "N2": 6 * one}
+               "dalpha2": -2 * one, "lam1": 3 * one, "lam2": 4 * one, "N1": 4 * one, "N2": N2,
+               "N3": 7 * one, "mu1": 0.5 * one, "mu2": mu2}
     f = figures_of(samples)
     assert (f.duration, f.peak_M1, f.peak_lambda, f.peak_wheel_speed) == (2.0, 1.0, 5.0, 2.0)
     assert f.energy == pytest.approx(8.0) and f.effort == pytest.approx(4.0)
-    assert f.rms_M2 == pytest.approx(1.0) and f.friction_needed == pytest.approx(0.5)
+    assert f.rms_M2 == pytest.approx(1.0)
+    assert (f.mu1_needed, f.mu2_needed, f.friction_needed, f.least_load) == (0.5, 0.2, 0.5, -1.0)
 
 
 @pytest.mark.parametrize("argv, message", [
@@ -252,6 +323,9 @@ def test_figures_of_known_motion():
     (["--scheme", "euler"], "unknown collocation scheme"),
     (["--torque-limit", "-1"], "--torque-limit must be positive"),
     (["--samples", "2"], "--samples must be an integer >= 3"),
+    (["--friction", "0"], "--friction must be positive"),
+    (["--lift-off", "-1"], "--lift-off must be"),
+    (["--route", "nowhere.toml"], "--route: no such file"),
 ])
 def test_bad_options_one_line_nothing_written(tmp_path, argv, message):
     out = tmp_path / "never"
@@ -259,6 +333,33 @@ def test_bad_options_one_line_nothing_written(tmp_path, argv, message):
     assert code == 2 and stdout == ""
     assert stderr.count("\n") == 1 and message in stderr
     assert not out.exists()
+
+
+def test_invalid_runs_are_marked_and_exit_1(tmp_path):
+    """A floor of friction 0.33: the paper's motion on the slope needs 0.344 at the dragging robot's
+    wheels (invalid); the min-time profiles hold it and stay valid, slower."""
+    out = tmp_path / "slippery"
+    code, stdout, stderr = _cli(["compare", "--quick", "--friction", "0.33", "--out", str(out)])
+    assert code == 1
+    rows = {(r["layout"], float(r["gamma"]), r["profile"]): r
+            for r in csv.DictReader(open(out / "comparison.csv"))}
+    bad = rows[("dragging", math.pi / 24, "paper")]
+    assert bad["valid"] == "False" and "drive wheel 1 needs friction 0.34" in bad["reasons"]
+    assert float(bad["mu1_needed"]) > 0.33
+    for key, row in rows.items():
+        if key[2] == "min-time":
+            assert row["valid"] == "True" and float(row["friction_needed"]) <= 0.33 * (1 + 1e-3)
+    assert f"INVALID: dragging, gamma = {math.pi / 24:.6g} rad, paper: friction" in stdout
+    js = json.loads((out / "comparison.json").read_text())
+    assert js["valid"] is False and js["traction_limits"]["friction"] == 0.33
+    md = (out / "report.md").read_text()
+    assert "INVALID runs (not drawn in the figures" in md
+    marked = re.findall(r"^\| (?:dragging|propelling) \| [^|]+ \| (?:paper|min-torque|min-time) \|.*"
+                        r"\| INVALID \|$", md, flags=re.M)
+    assert len(marked) == sum(r["valid"] == "False" for r in rows.values()) >= 1
+    caption = js["figures"][f"profiles_dragging_gamma_{gamma_label(math.pi / 24)}.png"]
+    assert "dragging_gamma_7.5deg_paper.csv" not in caption["data"] and "not drawn" in caption["caption"]
+    assert "INVALID" in stderr
 
 
 def test_failed_solve_is_reported_not_presented(tmp_path):
@@ -274,4 +375,6 @@ def test_failed_solve_is_reported_not_presented(tmp_path):
         assert all(r[k] == "" for k in FIGURE_KEYS)
         assert not (out / f"{r['layout']}_gamma_{gamma_label(float(r['gamma']))}_min-time.csv").exists()
     assert stdout.count("FAILED:infeasible_torque_limit") == 4
-    assert "Failed solves (no numbers reported)" in (out / "report.md").read_text()
+    assert stdout.count("INVALID: ") == 4 and "solve failed: infeasible_torque_limit" in stdout
+    md = (out / "report.md").read_text()
+    assert "INVALID runs (not drawn in the figures" in md

@@ -3,22 +3,29 @@
 The README's main job (``studies.comparison``). For both layouts and
 ``gamma`` in {pi/24, 0}: the paper's case, the paper min-torque profile
 (``T`` = the paper's duration) and the paper min-time profile (torque and
-wheel-speed limits); a report with its figures and data goes to ``--out``
+wheel-speed limits, each drive wheel's friction and no lift-off, held
+between the nodes), in one load model (``--wheel-loads``, default the loads
+from the dynamics); a report with its figures and data goes to ``--out``
 (all or nothing, ``output.report``), progress to stderr, the comparison
-table to stdout. Exit code 1 if a solve failed (the report says which).
+table and what the traction limits cost in time to stdout. Exit code 1,
+after writing, if any run is invalid (a failed solve, or a verdict that
+fails: the report says which and why).
 """
 
 from __future__ import annotations
 
 import time
+from dataclasses import replace
 
 from ..ocp import SCHEME_NAMES
 from ..output.records import N0_SOURCES
 from ..output.report import write_report
-from ..output.report_text import comparison_table
-from ..paper.case import check_feasible
+from ..output.report_text import comparison_table, traction_table
+from ..paper.case import LOAD_MODEL_TEXT, check_feasible
+from ..path.geometry import paper_path
 from ..studies.comparison import CompareSettings, run_comparison
 from . import common
+from .scenario import add_route_option, add_wheel_loads_option, load_route
 
 __all__ = ["register", "run"]
 
@@ -27,10 +34,13 @@ _QUICK = CompareSettings.quick()
 _HELP = "the main job: dragging vs propelling, the paper's motion against optimal profiles"
 _DESCRIPTION = """\
 For both layouts and gamma in {pi/24, 0}: the paper's case, the min-torque profile in the paper's
-time and the min-time profile under torque and wheel-speed limits. Writes report.md with its figures
-and the CSV/JSON behind every number into --out, prints the comparison table: peak and RMS torques,
-peak |lambda|, peak wheel speed, energy, int (M1^2 + M2^2) dt and its saving over the paper's
-motion, and the friction coefficient the no-slip assumption needs.
+time (min int (M1^2 + M2^2) dt) and the min-time profile under torque and wheel-speed limits and the
+traction limits (each drive wheel's friction within --friction, every wheel and the caster loaded by
+at least --lift-off), held between the nodes. Writes report.md with its figures and the CSV/JSON
+behind every number into --out, prints the comparison table (peak and RMS torques, peak |lambda|,
+peak wheel speed, energy, int (M1^2 + M2^2) dt and its saving over the paper's motion, the friction
+each drive wheel needs, the least wheel load, the verdict) and what the traction limits cost in time.
+Exits with 1, after writing, if any run is invalid.
 """
 
 
@@ -41,7 +51,9 @@ def register(sub) -> None:
                         help=f"collocation intervals (>= 2, default {_DEFAULTS.intervals}; "
                              f"{_QUICK.intervals} with --quick)")
     parser.add_argument("--scheme", default=_DEFAULTS.scheme, metavar="SCHEME",
-                        help=f"collocation scheme: {', '.join(SCHEME_NAMES)} (default {_DEFAULTS.scheme})")
+                        help=f"collocation scheme of the min-torque profiles: {', '.join(SCHEME_NAMES)} "
+                             f"(default {_DEFAULTS.scheme}; the min-time profiles are cone programs on "
+                             "the trapezoidal scheme)")
     parser.add_argument("--samples", default=None, metavar="N",
                         help=f"points of the paper case's time grid (>= 3, default {_DEFAULTS.samples}; "
                              f"{_QUICK.samples} with --quick)")
@@ -50,6 +62,14 @@ def register(sub) -> None:
     parser.add_argument("--wheel-speed-limit", default=str(_DEFAULTS.wheel_speed_limit), metavar="RAD_S",
                         help="|dalpha_i| limit of the min-time profile "
                              f"(rad/s, default {_DEFAULTS.wheel_speed_limit:g})")
+    parser.add_argument("--friction", default=str(_DEFAULTS.friction), metavar="MU",
+                        help="the friction coefficient each drive wheel may use: a limit of the min-time "
+                             f"profile and what every run is judged against (default {_DEFAULTS.friction:g})")
+    parser.add_argument("--lift-off", dest="lift_off", default=str(_DEFAULTS.lift_off), metavar="N",
+                        help="the least normal load of each wheel and the caster (N, >= 0; default "
+                             f"{_DEFAULTS.lift_off:g}), likewise")
+    add_wheel_loads_option(parser, _DEFAULTS.wheel_loads)
+    add_route_option(parser)
     parser.add_argument("--quick", action="store_true",
                         help=f"a coarser, faster run: {_QUICK.intervals} intervals, {_QUICK.samples} "
                              "samples, no round trip")
@@ -67,21 +87,36 @@ def _settings(args) -> CompareSettings:
         intervals=integer(args.intervals, "--intervals", base.intervals, 2),
         samples=integer(args.samples, "--samples", base.samples, 3),
         torque_limit=common.parse_number("--torque-limit", args.torque_limit, positive=True),
-        wheel_speed_limit=common.parse_number("--wheel-speed-limit", args.wheel_speed_limit, positive=True))
+        wheel_speed_limit=common.parse_number("--wheel-speed-limit", args.wheel_speed_limit, positive=True),
+        friction=common.parse_number("--friction", args.friction, positive=True),
+        lift_off=common.parse_number("--lift-off", args.lift_off, non_negative=True),
+        wheel_loads=args.wheel_loads, min_time_intervals=base.min_time_intervals)
 
 
 def run(args) -> int:
     clock = time.perf_counter()
     settings = _settings(args)
     out_dir, params, progress = common.prepare(args, "compare")
-    check_feasible(params, settings.paper_settings())  # a bad setting: one error line, before any work
+    path = load_route(args.route, params.l5, paper_path())
+    own = getattr(path, "gammas", ())
+    if own and all(g is not None for g in own):  # the route's grades replace the paper's two
+        settings = replace(settings, gammas=(float(own[0]),))
+    check_feasible(params, settings.paper_settings(), path)  # a bad setting: one error line, before any work
     progress(f"{len(settings.layouts)} layouts x {len(settings.gammas)} inclinations x 3 profiles; "
-             f"{settings.scheme}, N = {settings.intervals}; N0 {N0_SOURCES[params.n0_mode]}")
-    comparison = run_comparison(params, settings, progress=progress)
+             f"{LOAD_MODEL_TEXT[settings.wheel_loads]}; friction {settings.friction:g} per wheel, "
+             f"loads >= {settings.lift_off:g} N; min-torque {settings.scheme}, N = {settings.intervals}; "
+             f"N0 {N0_SOURCES[params.n0_mode]}")
+    comparison = run_comparison(params, settings, progress=progress, path=path)
     written = write_report(comparison, out_dir, progress=progress)
-    common.report_written(progress, written, out_dir, clock)
+    invalid = comparison.invalid
+    common.report_written(progress, written, out_dir, clock,
+                          f"; {len(invalid)} run(s) INVALID" if invalid else "")
+    print(f"wheel loads: {settings.wheel_loads} ({LOAD_MODEL_TEXT[settings.wheel_loads]}); traction "
+          f"limits: friction {settings.friction:g} per drive wheel, every load >= {settings.lift_off:g} N")
     print(comparison_table(comparison))
-    for failed in comparison.failures:
-        print(f"FAILED: {failed.layout.value}, gamma = {failed.gamma:.6g} rad, {failed.profile}: "
-              f"{failed.status}: {failed.optimal.message}")
-    return 1 if comparison.failures else 0
+    print()
+    print(traction_table(comparison))
+    for run in invalid:
+        print(f"INVALID: {run.layout.value}, gamma = {run.gamma:.6g} rad, {run.profile}: "
+              + "; ".join(run.reasons))
+    return 1 if invalid else 0

@@ -52,7 +52,7 @@ def register(sub) -> None:
                         help=f"points of the uniform time grid (>= 3, default {_DEFAULTS.samples})")
     parser.add_argument("--friction", default=None, metavar="MU",
                         help="the floor's friction coefficient the verdict judges each drive wheel against "
-                             "(default: a route segment's own, else the ceiling 1.0)")
+                             "where a route segment sets none of its own (default: the ceiling 1.0)")
     add_wheel_loads_option(parser, "paper")
     add_route_option(parser)
     common.add_params_option(parser)

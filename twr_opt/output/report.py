@@ -8,7 +8,9 @@
 - ``comparison.csv``: one row per run, every figure of merit at full precision
   (the table and ``summary.png`` are drawn from it);
 - ``comparison.json``: the same rows plus the settings, the parameters, the
-  solver records, the layout differences, the paper's claim and the findings;
+  load model, the unit of every column (``units``), the solver records, each
+  run's verdict, the min-time without the traction limits (``unlimited``),
+  the layout differences, the paper's claim and the findings;
 - one CSV of samples per run (``{layout}_gamma_{g}_{profile}.csv``, the
   columns of ``studies.metrics.SAMPLE_COLUMNS``): every figure of merit of
   that run is ``max`` or ``sum(w * ...)`` over its rows, and
@@ -26,6 +28,7 @@ from functools import partial
 from pathlib import Path
 
 from .. import __version__
+from ..paper.case import COLUMN_UNITS, LOAD_MODEL_TEXT
 from ..plots.comparison import profiles_figure, profiles_figure_name, summary_figure
 from ..plots.paper import case_name, save_figure
 from ..studies.comparison import PROFILES, Comparison, ProfileRun
@@ -35,17 +38,39 @@ from .atomic import write_files
 from .records import finite, params_record, write_columns, write_json
 from .report_text import findings, render_markdown
 
-__all__ = ["CSV_FIELDS", "run_csv_name", "report_json", "write_report"]
+__all__ = ["CSV_FIELDS", "FIELD_UNITS", "UNITS", "run_csv_name", "report_json", "write_report"]
 
 #: Columns of ``comparison.csv``.
-CSV_FIELDS = ("layout", "gamma", "gamma_deg", "profile", "success", "status", "duration", "peak_M1",
-              "peak_M2", "rms_M1", "rms_M2", "peak_lambda", "peak_wheel_speed", "energy", "effort",
-              "friction_needed", "peak_torque", "rms_torque", "saving", "objective")
+CSV_FIELDS = ("layout", "gamma", "gamma_deg", "profile", "success", "valid", "reasons", "status", "duration",
+              "peak_M1", "peak_M2", "rms_M1", "rms_M2", "peak_lambda", "peak_wheel_speed", "energy", "effort",
+              "friction_needed", "mu1_needed", "mu2_needed", "least_load", "peak_torque", "rms_torque",
+              "saving", "time_saved", "duration_unlimited", "traction_cost", "objective")
+#: The unit of each column of ``comparison.csv`` (``"-"``: dimensionless, ``""``: text or a flag);
+#: ``saving`` and ``time_saved`` are fractions (0.062 = 6.2 %); ``objective`` is N^2 m^2 s
+#: for min-torque, s for min-time.
+FIELD_UNITS = {"layout": "", "gamma": "rad", "gamma_deg": "deg", "profile": "", "success": "", "valid": "",
+               "reasons": "", "status": "", "duration": "s", "peak_M1": "N m", "peak_M2": "N m",
+               "rms_M1": "N m", "rms_M2": "N m", "peak_lambda": "N", "peak_wheel_speed": "rad/s",
+               "energy": "J", "effort": "N^2 m^2 s", "friction_needed": "-", "mu1_needed": "-",
+               "mu2_needed": "-", "least_load": "N", "peak_torque": "N m", "rms_torque": "N m",
+               "saving": "-", "time_saved": "-", "duration_unlimited": "s", "traction_cost": "s",
+               "objective": "N^2 m^2 s (min-torque) or s (min-time)"}
+#: Units of every CSV the report writes: the samples' columns and ``comparison.csv``'s.
+UNITS = {"samples": {k: COLUMN_UNITS[k] for k in SAMPLE_COLUMNS}, "comparison_csv": FIELD_UNITS}
 
 
 def run_csv_name(run: ProfileRun) -> str:
     """``dragging_gamma_7.5deg_min-time.csv``."""
     return f"{case_name(run.layout, run.gamma)}_{run.profile}.csv"
+
+
+def _run_record(comparison: Comparison, run: ProfileRun) -> dict:
+    figures = None if not run.success else {k: _json_value(v) for k, v in run.figures.as_dict().items()}
+    return {"layout": run.layout.value, "gamma": run.gamma, "profile": run.profile,
+            "csv": run_csv_name(run) if run.success else None, "success": run.success, "valid": run.valid,
+            "reasons": run.reasons, "findings": [f.as_dict() for f in run.verdict.findings],
+            "checks": list(run.verdict.checks), "figures": figures, "saving": comparison.saving(run),
+            "time_saved": comparison.time_saved(run), "solver": _solver_record(run), "note": run.note}
 
 
 def _solver_record(run: ProfileRun) -> dict:
@@ -73,26 +98,27 @@ def report_json(comparison: Comparison, figures: dict[str, dict], files: list[st
     """The JSON record of a comparison."""
     params = comparison.params
     paper = comparison.paper
-    runs = []
-    for run in comparison.runs:
-        runs.append({"layout": run.layout.value, "gamma": run.gamma, "profile": run.profile,
-                     "csv": run_csv_name(run) if run.success else None, "success": run.success,
-                     "figures": run.figures.as_dict() if run.success else None,
-                     "saving": comparison.saving(run), "solver": _solver_record(run)})
+    s = comparison.settings
+    runs = [_run_record(comparison, run) for run in comparison.runs]
+    unlimited = [_run_record(comparison, run) for run in comparison.unlimited.values()]
     rows = [{k: _json_value(v) for k, v in row.items()} for row in comparison.rows()]
-    for run in runs:
-        if run["figures"]:
-            run["figures"] = {k: _json_value(v) for k, v in run["figures"].items()}
     claim = paper.claim()
     return {
         "tool": "twr-opt compare", "version": __version__,
         **params_record(params),
-        "settings": comparison.settings.describe(),
+        "wheel_loads": s.wheel_loads, "wheel_loads_text": LOAD_MODEL_TEXT[s.wheel_loads],
+        "valid": not comparison.invalid,
+        "traction_limits": {"friction": s.friction, "lift_off_N": s.lift_off,
+                            "source": "ocp.spec.DEFAULT_TRACTION unless --friction / --lift-off",
+                            "applies_to": "a limit of the min-time profiles; every run is judged against it"},
+        "settings": s.describe(),
         "paper_settings": paper.settings.describe() | {"track_offset": paper.track_offset},
         "path": {"spec": paper.path.spec, "p_end": paper.path.p_end, "length_m": paper.path.arc_length()},
         "columns": {"samples": list(SAMPLE_COLUMNS), "comparison_csv": list(CSV_FIELDS)},
+        "units": UNITS,
         "rows": rows,
         "runs": runs,
+        "unlimited": unlimited,
         "layout_differences": [{k: _json_value(v) for k, v in d.items()}
                                for d in comparison.layout_differences()],
         "claim": {"line": claim.line(), "holds": {q: claim.holds(q) for q in claim.comparisons}
@@ -111,12 +137,14 @@ def _figure_captions(comparison: Comparison) -> dict[str, dict]:
         for gamma in comparison.settings.gammas:
             runs = [comparison.run(layout, gamma, p) for p in PROFILES]
             captions[profiles_figure_name(layout, gamma)] = {
-                "caption": f"{layout.value}, γ = {math.degrees(gamma):.4g}°: speed of A, driving torques "
-                           "and the friction coefficient needed, the paper's motion against the "
-                           "min-torque and min-time profiles, over the position x_H of the tracked point.",
-                "data": [run_csv_name(r) for r in runs if r.success]}
-    captions["summary.png"] = {"caption": "The figures of merit of every run, dragging against propelling.",
-                               "data": ["comparison.csv"]}
+                "caption": f"{layout.value}, γ = {math.degrees(gamma):.4g}°: speed of A, driving torques, "
+                           "the friction each drive wheel needs and the least normal load, the paper's "
+                           "motion against the min-torque and min-time profiles, over the position x_H of "
+                           "the tracked point (left) and over time (right: the waits at rest show)"
+                           + ("" if all(r.valid for r in runs) else "; INVALID runs are not drawn") + ".",
+                "data": [run_csv_name(r) for r in runs if r.valid]}
+    captions["summary.png"] = {"caption": "The figures of merit of every valid run, dragging against "
+                                          "propelling.", "data": ["comparison.csv"]}
     return captions
 
 
@@ -126,7 +154,7 @@ def _write_rows(comparison: Comparison, path: Path) -> None:
         writer.writeheader()
         for row in comparison.rows():
             writer.writerow({k: ("" if v is None else repr(v) if isinstance(v, float) else v)
-                             for k, v in row.items()})
+                             for k, v in row.items()})  # units: FIELD_UNITS, in comparison.json
 
 
 def write_report(comparison: Comparison, out_dir: str | Path,
@@ -145,10 +173,10 @@ def write_report(comparison: Comparison, out_dir: str | Path,
                 lambda path, layout=layout, gamma=gamma:
                 save_figure(profiles_figure(comparison, layout, gamma), path))
     writers["summary.png"] = lambda path: save_figure(
-        summary_figure([r for r in comparison.rows() if r["success"]]), path)
+        summary_figure([r for r in comparison.rows() if r["valid"]]), path)
     files = list(writers) + ["comparison.json", "report.md"]
     writers["comparison.json"] = lambda path: write_json(path, report_json(comparison, figures, files))
-    writers["report.md"] = lambda path: path.write_text(render_markdown(comparison, figures, files))
+    writers["report.md"] = lambda path: path.write_text(render_markdown(comparison, figures, files, UNITS))
     written = write_files(out_dir, writers)
     progress(f"report: {len(written)} files ({time.perf_counter() - clock:.2f} s)")
     return written

@@ -46,8 +46,8 @@ def case_verdict(case: CaseResult, friction: float | None = None, lift_off: floa
     ----------
     case : CaseResult
     friction : float, optional
-        The floor's friction coefficient; None: a route segment's own where it
-        sets one, else ``FRICTION_CEILING``. A number applies everywhere.
+        The floor's friction coefficient where a route segment sets none of its
+        own (a segment's own applies on its samples); None: ``FRICTION_CEILING``.
     lift_off : float
         The least normal load (N) each wheel and the caster must keep.
     round_trip_tol : float
@@ -55,7 +55,7 @@ def case_verdict(case: CaseResult, friction: float | None = None, lift_off: floa
     """
     dy, tr = case.dynamics, case.trajectory
     samples = {"t": tr.t, "p": tr.p} | {k: getattr(dy, k) for k in ("N1", "N2", "N3", "mu1", "mu2")}
-    own = case.path.frictions if isinstance(case.path, Route) and friction is None else ()
+    own = case.path.frictions if isinstance(case.path, Route) else ()
     per_segment = any(f is not None for f in own)
     findings = [f for f in assumption_findings(samples, friction, lift_off)
                 if not (per_segment and f.check == "friction")]
@@ -65,7 +65,7 @@ def case_verdict(case: CaseResult, friction: float | None = None, lift_off: floa
             mask = np.isnan(limits) if np.isnan(value) else limits == value
             if mask.any():
                 part = {k: samples[k][mask] for k in ("t", "p", "mu1", "mu2")}
-                findings += assumption_findings(part, None if np.isnan(value) else float(value))
+                findings += assumption_findings(part, friction if np.isnan(value) else float(value))
     checks = ["lift-off", "friction"]
     if case.round_trip is not None:
         checks.append("round trip")

@@ -18,7 +18,7 @@ from matplotlib.figure import Figure
 
 from ..model.layout import Layout
 from ..studies.comparison import PROFILES, Comparison
-from .paper import case_name
+from .paper import LOAD_MODEL_LABELS, case_name
 
 __all__ = ["PROFILE_COLOURS", "LAYOUT_COLOURS", "profiles_figure", "summary_figure", "pareto_figure",
            "sweep_figure", "speed_figure", "profiles_figure_name", "SUMMARY_QUANTITIES"]
@@ -28,7 +28,7 @@ LAYOUT_COLOURS = {Layout.DRAGGING: "tab:blue", Layout.PROPELLING: "tab:red"}
 #: (key of ``Comparison.rows()``, label) of the panels of ``summary_figure``.
 SUMMARY_QUANTITIES = (("duration", "T [s]"), ("peak_torque", "max |M_i| [N m]"),
                       ("rms_torque", "RMS torque [N m]"), ("effort", "int (M1²+M2²) dt [N² m² s]"),
-                      ("energy", "energy [J]"), ("friction_needed", "max |λ|/(N1+N2)"))
+                      ("energy", "energy [J]"), ("friction_needed", "friction needed, worst wheel [-]"))
 
 
 def _figure(width: float, height: float) -> Figure:
@@ -43,47 +43,72 @@ def profiles_figure_name(layout: Layout, gamma: float) -> str:
 
 
 def profiles_figure(comparison: Comparison, layout: Layout | str, gamma: float) -> Figure:
-    """The three motions of one layout and inclination against the position of H:
+    """The three motions of one layout and inclination, against the position ``x_H`` of
+    the tracked point (left) and against time (right, where the waits at rest show):
     (a) speed of A [m/s], (b) torques ``M1`` (solid) and ``M2`` (dashed) [N m],
-    (c) ``|lambda|/(N1 + N2)``, the friction coefficient needed."""
+    (c) the friction ``mu1`` (solid), ``mu2`` (dashed) each drive wheel needs,
+    (d) the caster's load ``N3`` (solid) and the lesser drive-wheel load (dashed) [N].
+    Invalid runs are not drawn: a note under the legend says which and why."""
     layout = Layout.parse(layout)
-    fig = _figure(8.0, 8.4)
-    fig.subplots_adjust(left=0.11, right=0.97, bottom=0.07, top=0.92, hspace=0.28)
-    a, b, c = fig.subplots(3, 1, sharex=True)
-    limit = comparison.settings.torque_limit
+    s = comparison.settings
+    fig = _figure(12.0, 10.0)
+    fig.subplots_adjust(left=0.08, right=0.98, bottom=0.06, top=0.87, hspace=0.32, wspace=0.16)
+    axes = fig.subplots(4, 2, sharex="col")
+    notes = []
     for profile in PROFILES:
         run = comparison.run(layout, gamma, profile)
-        if not run.success:
+        if not run.valid:
+            notes.append(f"{profile}: INVALID, not drawn ({run.reasons[0][:110]})")
             continue
-        s, colour = run.samples, PROFILE_COLOURS[profile]
+        smp, colour = run.samples, PROFILE_COLOURS[profile]
         label = f"{profile} (T = {run.figures.duration:.3g} s)"
-        a.plot(s["x_H"], s["v_A"], color=colour, lw=1.1, label=label)
-        b.plot(s["x_H"], s["M1"], color=colour, lw=1.0, label=f"{profile}: $M_1$")
-        b.plot(s["x_H"], s["M2"], color=colour, lw=1.0, ls="--", label=f"{profile}: $M_2$")
-        with np.errstate(divide="ignore", invalid="ignore"):
-            c.plot(s["x_H"], np.hypot(s["lam1"], s["lam2"]) / (s["N1"] + s["N2"]), color=colour, lw=1.0,
-                   label=profile)
-    for sign in (-1, 1):
-        b.axhline(sign * limit, color=PROFILE_COLOURS["min-time"], lw=0.7, ls=":")
-    a.set_ylabel("$v_A$ [m/s]")
-    b.set_ylabel("driving torque [N m]")
-    c.set_ylabel(r"$|\lambda|/(N_1+N_2)$")
-    c.set_xlabel("$x_H$ [m] (position of the tracked point)")
-    a.set_title("(a) speed of the axle midpoint A", fontsize=10)
-    b.set_title(f"(b) driving torques (dotted: the min-time limit ±{limit:g} N m)", fontsize=10)
-    c.set_title("(c) friction coefficient the no-slip assumption needs", fontsize=10)
-    for ax in (a, b, c):
-        ax.grid(True, lw=0.4, alpha=0.6)
-    a.legend(loc="upper right", fontsize=8)
-    b.legend(loc="upper right", fontsize=7, ncol=3)
-    fig.suptitle(f"{layout.value} system, gamma = {math.degrees(gamma):.4g} deg: "
-                 "the paper's motion and the optimal profiles")
+        for col, x in enumerate((smp["x_H"], smp["t"])):
+            a, b, c, d = axes[:, col]
+            a.plot(x, smp["v_A"], color=colour, lw=1.1, label=label if col == 0 else None)
+            b.plot(x, smp["M1"], color=colour, lw=1.0)
+            b.plot(x, smp["M2"], color=colour, lw=1.0, ls="--")
+            c.plot(x, np.where(smp["N1"] > 0, smp["mu1"], np.nan), color=colour, lw=1.0)
+            c.plot(x, np.where(smp["N2"] > 0, smp["mu2"], np.nan), color=colour, lw=1.0, ls="--")
+            d.plot(x, smp["N3"], color=colour, lw=1.0)
+            d.plot(x, np.minimum(smp["N1"], smp["N2"]), color=colour, lw=1.0, ls="--")
+    limit = PROFILE_COLOURS["min-time"]
+    for col in range(2):
+        a, b, c, d = axes[:, col]
+        for sign in (-1, 1):
+            b.axhline(sign * s.torque_limit, color=limit, lw=0.7, ls=":")
+        c.axhline(s.friction, color=limit, lw=0.7, ls=":")
+        d.axhline(s.lift_off, color=limit, lw=0.7, ls=":")
+        c.set_ylim(bottom=0.0)
+        for ax in axes[:, col]:
+            ax.grid(True, lw=0.4, alpha=0.6)
+    axes[0, 0].set_ylabel("$v_A$ [m/s]")
+    axes[1, 0].set_ylabel("torque [N m]")
+    axes[2, 0].set_ylabel("friction needed [-]")
+    axes[3, 0].set_ylabel("normal load [N]")
+    axes[3, 0].set_xlabel("$x_H$ [m] (position of the tracked point)")
+    axes[3, 1].set_xlabel("t [s]")
+    titles = ("(a) speed of the axle midpoint A",
+              f"(b) driving torques $M_1$ (solid), $M_2$ (dashed); dotted: ±{s.torque_limit:g} N m",
+              "(c) friction each drive wheel needs, $\\mu_1$ (solid), $\\mu_2$ (dashed); "
+              f"dotted: {s.friction:g}",
+              f"(d) caster load $N_3$ (solid), lesser wheel load (dashed); dotted: {s.lift_off:g} N")
+    for row, title in enumerate(titles):
+        for col, over in enumerate(("over position", "over time")):
+            axes[row, col].set_title(f"{title}, {over}" if row == 0 else title, fontsize=9)
+    handles, labels = axes[0, 0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="upper center", bbox_to_anchor=(0.5, 0.945), ncol=3, fontsize=9,
+               frameon=False)
+    if notes:
+        fig.text(0.5, 0.905, "\n".join(notes), ha="center", va="center", fontsize=8, color="tab:red")
+    fig.suptitle(f"{layout.value} system, gamma = {math.degrees(gamma):.4g} deg: the paper's motion and the "
+                 f"optimal profiles ({LOAD_MODEL_LABELS[s.wheel_loads]})", fontsize=11)
     return fig
 
 
 def summary_figure(rows: Sequence[dict]) -> Figure:
     """Bars of the figures of merit (``SUMMARY_QUANTITIES``) per layout and inclination,
-    one bar per profile. ``rows`` as from ``Comparison.rows()`` (failed runs left out)."""
+    one bar per profile. ``rows`` as from ``Comparison.rows()`` (invalid runs left out: their
+    bars stay empty)."""
     groups = []
     for row in rows:
         key = (row["layout"], row["gamma"])
@@ -99,7 +124,7 @@ def summary_figure(rows: Sequence[dict]) -> Figure:
             values = []
             for layout, gamma in groups:
                 match = [r for r in rows if r["layout"] == layout and r["gamma"] == gamma
-                         and r["profile"] == profile and r["success"]]
+                         and r["profile"] == profile and r.get("valid", r["success"])]
                 values.append(match[0][key] if match else np.nan)
             ax.bar(x + (j - 1) * width, values, width, color=PROFILE_COLOURS[profile], label=profile)
         ax.set_title(label, fontsize=10)

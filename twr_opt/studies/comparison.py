@@ -1,18 +1,28 @@
 """The layout comparison (``twr-opt compare``): the paper's motion against optimal profiles.
 
 For each layout and inclination ``gamma`` three motions along the paper's
-path are compared:
+path (or a route) are compared, all in one load model (``wheel_loads``,
+default the loads from the dynamics):
 
 - ``paper``: the paper's prescribed motion (take-off, 0.3 m/s, braking; §6),
   by inverse kinematics and dynamics (``paper.case``);
 - ``min-torque``: the *paper min-torque* profile, ``min int (M1^2 + M2^2) dt``
-  with ``T`` the duration of the paper's profile;
+  with ``T`` the duration of the paper's profile (its peak torque may be
+  higher than the paper's: it minimises the integral, not the peak);
 - ``min-time``: the *paper min-time* profile, ``min T`` under the torque and
-  wheel-speed limits (by default ``ocp.DEFAULT_LIMITS``: 2 N m, 15 rad/s).
+  wheel-speed limits (``ocp.DEFAULT_LIMITS``: 2 N m, 15 rad/s) and the
+  traction limits (``ocp.spec.DEFAULT_TRACTION``: each drive wheel's friction
+  within 0.8, every load at least 1 N), held between the nodes
+  (``traction.fastest``). Beside it, the min-time without the traction limits
+  (``Comparison.unlimited``): what the traction limits cost in time.
 
-One optimisation problem is built per layout and objective and re-solved warm
-across the inclinations. Every figure of merit is computed the same way for
-all three motions, from their time histories (``metrics``).
+Every run has a verdict (``model.validity``) against the same friction and
+lift-off margin; a run that fails it is ``valid = False`` with its reasons,
+never reported as fine. The min-torque profile is solved without the
+traction limits (they are far from binding at the paper's pace) and judged
+against them; should it fail, it is solved again with them.
+Every figure of merit is computed the same way for all three motions, from
+their time histories (``metrics``).
 """
 
 from __future__ import annotations
@@ -22,13 +32,18 @@ import time
 from dataclasses import dataclass, field
 
 from ..model.layout import Layout
+from ..model.loads import parse_load_model
 from ..model.params import RobotParams
+from ..model.validity import Verdict
 from ..ocp import DEFAULT_LIMITS, OptimalProfile, PathDynamics, Scheme, VelocityProfileProblem
-from ..paper.case import CaseResult, PaperResults, PaperSettings, check_feasible, run_layout
+from ..ocp.spec import DEFAULT_TRACTION
+from ..paper.case import CaseResult, PaperResults, PaperSettings, case_verdict, check_feasible, run_layout
+from ..path.geometry import Path
 from ..path.tracking import PathTracking
 from ..util.checks import check_integer, check_number
 from ..util.progress import Progress, quiet
 from .metrics import Figures, figures_of, optimal_samples, paper_samples
+from .traction import fastest, judged
 
 __all__ = ["PROFILES", "LAYOUT_QUANTITIES", "CompareSettings", "ProfileRun", "Comparison", "run_comparison"]
 
@@ -45,9 +60,9 @@ class CompareSettings:
     Parameters
     ----------
     scheme : str
-        Collocation scheme of the optimal profiles (``ocp.SCHEME_NAMES``).
+        Collocation scheme of the min-torque profiles (``ocp.SCHEME_NAMES``).
     intervals : int
-        Collocation intervals ``N`` (>= 2).
+        Collocation intervals ``N`` of the min-torque profiles (>= 2).
     samples : int
         Points of the paper case's uniform time grid (>= 3).
     torque_limit : float
@@ -61,9 +76,19 @@ class CompareSettings:
         Check the paper's case by forward dynamics (``round_trip``).
     quadrature_points : int
         Gauss-Legendre points per collocation interval (>= 1).
+    wheel_loads : {"dynamic", "paper"}
+        The load model of every motion (``model.robot.Robot``).
+    friction : float
+        The friction coefficient each drive wheel may use (> 0): a limit of the
+        min-time profile, and what every run is judged against.
+    lift_off : float
+        The least normal load (N, >= 0) of each wheel and the caster, likewise.
+    min_time_intervals : int
+        First grid of the min-time cone programs (>= 100: the smoothing stage
+        needs it), refined where a limit fails between the nodes.
     """
 
-    # The report's figures come from radau-3, not the default scheme: it solves
+    # The min-torque figures come from radau-3, not the default scheme: it solves
     # each problem once, and radau-3's quadrature of the effort matches the dense
     # samples to 1e-4 at N = 40 where the trapezoidal rule's is 2.5e-3 off.
     scheme: str = "radau-3"
@@ -75,13 +100,20 @@ class CompareSettings:
     layouts: tuple[Layout, ...] = (Layout.DRAGGING, Layout.PROPELLING)
     round_trip: bool = True
     quadrature_points: int = 8
+    wheel_loads: str = "dynamic"
+    friction: float = DEFAULT_TRACTION["friction"]
+    lift_off: float = DEFAULT_TRACTION["lift_off"]
+    min_time_intervals: int = 200
 
     def __post_init__(self):
         object.__setattr__(self, "scheme", Scheme.parse(self.scheme).name)
-        for name, low in (("intervals", 2), ("samples", 3), ("quadrature_points", 1)):
+        for name, low in (("intervals", 2), ("samples", 3), ("quadrature_points", 1),
+                          ("min_time_intervals", 100)):
             object.__setattr__(self, name, check_integer(name, getattr(self, name), minimum=low))
-        for name in ("torque_limit", "wheel_speed_limit"):
+        for name in ("torque_limit", "wheel_speed_limit", "friction"):
             object.__setattr__(self, name, check_number(name, getattr(self, name), positive=True))
+        object.__setattr__(self, "lift_off", check_number("lift_off", self.lift_off, non_negative=True))
+        object.__setattr__(self, "wheel_loads", parse_load_model(self.wheel_loads))
         # The paper's settings validate the layouts and inclinations.
         paper = PaperSettings(samples=self.samples, layouts=tuple(self.layouts), gammas=tuple(self.gammas))
         object.__setattr__(self, "layouts", paper.layouts)
@@ -90,17 +122,23 @@ class CompareSettings:
 
     @classmethod
     def quick(cls, **changes) -> CompareSettings:
-        """A coarser, faster comparison: 40 intervals, 501 samples, no round trip."""
-        return cls(**({"intervals": 40, "samples": 501, "round_trip": False} | changes))
+        """A coarser, faster comparison: 40 intervals (min-torque), 100 (min-time), 501 samples,
+        no round trip."""
+        return cls(**({"intervals": 40, "samples": 501, "round_trip": False, "min_time_intervals": 100}
+                      | changes))
 
     def paper_settings(self) -> PaperSettings:
-        """The paper's case (defaults of docs/conventions.md) on this grid, layouts and inclinations."""
-        return PaperSettings(samples=self.samples, layouts=self.layouts, gammas=self.gammas)
+        """The paper's case (defaults of docs/conventions.md) on this grid, layouts, inclinations
+        and load model."""
+        return PaperSettings(samples=self.samples, layouts=self.layouts, gammas=self.gammas,
+                             wheel_loads=self.wheel_loads)
 
     def describe(self) -> dict:
         """A JSON-ready record."""
         return {"scheme": self.scheme, "intervals": self.intervals, "samples": self.samples,
                 "torque_limit_Nm": self.torque_limit, "wheel_speed_limit_rad_s": self.wheel_speed_limit,
+                "friction": self.friction, "lift_off_N": self.lift_off, "wheel_loads": self.wheel_loads,
+                "min_time_intervals": self.min_time_intervals, "min_time_solver": "conic (clarabel)",
                 "gammas": list(self.gammas), "layouts": [x.value for x in self.layouts],
                 "round_trip": self.round_trip, "quadrature_points": self.quadrature_points}
 
@@ -112,7 +150,11 @@ class ProfileRun:
     ``samples`` and ``figures`` are ``None`` for a failed solve, whose
     ``optimal`` then says why (``status``, ``message``). ``case`` is the
     paper's case (profile ``"paper"``), ``optimal`` the solver's result (the
-    others; ``optimal.start`` says how the solve was started).
+    others; ``optimal.start`` says how the solve was started). ``verdict``
+    judges the run against the comparison's friction and lift-off margin (and,
+    for the optimal profiles, their limits between the nodes); ``note`` says
+    how it was solved where that matters (e.g. solved again with the traction
+    limits).
     """
 
     layout: Layout
@@ -122,10 +164,24 @@ class ProfileRun:
     figures: Figures | None
     case: CaseResult | None = None
     optimal: OptimalProfile | None = None
+    verdict: Verdict = field(default_factory=Verdict)
+    note: str = ""
 
     @property
     def success(self) -> bool:
         return self.figures is not None
+
+    @property
+    def valid(self) -> bool:
+        """Solved, and every check of ``verdict`` passed: a result to report as such."""
+        return self.success and self.verdict.valid
+
+    @property
+    def reasons(self) -> list[str]:
+        """Why the run is not valid (empty when it is)."""
+        if not self.success:
+            return [f"solve failed: {self.status}: {self.optimal.message}"]
+        return self.verdict.reasons
 
     @property
     def status(self) -> str:
@@ -141,7 +197,11 @@ class ProfileRun:
 
 @dataclass(frozen=True)
 class Comparison:
-    """Every run of a comparison, with what it was computed from."""
+    """Every run of a comparison, with what it was computed from.
+
+    ``unlimited`` holds, per ``(layout, gamma)``, the min-time profile without
+    the traction limits (its verdict against them says what it would break).
+    """
 
     params: RobotParams
     settings: CompareSettings
@@ -149,6 +209,7 @@ class Comparison:
     runs: tuple[ProfileRun, ...]
     build_times: dict = field(default_factory=dict)
     wall_time: float = float("nan")
+    unlimited: dict = field(default_factory=dict)
 
     def run(self, layout: Layout | str, gamma: float, profile: str) -> ProfileRun:
         layout = Layout.parse(layout)
@@ -158,20 +219,40 @@ class Comparison:
         raise KeyError(f"no run {layout.value}, gamma = {gamma!r}, {profile}")
 
     def saving(self, run: ProfileRun) -> float | None:
-        """``1 - effort / effort of the paper's motion`` (same layout and gamma); None if not defined."""
-        if run.profile == "paper" or not run.success:
+        """Min-torque only: ``1 - effort / effort of the paper's motion`` at the same
+        duration (layout, gamma); None for the other profiles or a failed run."""
+        if run.profile != "min-torque" or not run.success:
             return None
         paper = self.run(run.layout, run.gamma, "paper").figures
         return 1.0 - run.figures.effort / paper.effort
 
+    def time_saved(self, run: ProfileRun) -> float | None:
+        """Min-time only: ``1 - T / T of the paper's motion``; None otherwise."""
+        if run.profile != "min-time" or not run.success:
+            return None
+        return 1.0 - run.figures.duration / self.run(run.layout, run.gamma, "paper").figures.duration
+
+    def traction_cost(self, run: ProfileRun) -> float | None:
+        """Min-time only: ``T`` with the traction limits minus ``T`` without them (s)."""
+        free = self.unlimited.get((run.layout, run.gamma))
+        if run.profile != "min-time" or not run.success or free is None or not free.success:
+            return None
+        return run.figures.duration - free.figures.duration
+
     @property
     def failures(self) -> list[ProfileRun]:
+        """Runs whose solve failed."""
         return [r for r in self.runs if not r.success]
 
+    @property
+    def invalid(self) -> list[ProfileRun]:
+        """Runs that failed or whose verdict failed: nothing to trust."""
+        return [r for r in self.runs if not r.valid]
+
     def layout_differences(self) -> list[dict]:
-        """Propelling against dragging, per inclination and profile where both succeeded:
+        """Propelling against dragging, per inclination and profile where both are valid:
         ``{"gamma", "profile", q: (propelling - dragging) / dragging for q in LAYOUT_QUANTITIES}``."""
-        rows = {(r["layout"], r["gamma"], r["profile"]): r for r in self.rows() if r["success"]}
+        rows = {(r["layout"], r["gamma"], r["profile"]): r for r in self.rows() if r["valid"]}
         out = []
         for gamma in self.settings.gammas:
             for profile in PROFILES:
@@ -185,72 +266,123 @@ class Comparison:
         return out
 
     def rows(self) -> list[dict]:
-        """One JSON-ready row per run: keys, figures (and ``peak_torque = max(peak_M1, peak_M2)``,
-        ``rms_torque = sqrt((rms_M1^2 + rms_M2^2)/2)``), saving, objective, status."""
+        """One JSON-ready row per run: keys, verdict, figures (and ``peak_torque =
+        max(peak_M1, peak_M2)``, ``rms_torque = sqrt((rms_M1^2 + rms_M2^2)/2)``), saving
+        (min-torque), time saved and the traction limits' cost (min-time), objective, status."""
         rows = []
         for r in self.runs:
             row = {"layout": r.layout.value, "gamma": r.gamma, "gamma_deg": math.degrees(r.gamma),
-                   "profile": r.profile, "success": r.success, "status": r.status}
+                   "profile": r.profile, "success": r.success, "valid": r.valid,
+                   "reasons": "; ".join(r.reasons), "status": r.status}
             if r.success:
                 f = r.figures
                 row |= f.as_dict() | {"peak_torque": f.peak_torque,
                                       "rms_torque": math.sqrt(0.5 * (f.rms_M1**2 + f.rms_M2**2))}
             else:
                 row |= {k: None for k in (*Figures.__dataclass_fields__, "peak_torque", "rms_torque")}
+            free = self.unlimited.get((r.layout, r.gamma)) if r.profile == "min-time" else None
             row["saving"] = self.saving(r)
+            row["time_saved"] = self.time_saved(r)
+            row["duration_unlimited"] = free.figures.duration if free is not None and free.success else None
+            row["traction_cost"] = self.traction_cost(r)
             row["objective"] = r.objective
             rows.append(row)
         return rows
 
 
 def run_comparison(params: RobotParams | None = None, settings: CompareSettings | None = None,
-                   progress: Progress = quiet) -> Comparison:
+                   progress: Progress = quiet, path: Path | None = None) -> Comparison:
     """The paper's case, the paper min-torque and the paper min-time profiles
-    for every layout and inclination of ``settings`` (module notes).
+    for every layout and inclination of ``settings`` (module notes), along
+    ``path`` (default the paper's).
 
     A failed solve is kept as a run without samples (``ProfileRun.success``
-    False); it is never reported as a result.
+    False); it is never reported as a result, nor is a run whose verdict fails.
     """
     clock = time.perf_counter()
     params = params or RobotParams.paper()
     settings = settings or CompareSettings()
     paper_settings = settings.paper_settings()
-    check_feasible(params, paper_settings)
-    path = paper_settings.path()
+    path = paper_settings.path() if path is None else path
+    check_feasible(params, paper_settings, path)
+    s = settings
     runs: list[ProfileRun] = []
     cases: list[CaseResult] = []
+    unlimited: dict = {}
     build_times: dict[str, float] = {}
-    for layout in settings.layouts:
-        layout_cases = run_layout(params, layout, paper_settings, round_trip=settings.round_trip,
-                                  path=path, progress=progress)
+    for layout in s.layouts:
+        layout_cases = run_layout(params, layout, paper_settings, round_trip=s.round_trip, path=path,
+                                  progress=progress)
         cases += layout_cases
-        dynamics = PathDynamics(PathTracking(path, params, layout, paper_settings.track_offset))
-        problems = {}
-        for objective in ("min-torque", "min-time"):
-            problems[objective] = VelocityProfileProblem(dynamics, objective, scheme=settings.scheme,
-                                                         intervals=settings.intervals)
-            build_times[f"{layout.value} {objective}"] = problems[objective].build_time
-            progress(f"{layout.value}: {objective} problem built, {settings.scheme}, "
-                     f"N = {settings.intervals} ({problems[objective].build_time:.2f} s)")
+        dynamics = PathDynamics(PathTracking(path, params, layout, paper_settings.track_offset),
+                                wheel_loads=s.wheel_loads)
+        problems: dict = {}
+        clock_build = time.perf_counter()
+        problems["min-torque"] = VelocityProfileProblem(dynamics, "min-torque", scheme=s.scheme,
+                                                        intervals=s.intervals)
+        build_times[f"{layout.value} min-torque"] = time.perf_counter() - clock_build
+        progress(f"{layout.value}: min-torque problem built, {s.scheme}, N = {s.intervals} "
+                 f"({build_times[f'{layout.value} min-torque']:.2f} s)")
         for case in layout_cases:
-            samples = paper_samples(case)
-            runs.append(ProfileRun(layout, case.gamma, "paper", samples, figures_of(samples), case=case))
             label = f"{layout.value}, gamma = {case.gamma:.6g} rad"
-            for objective, values in (
-                    ("min-torque", {"duration": case.duration}),
-                    ("min-time", {"torque_limit": settings.torque_limit,
-                                  "wheel_speed_limit": settings.wheel_speed_limit})):
-                result = problems[objective].solve(gamma=case.gamma, warm=True, **values)
-                runs.append(_run(layout, case.gamma, objective, result, settings.quadrature_points))
-                where = f"{label}, {objective} ({result.start})"
-                progress(f"{where}: {result.message}" if result.success else
-                         f"{where}: FAILED ({result.status}): {result.message}")
+            verdict = case_verdict(case, s.friction, s.lift_off)
+            samples = paper_samples(case)
+            runs.append(ProfileRun(layout, case.gamma, "paper", samples, figures_of(samples), case=case,
+                                   verdict=verdict))
+            runs.append(_min_torque(problems, dynamics, case, s, label, progress))
+            runs.append(_min_time(dynamics, case.gamma, s, label, progress, traction=True))
+            unlimited[(layout, case.gamma)] = _min_time(dynamics, case.gamma, s, label, progress,
+                                                        traction=False)
     paper = PaperResults(params, paper_settings, path, float(cases[0].track_offset), tuple(cases))
-    return Comparison(params, settings, paper, tuple(runs), build_times, time.perf_counter() - clock)
+    return Comparison(params, settings, paper, tuple(runs), build_times, time.perf_counter() - clock,
+                      unlimited)
 
 
-def _run(layout: Layout, gamma: float, objective: str, result: OptimalProfile, points: int) -> ProfileRun:
+def _min_torque(problems: dict, dynamics: PathDynamics, case: CaseResult, s: CompareSettings, label: str,
+                progress: Progress) -> ProfileRun:
+    """Solved without the traction limits, judged against them; solved again with them if it fails."""
+    result = problems["min-torque"].solve(gamma=case.gamma, warm=True, duration=case.duration)
+    note = ""
+    if result.success and not judged(result, s.friction, s.lift_off).valid:
+        if "traction" not in problems:
+            problems["traction"] = VelocityProfileProblem(dynamics, "min-torque", scheme=s.scheme,
+                                                          intervals=s.intervals,
+                                                          limits=("friction", "lift_off"))
+        result = problems["traction"].solve(gamma=case.gamma, duration=case.duration, friction=s.friction,
+                                            lift_off=s.lift_off)
+        note = "solved again with the traction limits (without them it breaks one)"
+    run = _run(case.layout, case.gamma, "min-torque", result, s, note)
+    _report(progress, f"{label}, min-torque ({result.start})", run)
+    return run
+
+
+def _min_time(dynamics: PathDynamics, gamma: float, s: CompareSettings, label: str, progress: Progress,
+              traction: bool) -> ProfileRun:
+    limits = {"friction": s.friction, "lift_off": s.lift_off} if traction else {}
+    result, solves = fastest(dynamics, gamma, s.torque_limit, s.wheel_speed_limit,
+                             intervals=s.min_time_intervals, **limits)
+    name = "min-time" if traction else "min-time (no traction limits)"
+    note = f"{solves} solve(s), N = {result.intervals}"
+    run = _run(dynamics.layout, gamma, name, result, s, note)
+    _report(progress, f"{label}, {name}", run)
+    return run
+
+
+def _report(progress: Progress, where: str, run: ProfileRun) -> None:
+    o = run.optimal
+    if not run.success:
+        progress(f"{where}: FAILED ({o.status}): {o.message}")
+    elif not run.valid:
+        progress(f"{where}: {o.message}; INVALID: {'; '.join(run.reasons)}")
+    else:
+        progress(f"{where}: {o.message}")
+
+
+def _run(layout: Layout, gamma: float, objective: str, result: OptimalProfile, s: CompareSettings,
+         note: str = "") -> ProfileRun:
     if not result.success:
-        return ProfileRun(layout, gamma, objective, None, None, optimal=result)
-    samples = optimal_samples(result, points)
-    return ProfileRun(layout, gamma, objective, samples, figures_of(samples), optimal=result)
+        return ProfileRun(layout, gamma, objective, None, None, optimal=result, note=note)
+    samples = optimal_samples(result, s.quadrature_points)
+    verdict = judged(result, s.friction, s.lift_off)
+    return ProfileRun(layout, gamma, objective, samples, figures_of(samples), optimal=result,
+                      verdict=verdict, note=note)

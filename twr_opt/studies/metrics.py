@@ -56,8 +56,15 @@ class Figures:
     effort : float
         ``int (M1^2 + M2^2) dt`` (N^2 m^2 s): the min-torque objective.
     friction_needed : float
-        ``max |lambda| / (N1 + N2)``: the friction coefficient the no-slip
-        assumption needs (``inf`` if the wheel loads vanish).
+        ``max(mu1_needed, mu2_needed)``: the friction coefficient the no-slip
+        assumption needs at the wheel that needs most.
+    mu1_needed, mu2_needed : float
+        ``max mu_i = |F_i| / N_i`` over the samples where wheel ``i`` is
+        loaded (``N_i > 0``): the friction each drive wheel needs (``inf`` if
+        it is never loaded).
+    least_load : float
+        ``min`` of ``N1, N2, N3`` over every sample (N): below 0 a wheel or the
+        caster lifts off.
     """
 
     duration: float
@@ -70,6 +77,9 @@ class Figures:
     energy: float
     effort: float
     friction_needed: float
+    mu1_needed: float
+    mu2_needed: float
+    least_load: float
 
     def as_dict(self) -> dict[str, float]:
         return {k: getattr(self, k) for k in self.__dataclass_fields__}
@@ -89,9 +99,8 @@ def figures_of(samples: dict[str, np.ndarray]) -> Figures:
     M1, M2 = samples["M1"], samples["M2"]
     duration = float(t[-1] - t[0])
     lam = np.hypot(samples["lam1"], samples["lam2"])
-    load = samples["N1"] + samples["N2"]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        ratio = np.where(load > 0, lam / load, np.inf)
+    mu = [float(np.max(samples[f"mu{i}"], where=samples[f"N{i}"] > 0, initial=-np.inf)) for i in (1, 2)]
+    mu = [m if m > -np.inf else np.inf for m in mu]
     return Figures(
         duration=duration,
         peak_M1=float(np.max(np.abs(M1))), peak_M2=float(np.max(np.abs(M2))),
@@ -101,7 +110,8 @@ def figures_of(samples: dict[str, np.ndarray]) -> Figures:
         peak_wheel_speed=float(max(np.max(np.abs(samples["dalpha1"])), np.max(np.abs(samples["dalpha2"])))),
         energy=float(np.sum(w * (M1 * samples["dalpha1"] + M2 * samples["dalpha2"]))),
         effort=float(np.sum(w * (M1**2 + M2**2))),
-        friction_needed=float(np.max(ratio)))
+        friction_needed=max(mu), mu1_needed=mu[0], mu2_needed=mu[1],
+        least_load=float(min(np.min(samples[k]) for k in ("N1", "N2", "N3"))))
 
 
 def paper_samples(case: CaseResult) -> dict[str, np.ndarray]:
