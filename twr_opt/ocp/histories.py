@@ -10,13 +10,13 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..paper.case import CSV_COLUMNS
 from .path_dynamics import PathDynamics
 
 __all__ = ["motion_histories", "HISTORY_COLUMNS"]
 
-HISTORY_COLUMNS = ("t", "p", "x_A", "y_A", "x_H", "y_H", "beta", "dbeta", "ddbeta", "psi", "dpsi",
-                   "alpha1", "alpha2", "alpha3", "dalpha1", "dalpha2", "dalpha3", "v_A", "dv_A",
-                   "M1", "M2", "lam1", "lam2", "N1", "N2", "N3", "mu1", "mu2")
+# The columns of the paper's case (one list for every CSV of time histories).
+HISTORY_COLUMNS = CSV_COLUMNS
 
 
 def motion_histories(dynamics: PathDynamics, t, p, dp, ddp, gamma: float,
