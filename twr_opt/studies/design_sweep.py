@@ -32,7 +32,7 @@ class DesignPoint:
 
     ``objective`` is the solver's (N^2 m^2 s or s), ``duration`` (s),
     ``effort`` ``int (M1^2 + M2^2) dt`` (N^2 m^2 s), ``peak_torque``
-    ``max |M_i|`` (N m), ``friction_needed`` ``max |lambda|/(N1+N2)``,
+    ``max |M_i|`` (N m), ``friction_needed`` ``max mu_i`` (the worst drive wheel),
     ``solve_time`` (s).
     """
 
