@@ -11,7 +11,7 @@ limit that binds.
 
 The suite: both layouts; the paper's path (and with amplitude 0.5 m, with
 1 m lead-in and lead-out), d in {l3, l5}; the corridor corner and the S-bend
-routes (examples/routes, at their own grades: gamma = 0); per robot and path:
+routes (examples/routes; a route with grades of its own at gamma = 0); per robot and path:
 
 - min-time (2 N m, 15 rad/s) at gamma = 0, pi/24 and 0.9 of the steepest
   slope holding allows (the torque at rest, found by bisection);
@@ -40,6 +40,7 @@ import numpy as np
 
 from twr_opt import Layout, RobotParams
 from twr_opt.ocp import PathDynamics
+from twr_opt.ocp.conic_program import route_conditions
 from twr_opt.ocp.refine import solve_refined
 from twr_opt.path.geometry import paper_path
 from twr_opt.path.route import Route
@@ -108,7 +109,7 @@ def robots(quick: bool = False) -> dict[str, PathDynamics]:
 
 def instances(dyn: PathDynamics, robot: str, quick: bool = False) -> list[Instance]:
     """The instances of one robot on its path (a route has grades of its own: gamma = 0 there)."""
-    own_grades = isinstance(dyn.tracking.path, Route)
+    own_grades = "grades" in route_conditions(dyn.tracking.path)
     slope = 0.0 if own_grades else math.pi / 24
     g_max = steepest(dyn)
     hold_torque, hold_mu = _holding(dyn, slope)
@@ -144,7 +145,10 @@ def instances(dyn: PathDynamics, robot: str, quick: bool = False) -> list[Instan
         out = [i for i in out if "x holding" not in i.name]
     if own_grades:  # no slopes of ours
         out = [i for i in out if "max" not in i.name and "gamma=" not in i.name]
-    return [out[k] for k in (1, 5, 8, -3)] if quick else out
+    if quick:
+        keep = ("min-time gamma=pi/24", "min-time friction 0.5", "min-torque T=1.05", "infeasible: slope")
+        return [i for i in out if i.name.startswith(keep)]
+    return out
 
 
 def run(instance: Instance, dyn: PathDynamics) -> dict:
