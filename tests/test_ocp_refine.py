@@ -108,3 +108,16 @@ def test_an_infeasible_first_solve_is_returned_as_it_is():
 def test_invalid_arguments(kwargs):
     with pytest.raises(ValueError):
         solve_refined(dynamics(), "min-time", gamma=GAMMA, **LIMITS, **kwargs)
+
+
+def test_friction_excess_per_interval_matches_the_dense_check():
+    limits = ("torque_limit", "wheel_speed_limit", "friction")
+    values = LIMITS | {"friction": 0.5}
+    r = ConicMinTime(dynamics(), intervals=60, limits=limits).solve(gamma=GAMMA, **values)
+    assert r.success, r.message
+    excess, where = interval_excess(r, values)
+    friction = max(e for e, w in zip(excess, where, strict=True) if w[0] == "friction")
+    if "mu1" in r.histories:  # per wheel: the overshoot is in units of the coefficient
+        assert friction * 0.5 == pytest.approx(r.overshoot.friction, rel=1e-6, abs=1e-12)
+    refined = solve_refined(dynamics(), "min-time", intervals=60, limits=limits, gamma=GAMMA, **values)
+    assert refined.success and refined.rounds[-1].excess <= 1e-3, refined.message

@@ -95,8 +95,14 @@ def interval_excess(profile: OptimalProfile, values: dict) -> tuple[np.ndarray, 
         ratios["wheel_speed_limit"] = (np.maximum(np.abs(h["dalpha1"]), np.abs(h["dalpha2"]))
                                        / values["wheel_speed_limit"] - 1)
     if "friction" in values:
-        load = values["friction"] * (h["N1"] + h["N2"])
-        ratios["friction"] = (np.hypot(h["lam1"], h["lam2"]) - load) / max(float(np.max(load)), 1e-12)
+        if "mu1" in h:  # per wheel: the friction each drive wheel needs
+            ratios["friction"] = np.maximum(h["mu1"], h["mu2"]) / values["friction"] - 1
+        else:  # the axle's cone
+            load = values["friction"] * (h["N1"] + h["N2"])
+            ratios["friction"] = (np.hypot(h["lam1"], h["lam2"]) - load) / max(float(np.max(load)), 1e-12)
+    if "lift_off" in values:  # below the margin, relative to the lightest load at rest-like scale
+        low = np.min(np.vstack([h[n] for n in ("N1", "N2", "N3")]), axis=0)
+        ratios["lift_off"] = (values["lift_off"] - low) / max(float(np.max(low)), 1e-12)
     drive = getattr(profile, "drive", None)
     if drive is not None:
         from ..drive.electrical import electrical
@@ -212,6 +218,9 @@ def solve_refined(dynamics: PathDynamics, objective: str, tolerance: float = DEF
         budget = len(rounds) >= max_rounds or nodes.size - 1 > max_intervals
         rounds.append(_round(result, float(excess[k]), where[k], int(over.sum()) if not budget else 0))
         if not over.any():
+            missed = _unchecked_excess(result, dynamics, tolerance)
+            if missed:
+                return _refined(result, rounds, tolerance, "limits_exceeded_between_nodes", missed, False)
             return _refined(result, rounds, tolerance, result.status, _ok(result, rounds, tolerance), True)
         if budget:
             limit, t, p = where[k]
@@ -223,6 +232,17 @@ def solve_refined(dynamics: PathDynamics, objective: str, tolerance: float = DEF
         previous = result
         result = problem.solve(**solve_values) if solver == "conic" else \
             problem.solve(**solve_values, guess=previous)
+
+
+def _unchecked_excess(result: OptimalProfile, dynamics: PathDynamics, tolerance: float) -> str:
+    """What the result's own dense check found beyond the tolerance among the limits the
+    per-interval check does not measure (a route's speed limits of H), or ''."""
+    speed = float(getattr(result.overshoot, "speed", 0.0))
+    limits = [v for v in (getattr(dynamics.tracking.path, "speed_limits", None) or ()) if v is not None]
+    if limits and speed > tolerance * min(limits):
+        return (f"H's speed exceeds its segment's speed limit by {speed:.3g} m/s between the nodes "
+                f"(tolerance {tolerance:.3%} of {min(limits):g} m/s)")
+    return ""
 
 
 def _round(result: OptimalProfile, excess: float, where, split: int) -> RefinementRound:
