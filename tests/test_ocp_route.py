@@ -30,7 +30,7 @@ def dynamics(name: str, layout: str = "dragging") -> PathDynamics:
 @cache
 def ramp_min_torque():
     problem = VelocityProfileProblem(dynamics("ramp"), "min-torque", scheme="radau-3", intervals=80)
-    return problem.solve(gamma=0.0, duration=20.0)
+    return problem.solve(duration=20.0)  # the route sets every grade
 
 
 def test_each_segment_has_its_own_grade():
@@ -82,3 +82,9 @@ def test_min_time_on_a_route_agrees_with_toppra(name):
     ref = topp_min_time(dyn, 0.0, 2.0, 15.0, gridpoints=101)
     assert ours.success and ref.success
     assert ours.duration == pytest.approx(ref.duration, rel=5e-3)
+
+
+def test_a_route_that_grades_every_segment_refuses_a_gamma():
+    problem = VelocityProfileProblem(dynamics("ramp"), "min-torque", intervals=20)
+    with pytest.raises(ValueError, match="every segment"):
+        problem.solve(gamma=0.1, duration=20.0)

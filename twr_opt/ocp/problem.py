@@ -130,7 +130,7 @@ class VelocityProfileProblem:
         self._last: dict | None = None
 
     # ------------------------------------------------------------------ solve
-    def solve(self, gamma: float = 0.0, duration: float | None = None, weight: float | None = None,
+    def solve(self, gamma: float | None = None, duration: float | None = None, weight: float | None = None,
               torque_limit: float | None = None, wheel_speed_limit: float | None = None,
               friction: float | None = None, lift_off: float | None = None,
               drive: DriveParams | None = None,
@@ -140,8 +140,10 @@ class VelocityProfileProblem:
 
         Parameters
         ----------
-        gamma : float
-            Inclination (rad), in (-pi/2, pi/2).
+        gamma : float, optional
+            Inclination (rad), in (-pi/2, pi/2); default 0. A route's segments
+            that set their own grade keep it; a route that sets every
+            segment's refuses a ``gamma`` (it would be ignored).
         duration : float
             ``T`` (s), min-torque only.
         weight : float
@@ -220,7 +222,9 @@ class VelocityProfileProblem:
     # ------------------------------------------------------------------ values
     def _check_values(self, gamma, duration, weight, torque_limit, wheel_speed_limit, friction,
                       lift_off, drive, params) -> dict:
-        gamma = check_number("gamma", gamma)
+        if gamma is not None and np.all(np.isfinite(self.dynamics.conditions.grades)):
+            raise ValueError("the route sets the grade of every segment: give no gamma")
+        gamma = check_number("gamma", 0.0 if gamma is None else gamma)
         if abs(gamma) >= np.pi / 2:
             raise ValueError(f"gamma must lie in (-pi/2, pi/2), got {gamma!r}")
         if params is not None and not self.vary_design:
