@@ -30,7 +30,6 @@ def motion_histories(dynamics: PathDynamics, t, p, dp, ddp, gamma: float,
     t, p, dp, ddp = (np.atleast_1d(np.asarray(x, dtype=float)) for x in (t, p, dp, ddp))
     out = dynamics.evaluate(p, dp, ddp, gamma, params, beta=beta)
     tracking = dynamics.tracking
-    splines = dynamics.splines
     n = p.size
     psi = out["psi"]
     geometry = tracking.functions["geometry"].map(n)
@@ -44,9 +43,9 @@ def motion_histories(dynamics: PathDynamics, t, p, dp, ddp, gamma: float,
         "x_H": H[:, 0], "y_H": H[:, 1],
         "beta": beta, "dbeta": out["dbeta"], "ddbeta": out["ddbeta"],
         "psi": psi, "dpsi": dpsi_dp * dp,
-        "alpha1": np.asarray(splines["alpha1"].map(n)(p[None])).ravel(),
-        "alpha2": np.asarray(splines["alpha2"].map(n)(p[None])).ravel(),
-        "alpha3": np.asarray(splines["alpha3"].map(n)(p[None])).ravel(),
+        "alpha1": dynamics.spline_at("alpha1", p),
+        "alpha2": dynamics.spline_at("alpha2", p),
+        "alpha3": dynamics.spline_at("alpha3", p),
         "dalpha1": out["dalpha1"], "dalpha2": out["dalpha2"], "dalpha3": dalpha3_dp * dp,
         "v_A": out["v_A"], "dv_A": out["dv_A"],
     }

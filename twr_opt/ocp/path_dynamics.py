@@ -66,6 +66,7 @@ class PathDynamics:
         self.splines = {name: ca.interpolant(name, "bspline", grid, getattr(self.profile, name))
                         for name in ("beta", "psi", "alpha1", "alpha2", "alpha3")}
         self._evaluators: dict[bytes, MappedEvaluator] = {}
+        self._mapped: dict[tuple[str, int], ca.Function] = {}
 
     @property
     def p_end(self) -> float:
@@ -136,13 +137,23 @@ class PathDynamics:
 
     def beta_of(self, p) -> np.ndarray:
         """The exact heading along the path (rad), from the spline of the geometry."""
-        p = np.atleast_1d(np.asarray(p, dtype=float))
-        return np.asarray(self.splines["beta"].map(p.size)(p[None])).ravel()
+        return self.spline_at("beta", p)
 
     def psi_of(self, p) -> np.ndarray:
         """The bracket angle along the path (rad), from the spline of the geometry."""
+        return self.spline_at("psi", p)
+
+    def spline_at(self, name: str, p) -> np.ndarray:
+        """The geometry's spline ``name`` at ``p`` (1-D); the mapped function is kept
+        per sample count (building one costs more than evaluating it)."""
         p = np.atleast_1d(np.asarray(p, dtype=float))
-        return np.asarray(self.splines["psi"].map(p.size)(p[None])).ravel()
+        key = (name, p.size)
+        mapped = self._mapped.get(key)
+        if mapped is None:
+            if len(self._mapped) > 32:
+                self._mapped.clear()
+            mapped = self._mapped[key] = self.splines[name].map(p.size)
+        return np.asarray(mapped(p[None])).ravel()
 
     @cached_property
     def _geometry(self) -> ca.Function:

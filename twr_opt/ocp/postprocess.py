@@ -106,8 +106,8 @@ def profile_of(tr: Transcription, dynamics: PathDynamics, x, pvec, values: dict,
     exact = dynamics.evaluate(xs[0], xs[1], us[0], grade, params, route_grades=False)
     model_error = float(max(np.max(np.abs(parts[k].ravel() - exact[k])) for k in ("M1", "M2")))
     # Dense check between the nodes: the limits where the NLP did not look.
-    fine_t = np.unique(np.concatenate([np.linspace(a, a + hk, DENSE_PER_INTERVAL)
-                                       for a, hk in zip(node_times[:-1], h, strict=True)]))
+    fractions = np.linspace(0.0, 1.0, DENSE_PER_INTERVAL)
+    fine_t = np.unique((node_times[:-1, None] + h[:, None] * fractions[None, :]).ravel())
     fine_p, fine_dp, fine_ddp = motion(fine_t)
     fine = dynamics.evaluate(fine_p, fine_dp, fine_ddp, gamma, params)  # the loads, not the geometry
     fine |= {"t": fine_t, "p": fine_p}
