@@ -24,6 +24,7 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
+from ..model.validity import FRICTION_TOL, LOAD_TOL
 from ..util.checks import check_integer, check_number
 from .collocation import DEFAULT_SCHEME
 from .path_dynamics import PathDynamics
@@ -35,6 +36,7 @@ __all__ = ["solve_refined", "RefinedProfile", "RefinementRound", "interval_exces
            "DEFAULT_TOLERANCE"]
 
 DEFAULT_TOLERANCE = 1e-3  # relative to each limit
+LOAD_SCALE = LOAD_TOL / FRICTION_TOL  # N: a lift-off excess of LOAD_TOL counts as a relative FRICTION_TOL
 _MAX_SPLIT = 4
 
 
@@ -94,15 +96,13 @@ def interval_excess(profile: OptimalProfile, values: dict) -> tuple[np.ndarray, 
     if "wheel_speed_limit" in values:
         ratios["wheel_speed_limit"] = (np.maximum(np.abs(h["dalpha1"]), np.abs(h["dalpha2"]))
                                        / values["wheel_speed_limit"] - 1)
-    if "friction" in values:
-        if "mu1" in h:  # per wheel: the friction each drive wheel needs
-            ratios["friction"] = np.maximum(h["mu1"], h["mu2"]) / values["friction"] - 1
-        else:  # the axle's cone
-            load = values["friction"] * (h["N1"] + h["N2"])
-            ratios["friction"] = (np.hypot(h["lam1"], h["lam2"]) - load) / max(float(np.max(load)), 1e-12)
-    if "lift_off" in values:  # below the margin, relative to the lightest load at rest-like scale
+    if "friction" in values:  # per wheel: the friction each loaded drive wheel needs
+        mu = np.maximum(*(np.where(h["N" + i] > 0, h["mu" + i], -np.inf) for i in ("1", "2")))
+        ratios["friction"] = mu / values["friction"] - 1
+    if "lift_off" in values:
+        # Below the margin, in units of LOAD_SCALE: the verdict's LOAD_TOL counts as its FRICTION_TOL.
         low = np.min(np.vstack([h[n] for n in ("N1", "N2", "N3")]), axis=0)
-        ratios["lift_off"] = (values["lift_off"] - low) / max(float(np.max(low)), 1e-12)
+        ratios["lift_off"] = (values["lift_off"] - low) / LOAD_SCALE
     drive = getattr(profile, "drive", None)
     if drive is not None:
         from ..drive.electrical import electrical
