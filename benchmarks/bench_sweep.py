@@ -10,6 +10,7 @@ default) solved three ways:
    ``twr-opt sweep`` runs it.
 
 Printed per way: the wall time and the throughput in points per second,
+the points solved and those whose verdict passed (``valid``),
 all in (problem builds and, for the cluster, its start-up included), and
 without the one-time costs (builds, the warm solver's construction, the
 cluster start-up): the median wall and CPU time per point. Then the
@@ -69,7 +70,8 @@ def main() -> int:
     for name, warm in (("serial, cold", False), ("serial, warm", True)):
         elapsed, rows = serial(definition, warm)
         results[name] = (elapsed, steady(rows), sum(r["success"] for r in rows),
-                         sum(r["iterations"] for r in rows), os.getloadavg()[0])
+                         sum(r["iterations"] for r in rows), os.getloadavg()[0],
+                         sum(r["valid"] for r in rows))
     with tempfile.TemporaryDirectory() as out:
         outcome = run_sweep(definition, os.path.join(out, "s"), workers=args.workers, figures=False,
                             report=lambda _: None)
@@ -77,16 +79,16 @@ def main() -> int:
         results[f"cluster, {args.workers} workers"] = (outcome.elapsed, steady(rows),
                                                        sum(r["success"] for r in rows),
                                                        sum(r["iterations"] for r in rows),
-                                                       os.getloadavg()[0])
+                                                       os.getloadavg()[0], sum(r["valid"] for r in rows))
         cluster_busy = outcome.elapsed - outcome.startup
 
     print(f"{'':<20} {'wall[s]':>8} {'points/s':>9} {'wall/point':>11} {'CPU/point':>10} {'points/s':>9} "
-          f"{'solved':>7} {'iterations':>10} {'load':>5}")
+          f"{'solved':>7} {'valid':>6} {'iterations':>10} {'load':>5}")
     print(f"{'':<20} {'(all in)':>8} {'(all in)':>9} {'[ms]':>11} {'[ms]':>10} {'(steady)':>9}")
-    for name, (elapsed, (wall, cpu), ok, iterations, load) in results.items():
+    for name, (elapsed, (wall, cpu), ok, iterations, load, valid) in results.items():
         workers = args.workers if name.startswith("cluster") else 1
         print(f"{name:<20} {elapsed:>8.2f} {n / elapsed:>9.2f} {wall * 1e3:>11.1f} {cpu * 1e3:>10.1f} "
-              f"{workers / wall:>9.2f} {ok:>7d} {iterations:>10d} {load:>5.2f}")
+              f"{workers / wall:>9.2f} {ok:>7d} {valid:>6d} {iterations:>10d} {load:>5.2f}")
     cold, warm = results["serial, cold"], results["serial, warm"]
     cluster = results[f"cluster, {args.workers} workers"]
     print(f"cluster start-up {outcome.startup:.2f} s; throughput after start-up "

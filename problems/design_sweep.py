@@ -40,12 +40,13 @@ def main(argv: list[str] | None = None) -> int:
     params = RobotParams.paper()  # the paper's table; N0 as printed (43.35 N)
     l2_values = "l2=0.0:0.14:3" if args.fast else "l2=0.0:0.14:15"  # m, S from the axle to 0.14 m
     gammas = "gamma=0,pi/24"  # rad: level, and the paper's slope
-    intervals = 30 if args.fast else 100  # collocation intervals N (Radau IIA, 3 points)
+    intervals = 30 if args.fast else 100  # collocation intervals N (the default scheme)
 
     # ------------------------------------------------------------------ model
     # Both layouts on the paper's path, the tracked point H at d = l5 = 0.27 m ahead of A
     # (docs/conventions.md): beta(p) is fixed by the geometry, the torques are
-    # M = a(p) ddp + b(p) dp^2 + c(p) with the design as a parameter of the NLP.
+    # M = a(p) ddp + b(p) dp^2 + c(p) with the design as a parameter of the NLP; the wheel
+    # loads from the robot's dynamics (the sweep's default, wheel_loads="dynamic").
     layouts = tuple(Layout)
 
     # ------------------------------------------------------------------ variables
@@ -78,17 +79,20 @@ def main(argv: list[str] | None = None) -> int:
     outcome = run_sweep(definition, args.out, workers=workers)
 
     # ------------------------------------------------------------------ post-processing
+    # Only valid points compete for the best: solved, and their verdict passed (no wheel
+    # lifts off or slips, the limits hold between the nodes; points.csv says why not).
     rows = outcome.rows
     failed = [r for r in rows if not r["success"]]
+    invalid = [r for r in rows if r["success"] and not r["valid"]]
     l2_grid = np.asarray(definition.specs[0].values)
     paper_l2 = l2_grid[np.argmin(np.abs(l2_grid - params.l2))]
     print(f"{'layout':<11} {'gamma[rad]':>10} {'best l2[m]':>10} {'effort':>10} {'|M|max':>8} "
           f"{'effort at l2=' + format(paper_l2, '.3g'):>16}")
     for layout in layouts:
         for gamma in definition.specs[1].values:
-            mine = [r for r in rows if r["layout"] == layout.value and r["gamma"] == gamma and r["success"]]
+            mine = [r for r in rows if r["layout"] == layout.value and r["gamma"] == gamma and r["valid"]]
             if not mine:
-                print(f"{layout.value:<11} {gamma:>10.4f} {'(no solution)':>10}")
+                print(f"{layout.value:<11} {gamma:>10.4f} {'(no valid solution)':>10}")
                 continue
             best = min(mine, key=lambda r: r["objective"])
             at_paper = [r["objective"] for r in mine if r["l2"] == paper_l2]
@@ -96,8 +100,8 @@ def main(argv: list[str] | None = None) -> int:
             print(f"{layout.value:<11} {gamma:>10.4f} {best['l2']:>10.3f} {best['objective']:>10.4g} "
                   f"{max(best['peak_M1'], best['peak_M2']):>8.3f} {paper_text:>16}")
     rate = f", {outcome.rate:.3g} points/s" if outcome.solved else ""
-    print(f"best l2 per layout and inclination above; {len(rows)} points, {len(failed)} failed"
-          f"{rate}; results in {outcome.out_dir}/")
+    print(f"best l2 per layout and inclination above; {len(rows)} points, {len(failed)} failed, "
+          f"{len(invalid)} invalid{rate}; results in {outcome.out_dir}/")
     return 1 if failed else 0
 
 

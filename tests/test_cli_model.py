@@ -115,3 +115,25 @@ def test_installed_entry_point():
     result = subprocess.run([str(script), "params"], capture_output=True, text=True, timeout=60)
     assert result.returncode == 0
     assert "N0" in result.stdout
+
+
+@pytest.mark.parametrize("command", ["params", "audit"])
+@pytest.mark.parametrize("text, warns", [
+    ("N0 = 43.35\nm4 = 6.5\n", True),    # pinned, the masses changed: stale
+    ("N0 = 43.35\n", False),             # pinned at the table's masses: as the table has it
+    ("m4 = 6.5\n", False),               # N0 follows the masses (0.5 (m1 + m2 + m4) 10)
+])
+def test_a_pinned_n0_with_other_masses_is_warned_about(tmp_path, capsys, command, text, warns):
+    path = tmp_path / "robot.toml"
+    path.write_text(text)
+    argv = [command, "--params", str(path)] + (["--states", "50"] if command == "audit" else [])
+    assert main(argv) == 0
+    captured = capsys.readouterr()
+    warnings = [line for line in captured.err.splitlines() if "warning" in line]
+    if warns:
+        assert len(warnings) == 1
+        assert warnings[0].startswith(f"twr-opt {command}: warning: N0 = 43.35 N is pinned")
+        assert "m1, m2, m4 = 1.5, 1.5, 6.5 kg" in warnings[0] and str(path) in warnings[0]
+    else:
+        assert warnings == []
+    assert captured.out  # the command ran as usual

@@ -155,12 +155,16 @@ def test_sweep_on_an_existing_scheduler_records_a_failed_point(loopback_cluster,
     assert np.isnan(weak["objective"])
     strong = rows[2.0]
     assert strong["success"] and strong["status"] == "Solve_Succeeded"
-    assert strong["T"] == strong["objective"] > 0 and strong["wheel_speed_limit"] == 15.0
+    assert strong["T"] == pytest.approx(strong["objective"], rel=1e-12) and strong["T"] > 0
+    assert strong["wheel_speed_limit"] == 15.0 and strong["friction"] == 0.8 and strong["lift_off"] == 1.0
     assert max(strong["peak_M1"], strong["peak_M2"]) <= 2.0 + 1e-6
+    assert strong["peak_mu1"] <= 0.8 * (1 + 1e-6) and strong["min_N3"] >= 1.0 - 1e-6  # at the nodes
+    assert weak["valid"] is False and weak["reasons"].startswith("infeasible_torque_limit: ")
     assert not strong["worker"].endswith(f":{os.getpid()}")
     assert "1/2 solved" in stdout and "failed: 1 x infeasible_torque_limit" in stdout
     manifest = json.loads((out / "sweep.json").read_text())
-    assert manifest["counts"] == {"points": 2, "done": 2, "succeeded": 1, "failed": 1}
+    assert manifest["counts"] == {"points": 2, "done": 2, "succeeded": 1, "failed": 1,
+                                  "invalid": int(not strong["valid"])}
 
 
 SWEEP = ["sweep", "--objective", "min-torque", "--layout", "dragging", "--vary", "l2=0.0:0.14:8",
@@ -226,3 +230,50 @@ def test_design_sweep_script_reads_like_the_mathematics():
     positions = [text.find(f"# {'-' * 66} {b}\n") for b in banners]
     assert -1 not in positions and positions == sorted(positions)
     assert "sys.path" not in text and "import *" not in text
+
+
+INTERRUPTED = ["sweep", "--objective", "min-time", "--layout", "dragging", "--vary", "l2=0.0:0.14:8",
+               "--intervals", "600", "--workers", "1", "--no-figures"]
+
+
+def test_ctrl_c_leaves_nothing_a_resume_would_trust(tmp_path):
+    """SIGINT to the process group (a terminal's Ctrl-C: the command and its worker)
+    while points are being solved: exit 130; every row on disk is a finished point,
+    whole; the points being solved are not recorded, and the resume solves exactly
+    those not on disk, keeping the others as they were."""
+    out = tmp_path / "s"
+    csv_path = out / "points.csv"
+    argv = INTERRUPTED + ["--out", str(out)]
+    code = f"import sys; from twr_opt.cli import main; sys.exit(main({argv!r}))"
+    with open(tmp_path / "first.log", "w") as log:
+        proc = subprocess.Popen([sys.executable, "-c", code], stdout=log, stderr=subprocess.STDOUT,
+                                start_new_session=True, cwd=ROOT)
+        try:
+            deadline = time.monotonic() + 120
+            while not (csv_path.exists() and len(read_rows(csv_path)) >= 2):
+                assert proc.poll() is None, (tmp_path / "first.log").read_text()
+                assert time.monotonic() < deadline, "no rows written"
+                time.sleep(0.02)
+            time.sleep(0.3)  # into the next point's solve
+            os.killpg(proc.pid, signal.SIGINT)
+            rc = proc.wait(timeout=60)
+        finally:
+            if proc.poll() is None:
+                os.killpg(proc.pid, signal.SIGKILL)
+                proc.wait(timeout=10)
+    log_text = (tmp_path / "first.log").read_text()
+    assert rc == 130, log_text
+    assert "twr-opt sweep: interrupted" in log_text
+    before = {r["id"]: r for r in read_rows(csv_path)}
+    assert 2 <= len(before) < 8
+    assert all(r["success"] and r["status"] == "Solve_Succeeded" for r in before.values())
+    assert all(r["finished_at"] and r["worker"] for r in before.values())  # whole rows
+    assert json.loads((out / "sweep.json").read_text())["state"] == "running"
+    second = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300,
+                            cwd=ROOT)
+    assert second.returncode == 0, second.stderr
+    assert f"{len(before)} of 8 points done, {8 - len(before)} to solve" in second.stderr
+    after = {r["id"]: r for r in read_rows(csv_path)}
+    assert len(after) == 8 and all(r["attempt"] == 1 for r in after.values())
+    for point_id, row in before.items():
+        assert after[point_id]["finished_at"] == row["finished_at"]

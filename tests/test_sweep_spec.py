@@ -10,8 +10,11 @@ import numpy as np
 import pytest
 
 from twr_opt.cli import main
+from twr_opt.drive.params import DriveParams
 from twr_opt.model.layout import Layout
 from twr_opt.model.params import RobotParams
+from twr_opt.ocp.problem import MAX_INTERVALS
+from twr_opt.path.route import Route
 from twr_opt.sweep import SweepDefinition, SweepStore, parse_vary, read_rows
 from twr_opt.sweep.blocks import BlockDispatcher
 from twr_opt.sweep.spec import check_specs
@@ -89,10 +92,15 @@ def test_defaults_follow_optimize():
     assert d.fixed["gamma"] == math.pi / 24
     assert d.fixed["duration"] is None  # the paper profile's, resolved by the worker
     assert d.fixed["torque_limit"] is None and d.fixed["wheel_speed_limit"] is None
-    assert d.has == {"torque_limit": False, "wheel_speed_limit": False, "friction": False}
+    assert d.has == {"torque_limit": False, "wheel_speed_limit": False, "friction": False, "lift_off": False}
     t = define("min-time", "gamma=0,pi/24")
     assert (t.fixed["torque_limit"], t.fixed["wheel_speed_limit"]) == (2.0, 15.0)
-    assert t.has["torque_limit"] and t.has["wheel_speed_limit"]
+    assert (t.fixed["friction"], t.fixed["lift_off"]) == (0.8, 1.0)  # ocp.spec.DEFAULT_TRACTION
+    assert all(t.has.values()) and t.problem_limits == ("torque_limit", "wheel_speed_limit", "friction",
+                                                        "lift_off")
+    bare = define("min-time", "gamma=0,pi/24", no_default=("friction", "lift_off"))
+    assert bare.fixed["friction"] is None and not bare.has["lift_off"]
+    assert define("min-time", "gamma=0,0.1", lift_off=0.0).fixed["lift_off"] == 0.0  # a margin of 0
     assert define("time-energy", "l2=0,0.1", weight=0.1).fixed["weight"] == 0.1
     with pytest.raises(ValueError, match="needs a weight"):
         define("time-energy", "l2=0,0.1")
@@ -174,6 +182,60 @@ def test_submission_order_steps_one_field_at_a_time():
     assert changes["gamma"] < changes["l2"]
 
 
+DRIVE = "examples/drives/gearmotor_24v_40to1.toml"
+CORNER = "examples/routes/corridor_corner.toml"
+
+
+def test_drive_gear_ratio_route_and_load_model():
+    drive = DriveParams.from_toml(DRIVE)
+    d = define("min-time", "gear_ratio=20:60:5", drive=drive, layouts=["dragging"])
+    assert d.problem_limits == ("friction", "lift_off", "drive")  # the envelope instead of the boxes
+    assert d.fixed["torque_limit"] is None and d.fixed["wheel_speed_limit"] is None
+    ratios = [d.inputs(p).drive.gear_ratio for p in d.points()]
+    assert ratios == [20.0, 30.0, 40.0, 50.0, 60.0] == [d.inputs(p).gear_ratio for p in d.points()]
+    assert {d.inputs(p).drive.resistance for p in d.points()} == {drive.resistance}
+    # The drive's numbers are parameters: one problem serves every ratio.
+    assert len({d.structure_key(d.inputs(p)) for p in d.points()}) == 1
+    plain = define("min-energy", "gamma=0,0.1", drive=drive, rms_current=True)
+    assert plain.problem_limits == ("friction", "lift_off", "drive", "current_rms")
+    assert {plain.inputs(p).gear_ratio for p in plain.points()} == {40.0}
+    described = plain.describe()
+    assert described["drive"]["name"] == drive.name and described["rms_current"] is True
+    # The load model and the route are part of what a problem serves.
+    keys = {wl: define("min-torque", "gamma=0,0.1", layouts=["dragging"], wheel_loads=wl)
+            for wl in ("dynamic", "paper")}
+    assert keys["dynamic"].describe()["wheel_loads"] == "dynamic"
+    assert (keys["dynamic"].structure_key(keys["dynamic"].inputs(keys["dynamic"].points()[0]))
+            != keys["paper"].structure_key(keys["paper"].inputs(keys["paper"].points()[0])))
+    route = Route.from_toml(CORNER)
+    r = define("min-torque", "l2=0,0.1", route=route, layouts=["dragging"])
+    point = r.inputs(r.points()[0])
+    assert point.amplitude is None and r.path(point) is route
+    assert r.describe()["route"]["length"] == pytest.approx(route.length)
+    assert r.route_key and r.structure_key(point) != keys["dynamic"].structure_key(
+        keys["dynamic"].inputs(keys["dynamic"].points()[0]))
+
+
+@pytest.mark.parametrize("kwargs, words", [
+    ({"objective": "min-time", "specs": ["gear_ratio=20,40"]}, "the gear ratio is the drive's"),
+    ({"objective": "min-energy", "specs": ["gamma=0,0.1"]}, "give a drive"),
+    ({"objective": "min-torque", "specs": ["gamma=0,0.1"], "rms_current": True}, "continuous rating"),
+    ({"objective": "min-torque", "specs": ["amplitude=0.5,1"], "route": "corner"}, "not with a route"),
+    ({"objective": "min-torque", "specs": ["gamma=0,0.1"], "route": "corner", "lead_in": 0.2},
+     "not with a route"),
+    ({"objective": "min-torque", "specs": ["gamma=0,0.1"], "intervals": MAX_INTERVALS + 1},
+     f"<= {MAX_INTERVALS}"),
+    ({"objective": "min-torque", "specs": ["gamma=0,0.1"], "wheel_loads": "guess"}, "wheel"),
+    ({"objective": "min-time", "specs": ["gamma=0,0.1"], "lift_off": -1.0}, "lift_off must be >= 0"),
+])
+def test_definitions_that_do_not_fit_the_drive_or_route(kwargs, words):
+    kwargs = dict(kwargs)
+    if kwargs.get("route") == "corner":
+        kwargs["route"] = Route.from_toml(CORNER)
+    with pytest.raises(ValueError, match=words):
+        define(kwargs.pop("objective"), *kwargs.pop("specs"), **kwargs)
+
+
 # ---------------------------------------------------------------- block dispatch
 def test_blocks_hand_out_each_point_once_and_balance():
     dispatcher = BlockDispatcher(10, ["a", "b"])
@@ -224,9 +286,10 @@ def test_blocks_of_a_worker_that_left_go_to_others():
 
 
 # ---------------------------------------------------------------- the store
-def fake_row(point, success=True, status="Solve_Succeeded", attempt=1):
+def fake_row(point, success=True, status="Solve_Succeeded", attempt=1, valid=None):
     return {"id": point.id, "index": point.index, "layout": point.layout.value, **dict(point.varied),
-            "success": success, "status": status, "objective": 1.0 if success else math.nan,
+            "success": success, "valid": success if valid is None else valid, "status": status,
+            "reasons": "" if success else f"{status}: why", "objective": 1.0 if success else math.nan,
             "attempt": attempt, "message": "a, \"quoted\" message", "finished_at": "now"}
 
 
@@ -249,12 +312,33 @@ def test_store_resumes_and_repairs_a_cut_row(tmp_path):
         assert store.next_attempt(points[2].id) == 2 and store.next_attempt("new") == 1
         store.append(fake_row(points[2], attempt=2))
         counts = store.finish(points)
-    assert counts == {"points": 3, "done": 3, "succeeded": 2, "failed": 1}
+    assert counts == {"points": 3, "done": 3, "succeeded": 2, "failed": 1, "invalid": 0}
     rows = read_rows(csv_path)
     assert [r["id"] for r in rows] == [p.id for p in points]  # grid order, one row per id
     assert rows[2]["attempt"] == 2 and rows[0]["message"] == "a, \"quoted\" message"
+    assert rows[0]["valid"] is True and rows[1]["valid"] is False and rows[1]["reasons"].endswith(": why")
     manifest = json.loads((tmp_path / "s" / "sweep.json").read_text())
     assert manifest["state"] == "complete" and manifest["definition"]["vary"][0]["field"] == "l2"
+
+
+def test_store_retries_what_an_interrupt_cut_short(tmp_path):
+    """A solve a Ctrl-C stopped on a worker is no verdict: solved again on resume, like
+    an error; an invalid result is a result (kept), counted apart."""
+    d = define("min-torque", "l2=0,0.05,0.1", layouts=["dragging"])
+    points = d.points()
+    with SweepStore(tmp_path / "s", d) as store:
+        store.append(fake_row(points[0], success=False, status="interrupted"))
+        store.append(fake_row(points[1], valid=False))
+    with SweepStore(tmp_path / "s", d) as store:
+        assert store.pending(points) == [points[0], points[2]]
+        counts = store.finish(points)
+    assert counts["invalid"] == 1 and counts["done"] == 2
+    manifest = json.loads((tmp_path / "s" / "sweep.json").read_text())
+    assert manifest["state"] == "running" and "interrupted" in manifest["resume"]
+    units = manifest["units"]
+    assert list(units) == manifest["columns"]
+    assert units["l2"] == "m" and units["objective"] == "N^2 m^2 s" and units["min_N3"] == "N"
+    assert units["peak_mu1"] == "-" and units["valid"] == ""
 
 
 def test_store_refuses_another_sweep_and_a_second_writer(tmp_path):
@@ -300,6 +384,16 @@ def test_cli_invalid_vary_is_one_line_before_any_work(vary, tmp_path, monkeypatc
     (["--workers", "0"], "--workers must be an integer >= 1"),
     (["--workers", "2", "--scheduler", "tcp://127.0.0.1:1"], "--workers applies to the embedded"),
     (["--scheme", "euler"], "unknown collocation scheme"),
+    (["--objective", "min-energy"], "give a drive"),
+    (["--gear-ratio", "20:60:5"], "the gear ratio is the drive's"),
+    (["--gear-ratio", "20:60", "--drive", DRIVE], "--gear-ratio must be START:STOP:COUNT"),
+    (["--gear-ratio", "20:60:0", "--drive", DRIVE], "--gear-ratio '20:60:0'"),
+    (["--drive", "/nonexistent/drive.toml"], "drive file"),
+    (["--lift-off", "-1"], "--lift-off must be >= 0"),
+    (["--friction", "0"], "--friction must be positive"),
+    (["--route", "/nonexistent/route.toml"], "no such file"),
+    (["--route", CORNER, "--vary", "amplitude=0.5,1"], "not with a route"),
+    (["--intervals", str(MAX_INTERVALS + 1)], f"<= {MAX_INTERVALS}"),
 ])
 def test_cli_invalid_options(extra, words, tmp_path, monkeypatch):
     monkeypatch.setattr("twr_opt.cli.sweep.run_sweep", lambda *a, **k: pytest.fail("work started"))

@@ -15,13 +15,15 @@ from pathlib import Path
 
 from ..model.layout import Layout
 from ..model.params import RobotParams
+from ..ocp.spec import DEFAULT_TRACTION
 from ..output.atomic import check_out_dir
 from ..paper.case import NON_NEGATIVE_FIELDS, check_inclination
 from ..util.checks import parse_angle, parse_integer, parse_number
 
 __all__ = ["add_command", "add_params_option", "add_case_options", "add_output_options", "load_params",
            "parse_layouts", "parse_inclinations", "parse_integer", "parse_number", "add_text_options",
-           "read_numbers", "path_option_specs", "stderr_progress", "prepare", "report_written"]
+           "read_numbers", "path_option_specs", "stderr_progress", "prepare", "report_written",
+           "add_traction_options", "read_traction"]
 
 #: (dest, flag, metavar, help) of a number option read as text.
 OptionSpec = tuple[str, str, str, str]
@@ -105,14 +107,54 @@ def add_output_options(parser: argparse.ArgumentParser, default: str, note: str 
         parser.add_argument("--no-figures", action="store_true", help="write the data only")
 
 
+def add_traction_options(parser: argparse.ArgumentParser) -> None:
+    """``--friction MU|none`` and ``--lift-off N|none``: the per-wheel friction and
+    no-lift-off limits (defaults ``ocp.spec.DEFAULT_TRACTION`` for all objectives but
+    min-torque; ``none`` drops the limit)."""
+    mu, lift = DEFAULT_TRACTION["friction"], DEFAULT_TRACTION["lift_off"]
+    parser.add_argument("--friction", metavar="MU|none", default=None,
+                        help=f"each drive wheel within friction MU: mu1, mu2 <= MU (default {mu:g}, none "
+                             "for min-torque; 'none': no limit)")
+    parser.add_argument("--lift-off", dest="lift_off", metavar="N|none", default=None,
+                        help=f"no-lift-off margin: N1, N2, N3 >= N newtons (>= 0; default {lift:g}, none "
+                             "for min-torque; 'none': no limit)")
+
+
+def read_traction(args: argparse.Namespace) -> tuple[tuple[float | None, float | None], tuple[str, ...]]:
+    """``((friction, lift_off), dropped)``: the numbers given (None where not), and the
+    limits ``none`` asked to leave out (``"friction"``, ``"lift_off"``)."""
+    values, dropped = [], []
+    for name, flag, non_negative in (("friction", "--friction", False), ("lift_off", "--lift-off", True)):
+        text = getattr(args, name)
+        if text is not None and text.strip().lower() == "none":
+            values.append(None)
+            dropped.append(name)
+        else:
+            values.append(parse_number(flag, text, positive=not non_negative, non_negative=non_negative,
+                                       required=False))
+    return (values[0], values[1]), tuple(dropped)
+
+
 def add_params_option(parser: argparse.ArgumentParser) -> None:
+    """Add ``--params FILE.toml`` (overrides on the paper's table)."""
     parser.add_argument("--params", metavar="FILE.toml",
                         help="TOML file of parameter overrides on the paper's table "
                              "(keys as in the table, optional n0 = 'table'|'derived')")
 
 
 def load_params(args: argparse.Namespace) -> RobotParams:
-    return RobotParams.from_toml(args.params) if args.params else RobotParams.paper()
+    """The parameters of ``--params`` (the paper's table without it). A file that pins
+    ``N0`` while its masses differ from the table's gets one warning line on stderr
+    (``RobotParams.n0_stale``): the paper's load model then keeps a load that no
+    longer matches the masses."""
+    params = RobotParams.from_toml(args.params) if getattr(args, "params", None) else RobotParams.paper()
+    if params.n0_stale:
+        command = getattr(args, "command", None) or "twr-opt"
+        print(f"twr-opt {command}: warning: N0 = {params.N0:g} N is pinned while the masses "
+              f"(m1, m2, m4 = {params.m1:g}, {params.m2:g}, {params.m4:g} kg) differ from the table's: "
+              "the paper's wheel loads (--wheel-loads paper) keep it as given; drop N0 from "
+              f"{args.params} to let it follow the masses", file=sys.stderr, flush=True)
+    return params
 
 
 def prepare(args: argparse.Namespace, command: str) -> tuple[Path, RobotParams, Callable[[str], None]]:

@@ -10,14 +10,16 @@ solves only what is missing (``twr_opt.sweep.store``).
 
 from __future__ import annotations
 
-from ..ocp import DEFAULT_LIMITS, DEFAULT_SCHEME, SCHEME_NAMES
-from ..studies.optimization import BOX_OBJECTIVES
+from ..drive.params import DriveParams
+from ..ocp import DEFAULT_LIMITS, DEFAULT_SCHEME, OBJECTIVES, SCHEME_NAMES
+from ..path.geometry import paper_path
 from ..sweep.points import SweepDefinition
 from ..sweep.progress import format_duration, sweep_summary
 from ..sweep.runner import require_dask, run_sweep
 from ..sweep.spec import parse_vary
 from ..sweep.store import SweepStore
 from . import common
+from .scenario import add_route_option, add_wheel_loads_option, load_route
 
 __all__ = ["register", "run", "definition_from_args"]
 
@@ -28,8 +30,8 @@ _NUMBERS = (
      f"|M1|, |M2| limit (N m; default {_TORQUE:g} for the time objectives, none for min-torque)"),
     ("wheel_speed_limit", "--wheel-speed-limit", "RAD_S",
      f"drive-wheel speed limit (rad/s; default {_SPEED:g} for the time objectives, none for min-torque)"),
-    ("weight", "--weight", "W", "w of time-energy, T + w int (M1^2 + M2^2) dt (required for it)"),
-    ("friction", "--friction", "MU", "no-slip limit |lambda| <= MU (N1 + N2) (default none)"),
+    ("weight", "--weight", "W", "w of time-energy, T + w int (M1^2 + M2^2) dt (T + w E_battery with a "
+                                "drive; required for it)"),
     ("track_offset", "--track-offset", "M", "distance d from A to the tracked point H "
                                             "(m, > 0; default l5 of each design)"),
 )
@@ -40,27 +42,42 @@ _DESCRIPTION = """\
 Solve one objective over the full grid of the --vary specifications, for one or both layouts, on
 Dask distributed: an embedded LocalCluster with one worker process per core, or an existing cluster
 (--scheduler). Each worker builds a problem once per layout and geometry and re-solves it warm.
-Writes points.csv (one row per point, appended as points finish), sweep.json and heat maps into
---out; run again with the same options to resume.
+Writes points.csv (one row per point, appended as points finish, with its verdict: valid, reasons),
+sweep.json and heat maps (failed and invalid points blank) into --out; run again with the same
+options to resume. Ctrl-C stops it; the points being solved are not recorded, a resume solves them.
 """
 _EPILOG = """\
 --vary FIELD=START:STOP:COUNT (evenly spaced, ends included) or FIELD=V1,V2,...; FIELD is a robot
 parameter (l2, m4, ...) or gamma, duration (T), torque_limit, wheel_speed_limit, weight, friction,
-amplitude, period, lead_in, lead_out, track_offset. Several --vary make a full grid. Example: twr-
-opt sweep --objective min-torque --layout both --vary l2=0.0:0.14:15 --vary gamma=0,pi/24 --out DIR
+lift_off, amplitude, period, lead_in, lead_out, track_offset, gear_ratio (with --drive; or
+--gear-ratio). Several --vary make a full grid. Example: twr-opt sweep --objective min-torque
+--layout both --vary l2=0.0:0.14:15 --vary gamma=0,pi/24 --out DIR
 """
 
 
 def register(sub) -> None:
     parser = common.add_command(sub, "sweep", run, help=_HELP, description=_DESCRIPTION, epilog=_EPILOG)
-    parser.add_argument("--objective", required=True, metavar="|".join(BOX_OBJECTIVES),
-                        help="what each point optimises")
+    parser.add_argument("--objective", required=True, metavar="|".join(OBJECTIVES),
+                        help="what each point optimises (min-energy needs --drive)")
     parser.add_argument("--layout", default="both", metavar="dragging|propelling|both",
                         help="layout(s) (default both)")
-    parser.add_argument("--vary", action="append", required=True, metavar="SPEC",
+    parser.add_argument("--vary", action="append", metavar="SPEC",
                         help="a varied field and its values (see below); repeat for a grid")
     common.add_text_options(parser, _NUMBERS)
+    common.add_traction_options(parser)
+    parser.add_argument("--drive", metavar="FILE", default=None,
+                        help="a drive file (.toml, see examples/drives/): every point within its envelope, "
+                             "the energy its battery's")
+    parser.add_argument("--rms-current", dest="rms_current", action="store_true",
+                        help="also hold each motor's RMS current to the drive's continuous rating")
+    parser.add_argument("--gear-ratio", dest="gear_ratio", metavar="START:STOP:COUNT", default=None,
+                        help="vary the drive's gear ratio (as --vary gear_ratio=START:STOP:COUNT)")
+    add_wheel_loads_option(parser, "dynamic")
+    add_route_option(parser)
     parser.add_argument("--intervals", default="100", metavar="N", help="collocation intervals (default 100)")
+    parser.add_argument("--mesh", default="fixed", metavar="fixed|refined",
+                        help="fixed (default): one grid per geometry, points re-solved warm; refined: each "
+                             "point refined until its limits hold between the nodes (slower, cold)")
     parser.add_argument("--scheme", default=DEFAULT_SCHEME, metavar="NAME",
                         help=f"collocation scheme: {', '.join(SCHEME_NAMES)} (default {DEFAULT_SCHEME})")
     common.add_params_option(parser)
@@ -77,16 +94,40 @@ def register(sub) -> None:
     parser.add_argument("--no-figures", action="store_true", help="write the data only")
 
 
+def _gear_ratio_spec(text: str):
+    parts = text.split(":")
+    if len(parts) != 3:
+        raise ValueError(f"--gear-ratio must be START:STOP:COUNT, got {text!r}")
+    try:
+        return parse_vary(f"gear_ratio={text}")
+    except ValueError as exc:
+        raise ValueError(str(exc).replace("--vary 'gear_ratio=", "--gear-ratio '")) from None
+
+
 def definition_from_args(args) -> SweepDefinition:
     """The sweep the options describe (ValueError on any fault)."""
-    if args.objective not in BOX_OBJECTIVES:
-        raise ValueError(f"--objective must be one of {', '.join(BOX_OBJECTIVES)}, got {args.objective!r}")
+    if args.objective not in OBJECTIVES:
+        raise ValueError(f"--objective must be one of {', '.join(OBJECTIVES)}, got {args.objective!r}")
     layouts = common.parse_layouts(args.layout)
-    specs = [parse_vary(text) for text in args.vary]
-    return SweepDefinition.create(args.objective, specs, layouts=layouts, params=common.load_params(args),
+    specs = [parse_vary(text) for text in args.vary or ()]
+    if args.gear_ratio is not None:
+        specs.append(_gear_ratio_spec(args.gear_ratio))
+    if not specs:
+        raise ValueError("a sweep needs at least one --vary (or --gear-ratio)")
+    numbers = common.read_numbers(args, _NUMBERS)
+    (friction, lift_off), no_default = common.read_traction(args)
+    params = common.load_params(args)
+    drive = DriveParams.from_toml(args.drive) if args.drive is not None else None
+    route = None
+    if args.route is not None:
+        route = load_route(args.route, numbers.get("track_offset") or params.l5, paper_path())
+    return SweepDefinition.create(args.objective, specs, layouts=layouts, params=params,
                                   scheme=args.scheme,
                                   intervals=common.parse_integer("--intervals", args.intervals, minimum=2),
-                                  **common.read_numbers(args, _NUMBERS))
+                                  wheel_loads=args.wheel_loads, route=route, drive=drive,
+                                  rms_current=args.rms_current, no_default=no_default,
+                                  mesh=args.mesh.strip().lower(),
+                                  friction=friction, lift_off=lift_off, **numbers)
 
 
 def run(args) -> int:
@@ -100,7 +141,9 @@ def run(args) -> int:
     report(f"{definition.objective}, {definition.size} point(s): "
            + " x ".join([f"{len(definition.layouts)} layout(s)"]
                         + [f"{len(s.values)} {s.field}" for s in definition.specs])
-           + f", {definition.scheme} N = {definition.intervals}")
+           + f", {definition.scheme} N = {definition.intervals} ({definition.mesh} mesh), "
+           f"{definition.wheel_loads} wheel loads, "
+           f"limits {', '.join(definition.problem_limits) or 'none'}")
     outcome = run_sweep(definition, args.out, scheduler=args.scheduler, workers=workers,
                         warm=not args.cold, retry_failed=args.retry_failed,
                         figures=not args.no_figures, report=report)
@@ -109,4 +152,4 @@ def run(args) -> int:
            f"wrote {outcome.out_dir}/points.csv" + (f" and {len(outcome.figures)} figure(s)"
                                                      if outcome.figures else ""))
     print(sweep_summary(outcome.rows))
-    return 0
+    return 0  # failed and invalid points are results of the sweep (points.csv), not errors

@@ -2,7 +2,19 @@
 
 Writing is all or nothing (``output.atomic.write_files``). A failed solve is
 a *failed case* in ``summary.json`` (``success`` false, the solver's status
-and which limit binds where), never a CSV nor a figure.
+and which limit binds where), never a CSV nor a figure. A solved case whose
+verdict fails (``OptimalProfile.verdict``: a wheel lifts off, it slips, a
+limit is exceeded between the nodes) is *invalid*: ``valid`` false with its
+``reasons`` and ``findings`` in ``summary.json``, its CSV written for a look,
+and its figure titled ``INVALID`` with the reasons in red, never drawn as if
+it were fine.
+
+Each CSV holds ``ocp.histories.HISTORY_COLUMNS`` on the solution grid and,
+with a drive, ``drive.electrical.ELECTRICAL_COLUMNS`` (the drive's exact
+model on the same samples); ``summary.json`` gives the unit of every column
+(``units``, from ``output.units``), the load model (``wheel_loads``), the
+route as read (``route``), the drive as read (``drive``) and per case its
+verdict, battery energy and the solves of its mesh.
 """
 
 from __future__ import annotations
@@ -11,15 +23,22 @@ from functools import partial
 from pathlib import Path
 
 from .. import __version__
+from ..drive.electrical import ELECTRICAL_COLUMNS, electrical
+from ..drive.params import DRIVE_FIELDS, DriveParams
 from ..model.params import RobotParams
-from ..paper.case import CSV_COLUMNS, CaseResult
+from ..ocp.histories import HISTORY_COLUMNS
+from ..ocp.result import OptimalProfile
 from ..plots.optimal import optimal_figure, optimal_figure_name
 from ..plots.paper import case_name, gamma_label, save_figure
 from ..studies.optimization import CaseOutcome, OptimizeSettings
 from .atomic import write_files
-from .records import finite, params_record, write_columns, write_json
+from .records import finite, params_record, route_record, write_columns, write_json
+from .units import OBJECTIVE_UNITS, column_units
 
-__all__ = ["check_case_names", "summary_dict", "write_outputs", "optimize_table"]
+__all__ = ["check_case_names", "summary_dict", "write_outputs", "optimize_table", "csv_columns",
+           "case_columns", "drive_record", "INVALID_TITLE"]
+
+INVALID_TITLE = "INVALID"
 
 
 def check_case_names(gammas) -> None:
@@ -30,51 +49,96 @@ def check_case_names(gammas) -> None:
                          + ", ".join(f"{g!r}" for g in gammas))
 
 
-def _paper_record(paper: CaseResult) -> dict:
-    return {"duration": paper.duration, "effort_N2m2s": paper.effort, "peaks": paper.peaks}
+def csv_columns(drive: DriveParams | None) -> tuple[str, ...]:
+    """The columns of a case's CSV: the histories, and the drive's electrical side with one."""
+    return HISTORY_COLUMNS + (ELECTRICAL_COLUMNS if drive is not None else ())
+
+
+def case_columns(profile: OptimalProfile) -> dict:
+    """The CSV columns of a solved profile (arrays on its solution grid)."""
+    h = profile.histories
+    if profile.drive is None:
+        return h
+    return h | electrical(profile.drive, h["t"], h["dalpha1"], h["dalpha2"], h["ddalpha1"], h["ddalpha2"],
+                          h["M1"], h["M2"])
+
+
+def drive_record(drive: DriveParams | None) -> dict | None:
+    """The drive as read (SI units of ``DriveParams``), None without one."""
+    if drive is None:
+        return None
+    return {"name": drive.name} | {k: getattr(drive, k) for k in DRIVE_FIELDS}
+
+
+def _paper_record(outcome: CaseOutcome) -> dict:
+    """The paper's motion on the same path: by the model of the optimisation (to compare
+    with), and as the paper computes it (its wheel loads, eqs. 18/24)."""
+    paper = outcome.paper
+    same = outcome.reference or {"duration": paper.duration, "effort_N2m2s": paper.effort,
+                                 "peaks": paper.peaks, "wheel_loads": "paper"}
+    return same | {"paper_wheel_loads": {"effort_N2m2s": paper.effort, "peaks": paper.peaks}}
 
 
 def _case_record(outcome: CaseOutcome, csv: str | None, figure: str | None) -> dict:
     pr = outcome.profile
+    verdict = pr.verdict.as_dict()
     return {"layout": outcome.layout.value, "gamma": outcome.gamma, "csv": csv,
-            "success": bool(pr.success), "status": pr.status, "message": pr.message,
+            "success": bool(pr.success), "valid": bool(pr.valid),
+            "reasons": verdict["reasons"] if pr.success else [f"{pr.status}: {pr.message}"],
+            "findings": verdict["findings"], "checks": verdict["checks"],
+            "status": pr.status, "message": pr.message,
             "objective": finite(pr.objective), "duration": finite(pr.duration),
-            "iterations": int(pr.iterations), "solve_time_s": float(pr.solve_time), "start": pr.start,
+            "battery_energy_J": finite(pr.battery_energy) if pr.drive is not None else None,
+            "iterations": sum(r["iterations"] for r in outcome.rounds) if outcome.rounds
+            else int(pr.iterations),
+            "solve_time_s": sum(r["solve_time_s"] for r in outcome.rounds) if outcome.rounds
+            else float(pr.solve_time), "start": pr.start,
+            "wall_time_s": float(outcome.wall_time),
+            "mesh": {"intervals": int(pr.intervals), "solves": list(outcome.rounds)},
             "peaks": pr.peaks, "overshoot": pr.overshoot.as_dict(),
             "effort_N2m2s": finite(pr.effort),
             "model_error_Nm": finite(pr.model_error), "limits": pr.limits,
             "wait_s": {"start": float(pr.dwell[0]), "end": float(pr.dwell[1])},
-            "figure": figure, "paper": _paper_record(outcome.paper)}
+            "figure": figure, "paper": _paper_record(outcome)}
 
 
 def summary_dict(params: RobotParams, settings: OptimizeSettings, outcomes: list[CaseOutcome],
                  build_times: dict, files: dict) -> dict:
     """The JSON record of a run; ``files[case name] = (csv, figure)`` (None where not written)."""
-    path = settings.paper.path()
+    path = settings.path()
     d = params.l5 if settings.paper.track_offset is None else settings.paper.track_offset
+    columns = csv_columns(settings.drive)
     return {
         "tool": "twr-opt optimize", "version": __version__,
-        "objective": settings.objective, "scheme": settings.scheme, "intervals": settings.intervals,
-        "limits": settings.limits(), "duration_requested": settings.duration,
+        "objective": settings.objective, "objective_unit": OBJECTIVE_UNITS[settings.objective],
+        "scheme": settings.scheme, "mesh": settings.mesh,
+        "intervals": settings.intervals, "resolution_per_m": settings.resolution,
+        "limits": settings.limits(), "problem_limits": list(settings.problem_limits),
+        "duration_requested": settings.duration, "wheel_loads": settings.wheel_loads,
         **params_record(params),
         "track_offset": d,
+        "route": route_record(path),
         "path": {"spec": path.spec, "p_end": path.p_end},
+        "drive": drive_record(settings.drive), "rms_current": settings.rms_current,
+        "columns": list(columns), "units": column_units(columns),
         "build_time_s": build_times,
         "cases": [_case_record(o, *files[case_name(o.layout, o.gamma)]) for o in outcomes],
         "all_succeeded": all(o.profile.success for o in outcomes),
+        "all_valid": all(o.profile.valid for o in outcomes),
     }
 
 
 def write_outputs(params: RobotParams, settings: OptimizeSettings, outcomes: list[CaseOutcome],
                   build_times: dict, out_dir: str | Path, figures: bool = True) -> list[Path]:
-    """Every CSV (the histories on the solution grid, ``CSV_COLUMNS``), figure and
-    ``summary.json`` into ``out_dir``, all or nothing; returns the paths."""
+    """Every CSV (``csv_columns``), figure and ``summary.json`` into ``out_dir``,
+    all or nothing; returns the paths."""
     writers, files = {}, {}
+    columns = csv_columns(settings.drive)
     for o in outcomes:
         name, csv, figure = case_name(o.layout, o.gamma), None, None
         if o.profile.success:
             csv = f"{name}.csv"
-            writers[csv] = partial(write_columns, o.profile.histories, CSV_COLUMNS)
+            writers[csv] = partial(write_columns, case_columns(o.profile), columns)
             if figures:
                 figure = optimal_figure_name(o.layout, o.gamma)
                 writers[figure] = partial(_write_figure, o)
@@ -85,21 +149,34 @@ def write_outputs(params: RobotParams, settings: OptimizeSettings, outcomes: lis
 
 
 def _write_figure(outcome: CaseOutcome, path: Path) -> None:
-    save_figure(optimal_figure(outcome.profile, outcome.paper), path)
+    profile = outcome.profile
+    if profile.valid:
+        save_figure(optimal_figure(profile, outcome.paper), path)
+        return
+    reasons = "\n".join(r if len(r) <= 150 else r[:147] + "..." for r in profile.verdict.reasons[:4])
+    fig = optimal_figure(profile, outcome.paper)
+    fig.suptitle(f"{INVALID_TITLE}: {profile.objective_name}, {outcome.layout.value}, "
+                 f"gamma = {outcome.gamma:.6g} rad, not to be trusted\n{reasons}",
+                 color="red", fontsize=8, fontweight="bold")
+    fig.subplots_adjust(top=0.80)
+    save_figure(fig, path)
 
 
 def optimize_table(outcomes: list[CaseOutcome]) -> str:
-    """The layouts side by side, one block of rows per inclination; the failures below."""
+    """The layouts side by side, one block of rows per inclination; the failures and
+    the reasons of the invalid results below."""
     layouts = list(dict.fromkeys(o.layout for o in outcomes))
     gammas = list(dict.fromkeys(o.gamma for o in outcomes))
     by_key = {(o.layout, o.gamma): o for o in outcomes}
     width = 16
+    drive = any(o.profile.drive is not None for o in outcomes)
 
     def ok(fn):
         return lambda o: fn(o.profile) if o.profile.success else "-"
 
     quantities = [
         ("status", lambda o: "ok" if o.profile.success else "FAILED"),
+        ("valid", lambda o: "yes" if o.profile.valid else "NO"),
         ("objective", ok(lambda p: f"{p.objective:.6g}")),
         ("T [s]", ok(lambda p: f"{p.duration:.4f}")),
         ("wait start/end [s]", ok(lambda p: f"{p.dwell[0]:.3f}/{p.dwell[1]:.3f}")),
@@ -107,12 +184,17 @@ def optimize_table(outcomes: list[CaseOutcome]) -> str:
         ("|M1| max [N m]", ok(lambda p: f"{p.peaks['M1']:.4f}")),
         ("|M2| max [N m]", ok(lambda p: f"{p.peaks['M2']:.4f}")),
         ("|lam| max [N]", ok(lambda p: f"{max(p.peaks['lam1'], p.peaks['lam2']):.4f}")),
+        ("min N1/N2/N3 [N]", ok(lambda p: "/".join(f"{p.histories[k].min():.3g}"
+                                                    for k in ("N1", "N2", "N3")))),
+        ("max mu1/mu2 [-]", ok(lambda p: f"{p.histories['mu1'].max():.3f}/{p.histories['mu2'].max():.3f}")),
         ("overshoot M [N m]", ok(lambda p: f"{p.overshoot.torque:.2e}")),
         ("overshoot da [rad/s]", ok(lambda p: f"{p.overshoot.wheel_speed:.2e}")),
+        *([("battery energy [J]", ok(lambda p: f"{p.battery_energy:.4g}"))] if drive else []),
+        ("N (final)", lambda o: f"{o.profile.intervals}"),
         ("iterations", lambda o: f"{o.profile.iterations}"),
         ("solve [ms]", lambda o: f"{o.profile.solve_time * 1e3:.0f} {o.profile.start.split()[-1]}"),
         ("paper T [s]", lambda o: f"{o.paper.duration:.4f}"),
-        ("paper int M^2 dt", lambda o: f"{o.paper.effort:.5g}"),
+        ("paper int M^2 dt", lambda o: f"{o.reference.get('effort_N2m2s', o.paper.effort):.5g}"),
     ]
     rows = [f"{'gamma[rad]':>10}  {'':<22}" + "".join(f"{x.value:>{width}}" for x in layouts)]
     for g in gammas:
@@ -125,4 +207,7 @@ def optimize_table(outcomes: list[CaseOutcome]) -> str:
         if not o.profile.success:
             rows.append(f"FAILED {o.layout.value}, gamma = {o.gamma:.6g}: {o.profile.status}: "
                         f"{o.profile.message}")
+        elif not o.profile.valid:
+            rows.append(f"INVALID {o.layout.value}, gamma = {o.gamma:.6g}: "
+                        + "; ".join(o.profile.verdict.reasons))
     return "\n".join(rows)

@@ -6,7 +6,9 @@ optimal value) and ``peak_torque.png`` (``max(|M1|, |M2|)``); with both
 layouts, ``layout_difference.png`` (propelling minus dragging, both
 quantities). With one such field the panels are curves, not maps. Further
 varied fields are held at their first value (said in the title). Failed
-points are blank cells marked ``x`` (or gaps in a curve).
+points and invalid ones (``valid`` false: their verdict failed) are blank
+cells marked ``x`` (or gaps in a curve): an invalid result is never drawn
+as if it were fine.
 
 Figures are ``matplotlib.figure.Figure`` objects on the Agg canvas (no
 pyplot state); written atomically next to the CSV.
@@ -30,7 +32,8 @@ from .spec import FIELD_UNITS
 __all__ = ["write_figures", "sweep_figures", "grid_values", "OBJECTIVE_LABELS"]
 
 OBJECTIVE_LABELS = {"min-torque": "int (M1^2 + M2^2) dt [N^2 m^2 s]", "min-time": "T [s]",
-                    "time-energy": "T + w int (M1^2 + M2^2) dt"}
+                    "time-energy": "T + w int (M1^2 + M2^2) dt (T + w E_battery with a drive)",
+                    "min-energy": "battery energy [J]"}
 _MAX_TICKS = 12
 
 
@@ -53,14 +56,15 @@ def grid_values(definition: SweepDefinition, rows: list[dict], quantity: str) ->
     """``quantity`` of each layout on the figure grid: shape (n2, n1) (or (n1,)
     with one axis field), NaN where a point failed or is missing.
 
-    ``quantity`` is a CSV column, or ``peak_torque`` for ``max(peak_M1, peak_M2)``.
+    ``quantity`` is a CSV column, or ``peak_torque`` for ``max(peak_M1, peak_M2)``;
+    an invalid point counts as failed.
     """
     axes, held = _axes_fields(definition)
     shape = tuple(len(s.values) for s in reversed(axes))
     out = {layout: np.full(shape, np.nan) for layout in definition.layouts}
     position = [{v: k for k, v in enumerate(s.values)} for s in axes]
     for row in rows:
-        if not row["success"]:
+        if not row["success"] or not row.get("valid", True):
             continue
         if any(row[f] != v for f, v in held.items()):
             continue
@@ -128,7 +132,8 @@ def sweep_figures(definition: SweepDefinition, rows: list[dict]) -> dict[str, Fi
         fig, panel_axes = _figure(len(definition.layouts))
         for ax, layout in zip(panel_axes, definition.layouts, strict=True):
             _panel(fig, ax, grids[quantity][layout], axes, params, layout.value)
-        fig.suptitle(f"{definition.objective}: {label}{note}", fontsize=11)
+        fig.suptitle(f"{definition.objective}: {label}{note}\n(x: failed or invalid, see points.csv)",
+                     fontsize=11)
         figures[f"{quantity}.png"] = fig
     if set(definition.layouts) == set(Layout):
         fig, panel_axes = _figure(2)

@@ -11,12 +11,20 @@ relies on it), whatever the grid order or the order of the ``--vary`` options.
 Resolution of a point (``SweepDefinition.inputs``):
 
 - A fixed value the user did not give takes the default ``twr-opt
-  optimize`` uses: ``gamma = pi/24``; for min-torque ``T`` = the duration of
-  the paper's profile on the point's path (resolved by the worker that
-  builds the problem, and recorded); the torque and wheel-speed limits of
-  ``ocp.DEFAULT_LIMITS`` for the time objectives (none for min-torque
-  unless given); the paper's path (``PaperSettings``: A0 = 1 m, L = 2.45 m,
-  0.5 m lines).
+  optimize`` uses: ``gamma = pi/24``; for the fixed-duration objectives
+  ``T`` = the duration of the paper's profile on the point's path (resolved
+  by the worker that builds the problem, and recorded); the torque and
+  wheel-speed limits of ``ocp.DEFAULT_LIMITS`` for the time objectives
+  without a drive (none for min-torque unless given); the friction and
+  lift-off limits of ``ocp.spec.DEFAULT_TRACTION`` for all objectives but
+  min-torque (``studies.optimization.TRACTION_OBJECTIVES``; ``no_default``
+  drops them); the paper's path (``PaperSettings``: A0 = 1 m, L = 2.45 m,
+  0.5 m lines), or the route given.
+- The load model (``wheel_loads``), the route and the drive are the sweep's,
+  the same at every point; a varied ``gear_ratio`` is the drive's ratio at
+  the point (the drive's numbers are parameters of the problem: one problem
+  serves every ratio, re-solved warm). A point's ``N0`` follows its masses
+  unless the base design pins it (``RobotParams.replace``).
 - The track offset ``d`` is explicit in every point: ``--track-offset`` or
   a varied ``track_offset``, else the ``l5`` of the point's design. Varying
   ``l5`` therefore moves the tracked point (a new geometry per value), which
@@ -28,23 +36,28 @@ Resolution of a point (``SweepDefinition.inputs``):
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import itertools
 import json
 import math
 from dataclasses import dataclass, field
 
+from ..drive.params import DriveParams
 from ..model.layout import Layout
+from ..model.loads import parse_load_model
 from ..model.params import PARAM_NAMES, RobotParams
-from ..ocp import DEFAULT_SCHEME, Scheme
+from ..ocp import DEFAULT_SCHEME, OBJECTIVES, Scheme
 from ..ocp.path_model import path_nodes
-from ..ocp.spec import objective_spec, problem_limits, with_default_limits
-from ..output.records import params_record
-from ..paper.case import NON_NEGATIVE_FIELDS, PaperSettings, check_inclination
-from ..path.geometry import paper_path
-from ..studies.optimization import BOX_OBJECTIVES, VALUE_LIMITS
+from ..ocp.problem import MAX_INTERVALS
+from ..ocp.spec import DEFAULT_TRACTION, objective_spec, problem_limits, with_default_limits
+from ..output.optimize_files import drive_record
+from ..output.records import params_record, route_record
+from ..paper.case import PaperSettings, check_inclination
+from ..path.geometry import Path, paper_path
+from ..studies.optimization import MESHES, TRACTION_OBJECTIVES, VALUE_LIMITS
 from ..util.checks import check_integer, check_number
-from .spec import PATH_FIELDS, SWEEP_FIELDS, VarySpec, check_specs
+from .spec import NON_NEGATIVE_FIELDS, PATH_FIELDS, SWEEP_FIELDS, VarySpec, check_scenario, check_specs
 
 __all__ = ["SweepDefinition", "SweepPoint", "PointInputs", "FIXED_DEFAULTS", "INPUT_FIELDS",
            "MAX_POINTS"]
@@ -83,8 +96,10 @@ class PointInputs:
     """Everything one point solves, resolved (module notes).
 
     ``duration`` is None when the worker takes the paper profile's duration;
-    ``torque_limit``, ``wheel_speed_limit``, ``weight``, ``friction`` are None
-    where the problem has no such value.
+    ``torque_limit``, ``wheel_speed_limit``, ``weight``, ``friction``,
+    ``lift_off`` are None where the problem has no such value; ``amplitude``
+    ... ``lead_out`` None on a route; ``gear_ratio`` and ``drive`` (the
+    sweep's drive at this point's ratio) None without a drive.
     """
 
     layout: Layout
@@ -95,11 +110,14 @@ class PointInputs:
     wheel_speed_limit: float | None
     weight: float | None
     friction: float | None
-    amplitude: float
-    period: float
-    lead_in: float
-    lead_out: float
+    lift_off: float | None
+    amplitude: float | None
+    period: float | None
+    lead_in: float | None
+    lead_out: float | None
     track_offset: float
+    gear_ratio: float | None = None
+    drive: DriveParams | None = None
 
     def values(self) -> dict[str, float | None]:
         """The ``INPUT_FIELDS`` of this point."""
@@ -121,6 +139,16 @@ class SweepDefinition:
         The fixed values of the ``INPUT_FIELDS`` (None: default or absent).
     scheme : str
     intervals : int
+    wheel_loads : {"dynamic", "paper"}
+    route : Path or None
+        The route of H (a ``path.route.Route``); None: the paper's path of the point.
+    drive : DriveParams or None
+    rms_current : bool
+        The problems also hold the RMS current to the drive's continuous rating.
+    mesh : {"fixed", "refined"}
+        ``fixed``: one problem per geometry on ``intervals``, re-solved warm;
+        ``refined``: each point refined from ``intervals`` until its limits hold
+        between the nodes (``studies.refined_mesh``), cold.
     """
 
     objective: str
@@ -130,19 +158,30 @@ class SweepDefinition:
     fixed: dict = field(default_factory=dict)
     scheme: str = DEFAULT_SCHEME
     intervals: int = 100
+    wheel_loads: str = "dynamic"
+    route: Path | None = None
+    drive: DriveParams | None = None
+    rms_current: bool = False
+    mesh: str = "fixed"
 
     @classmethod
     def create(cls, objective: str, specs, layouts=tuple(Layout), params: RobotParams | None = None,
-               scheme: str = DEFAULT_SCHEME, intervals: int = 100, **fixed) -> SweepDefinition:
+               scheme: str = DEFAULT_SCHEME, intervals: int = 100, wheel_loads: str = "dynamic",
+               route: Path | None = None, drive: DriveParams | None = None, rms_current: bool = False,
+               no_default: tuple[str, ...] = (), mesh: str = "fixed", **fixed) -> SweepDefinition:
         """Check everything and fill in the defaults; ValueError on any fault.
 
         ``fixed`` takes the ``INPUT_FIELDS`` as keywords (None or absent:
-        default). Every design and path of the grid is built here once, so
+        default); ``no_default`` names limits not to default (``friction``,
+        ``lift_off``). Every design and path of the grid is built here once, so
         an impossible combination (``l2 >= l``) fails now, not on a worker.
         """
-        if objective not in BOX_OBJECTIVES:
-            raise ValueError(f"unknown objective {objective!r}: choose one of {', '.join(BOX_OBJECTIVES)}")
+        if objective not in OBJECTIVES:
+            raise ValueError(f"unknown objective {objective!r}: choose one of {', '.join(OBJECTIVES)}")
         spec = objective_spec(objective)
+        wheel_loads = parse_load_model(wheel_loads)
+        if mesh not in MESHES:
+            raise ValueError(f"mesh must be one of {', '.join(MESHES)}, got {mesh!r}")
         specs = tuple(specs)
         if not specs:
             raise ValueError("a sweep needs at least one --vary")
@@ -152,11 +191,15 @@ class SweepDefinition:
             raise ValueError("a sweep needs at least one layout")
         scheme = Scheme.parse(scheme).name
         intervals = check_integer("intervals", intervals, minimum=2)
+        if intervals > MAX_INTERVALS:
+            raise ValueError(f"intervals must be an integer <= {MAX_INTERVALS} (beyond, the build alone "
+                             f"takes minutes and gigabytes), got {intervals}")
         params = RobotParams.paper() if params is None else params
         unknown = sorted(set(fixed) - set(INPUT_FIELDS))
         if unknown:
             raise ValueError(f"unknown fixed value(s): {', '.join(unknown)}")
         varied = {s.field: s for s in specs}
+        fixed = check_scenario(list(specs), spec, fixed, drive, rms_current, route)
         values = {name: fixed.get(name) for name in INPUT_FIELDS}
         for name, value in values.items():
             if value is not None and name in varied:
@@ -172,9 +215,17 @@ class SweepDefinition:
             raise ValueError(f"--vary {varied['l5'].text!r}: l5 only sets the default track offset d, "
                              f"which --track-offset {values['track_offset']:g} fixes; vary one of them")
         for name, default in FIXED_DEFAULTS.items():
-            if values[name] is None and name not in varied:
+            on_route = route is not None and name in PATH_FIELDS
+            if values[name] is None and name not in varied and not on_route:
                 values[name] = default
-        for name, value in with_default_limits(spec, {name: values[name] for name in VALUE_LIMITS}).items():
+        limits = {name: values[name] for name in VALUE_LIMITS}
+        if drive is None:
+            limits = with_default_limits(spec, limits)
+        if objective in TRACTION_OBJECTIVES:
+            for name, value in DEFAULT_TRACTION.items():
+                if limits.get(name) is None and name not in no_default:
+                    limits[name] = value
+        for name, value in limits.items():
             if name not in varied:
                 values[name] = value
         for name, value in values.items():
@@ -186,7 +237,8 @@ class SweepDefinition:
                 values[name] = check_number(name, value, positive=name not in NON_NEGATIVE_FIELDS,
                                             non_negative=name in NON_NEGATIVE_FIELDS)
         definition = cls(objective=objective, layouts=layouts, specs=specs, params=params,
-                         fixed=values, scheme=scheme, intervals=int(intervals))
+                         fixed=values, scheme=scheme, intervals=int(intervals), wheel_loads=wheel_loads,
+                         route=route, drive=drive, rms_current=bool(rms_current), mesh=mesh)
         definition._check_grid()
         return definition
 
@@ -201,14 +253,16 @@ class SweepDefinition:
 
     @property
     def vary_design(self) -> bool:
-        """Whether the robot parameters differ between points of one geometry
-        (``l5`` only moves the tracked point, a new geometry)."""
-        return any(s.is_param and s.field != "l5" for s in self.specs)
+        """Whether one problem serves designs that differ between points of one geometry
+        (``l5`` only moves the tracked point, a new geometry); never on a refined mesh,
+        where each point builds its own."""
+        return self.mesh == "fixed" and any(s.is_param and s.field != "l5" for s in self.specs)
 
     @property
     def problem_limits(self) -> tuple[str, ...]:
         """The limits the problems are built with (fixed per sweep: one structure for all points)."""
         given = [name for name in VALUE_LIMITS if self.fixed[name] is not None or name in self.varied_fields]
+        given += ["drive"] * (self.drive is not None) + ["current_rms"] * self.rms_current
         return problem_limits(objective_spec(self.objective), given)
 
     @property
@@ -233,7 +287,18 @@ class SweepDefinition:
         values = {name: varied.get(name, self.fixed[name]) for name in INPUT_FIELDS}
         if values["track_offset"] is None:
             values["track_offset"] = params.l5
-        return PointInputs(layout=point.layout, params=params, **values)
+        drive = self.drive
+        if drive is not None:
+            if values["gear_ratio"] is None:
+                values["gear_ratio"] = drive.gear_ratio
+            drive = dataclasses.replace(drive, gear_ratio=values["gear_ratio"])
+        return PointInputs(layout=point.layout, params=params, drive=drive, **values)
+
+    def path(self, inputs: PointInputs) -> Path:
+        """The path of H at a point: the route, or the paper's path of its dimensions."""
+        if self.route is not None:
+            return self.route
+        return paper_path(inputs.amplitude, inputs.period, inputs.lead_in, inputs.lead_out)
 
     def _design(self, design: dict[str, float]) -> RobotParams:
         base = self.params
@@ -254,6 +319,9 @@ class SweepDefinition:
             except ValueError as exc:
                 shown = ", ".join(f"{k}={v:g}" for k, v in design.items())
                 raise ValueError(f"the design {shown} is invalid: {exc}") from None
+        if self.route is not None:
+            path_nodes(self.route.breakpoints, self.intervals)  # at least one interval per segment
+            return
         path_specs = [s for s in self.specs if s.field in PATH_FIELDS]
         for combo in itertools.product(*(s.values for s in path_specs)):
             geometry = {name: self.fixed[name] for name in PATH_FIELDS}
@@ -271,7 +339,16 @@ class SweepDefinition:
         design = (self.params if self.vary_design else inputs.params).vector()
         return (inputs.layout.value, inputs.amplitude, inputs.period, inputs.lead_in, inputs.lead_out,
                 inputs.track_offset, self.objective, self.scheme, self.intervals,
-                tuple(sorted(self.has.items())), self.vary_design, tuple(design.tolist()))
+                self.problem_limits, self.vary_design, tuple(design.tolist()), self.wheel_loads,
+                self.route_key, self.mesh)
+
+    @property
+    def route_key(self) -> str:
+        """A fingerprint of the route ("" for the paper's path): problems of two routes never mix."""
+        if self.route is None:
+            return ""
+        text = json.dumps(route_record(self.route), sort_keys=True, default=str)
+        return hashlib.sha1(text.encode()).hexdigest()[:16]
 
     def submission_order(self, points: list[SweepPoint]) -> list[SweepPoint]:
         """The points in the order to solve them, for warm starts: a
@@ -309,4 +386,7 @@ class SweepDefinition:
                 "vary": [s.describe() for s in self.specs],
                 **params_record(self.params),
                 "fixed": dict(self.fixed), "scheme": self.scheme, "intervals": self.intervals,
-                "vary_design": self.vary_design, "limits": self.has, "size": self.size}
+                "vary_design": self.vary_design, "limits": self.has, "size": self.size,
+                "problem_limits": list(self.problem_limits), "wheel_loads": self.wheel_loads,
+                "route": None if self.route is None else route_record(self.route),
+                "drive": drive_record(self.drive), "rms_current": self.rms_current, "mesh": self.mesh}

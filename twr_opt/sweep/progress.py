@@ -68,17 +68,31 @@ class SweepProgress:
 
 
 def sweep_summary(rows: list[dict]) -> str:
-    """Per layout of the rows (``store.columns``): points, failures and the best point;
-    then the failures by status."""
+    """Per layout of the rows (``store.columns``): points solved, how many of them are
+    valid, and the best valid point; then the failures by status and the invalid
+    points' first reason, most frequent first."""
     lines = []
     for layout in dict.fromkeys(r["layout"] for r in rows):
         mine = [r for r in rows if r["layout"] == layout]
-        good = [r for r in mine if r["success"]]
-        line = f"{layout:<11} {len(good)}/{len(mine)} solved"
+        solved = [r for r in mine if r["success"]]
+        good = [r for r in solved if r.get("valid")]
+        line = f"{layout:<11} {len(solved)}/{len(mine)} solved, {len(good)} valid"
         if good:
             best = min(good, key=lambda r: r["objective"])
-            line += f", best objective {best['objective']:.6g} at id {best['id']} (index {best['index']})"
+            line += (f", best valid objective {best['objective']:.6g} at id {best['id']} "
+                     f"(index {best['index']})")
         lines.append(line)
+    invalid: dict[str, int] = {}
+    for r in rows:
+        if r["success"] and not r.get("valid"):
+            reason = (r.get("reasons") or "?").split(" | ")[0].split(":")[0]
+            invalid[reason] = invalid.get(reason, 0) + 1
+    if invalid:
+        lines.append("invalid: " + ", ".join(f"{n} x {s}" for s, n in sorted(invalid.items(),
+                                                                           key=lambda x: -x[1])))
+        if "limit between nodes" in invalid:
+            lines.append("(limits exceeded between the nodes: --mesh refined refines each point "
+                         "until they hold)")
     failures: dict[str, int] = {}
     for r in rows:
         if not r["success"]:

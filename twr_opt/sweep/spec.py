@@ -5,8 +5,10 @@ values, both ends included) or ``FIELD=V1,V2,...`` (the values as listed).
 ``FIELD`` is a ``RobotParams`` field (``l2``, ``m4``, ...) or one of
 ``SWEEP_FIELDS``: ``gamma`` (rad; ``pi/24`` style values accepted),
 ``duration`` (alias ``T``, s), ``torque_limit`` (N m), ``wheel_speed_limit``
-(rad/s), ``weight``, ``friction`` (mu), the path's ``amplitude``,
-``period``, ``lead_in``, ``lead_out`` (m) and ``track_offset`` (d, m).
+(rad/s), ``weight``, ``friction`` (mu, per wheel), ``lift_off`` (the least
+wheel load, N, >= 0), the path's ``amplitude``, ``period``, ``lead_in``,
+``lead_out`` (m), ``track_offset`` (d, m) and the drive's ``gear_ratio``
+(with a drive).
 Dashes are read as underscores in the sweep fields (``torque-limit``).
 
 Everything a specification can get wrong is a ``ValueError`` naming the
@@ -15,7 +17,8 @@ field, a missing ``=``, a non-numeric or non-finite value, ``COUNT`` < 1 or
 not an integer, an empty range (no values, or a range whose values
 coincide), a value listed twice, a value out of its field's domain. Whether a
 field fits the objective, and whether two specifications name the same
-field, is checked by ``check_specs``.
+field, is checked by ``check_specs``; whether it fits the drive and the
+route, by ``points.SweepDefinition.create``.
 """
 
 from __future__ import annotations
@@ -24,21 +27,25 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..drive.params import DriveParams
 from ..model.params import PARAM_NAMES
 from ..ocp.spec import objective_spec
-from ..paper.case import NON_NEGATIVE_FIELDS, check_inclination
+from ..output.units import column_units
+from ..paper.case import NON_NEGATIVE_FIELDS as PATH_NON_NEGATIVE
+from ..paper.case import check_inclination
+from ..studies.optimization import grades_everywhere
 from ..util.checks import parse_angle, parse_integer, parse_number
 
 __all__ = ["VarySpec", "parse_vary", "check_specs", "SWEEP_FIELDS", "PATH_FIELDS", "FIELD_UNITS",
-           "canonical_field"]
+           "canonical_field", "NON_NEGATIVE_FIELDS", "check_scenario"]
 
 PATH_FIELDS = ("amplitude", "period", "lead_in", "lead_out")
 # Fields of a sweep point that are not robot parameters, with their units.
-SWEEP_FIELDS = ("gamma", "duration", "torque_limit", "wheel_speed_limit", "weight", "friction",
-                *PATH_FIELDS, "track_offset")
-FIELD_UNITS = {"gamma": "rad", "duration": "s", "torque_limit": "N m", "wheel_speed_limit": "rad/s",
-               "weight": "1/(N^2 m^2)", "friction": "", "amplitude": "m", "period": "m",
-               "lead_in": "m", "lead_out": "m", "track_offset": "m"}
+SWEEP_FIELDS = ("gamma", "duration", "torque_limit", "wheel_speed_limit", "weight", "friction", "lift_off",
+                *PATH_FIELDS, "track_offset", "gear_ratio")
+FIELD_UNITS = column_units(SWEEP_FIELDS)
+#: Sweep fields that may be 0 (the others are positive).
+NON_NEGATIVE_FIELDS = (*PATH_NON_NEGATIVE, "lift_off")
 _ALIASES = {"T": "duration"}
 _MAX_COUNT = 100_000
 
@@ -171,3 +178,36 @@ def check_specs(specs: list[VarySpec], objective: str) -> None:
     if "l5" in seen and "track_offset" in seen:
         raise ValueError(f"--vary {seen['l5']!r}: l5 only sets the default track offset d, which "
                          f"--vary {seen['track_offset']!r} already sets; vary one of them")
+
+
+def check_scenario(specs: list[VarySpec], objective, fixed: dict, drive=None, rms_current: bool = False,
+                   route=None) -> dict:
+    """The specifications and fixed values against the drive and the route (ValueError
+    on a fault); returns ``fixed``, with ``gamma`` set to the first segment's grade when
+    the route sets the grade of every segment (the solve's gamma then applies nowhere:
+    it may not be given, and the worker solves with none).
+
+    ``objective`` is an ``ocp.spec.Objective``, ``drive`` a ``DriveParams`` or
+    None, ``route`` a ``Path`` or None.
+    """
+    varied = {s.field: s for s in specs}
+    if drive is not None and not isinstance(drive, DriveParams):
+        raise ValueError("drive must be a DriveParams")
+    if objective.battery and drive is None:
+        raise ValueError(f"{objective.name} is the battery's energy: give a drive (--drive FILE)")
+    if rms_current and drive is None:
+        raise ValueError("the RMS-current limit is the drive's continuous rating: give a drive")
+    if "gear_ratio" in varied and drive is None:
+        raise ValueError(f"--vary {varied['gear_ratio'].text!r}: the gear ratio is the drive's; give a drive")
+    if fixed.get("gear_ratio") is not None:
+        raise ValueError("a fixed gear ratio is the drive file's own: vary gear_ratio, or edit the drive")
+    if route is None:
+        return fixed
+    geometric = [n for n in PATH_FIELDS if n in varied or fixed.get(n) is not None]
+    if geometric:
+        raise ValueError(f"{geometric[0]} shapes the paper's path; not with a route")
+    if grades_everywhere(route):
+        if "gamma" in varied or fixed.get("gamma") is not None:
+            raise ValueError("gamma: the route sets the grade of every segment; it applies nowhere")
+        fixed = dict(fixed, gamma=float(route.gammas[0]))
+    return fixed

@@ -7,9 +7,15 @@ An output directory holds
 - ``points.csv``, one row per point (``columns``): its id and grid index,
   its layout and resolved inputs (``duration`` is the fixed ``T`` of
   min-torque, empty for the time objectives; limits are empty where the
-  problem has none), then ``success``, ``status``, ``objective``, ``T``
-  (the solution's duration, s), ``peak_M1``, ``peak_M2`` (N m),
-  ``peak_lam1``, ``peak_lam2`` (N), ``effort`` (``int (M1^2 + M2^2) dt``),
+  problem has none), then ``success``, ``valid`` (solved and its verdict
+  passed: no wheel lifts off or slips, the limits hold between the nodes),
+  ``status``, ``reasons`` (why not valid, `` | ``-separated), ``objective``,
+  ``T`` (the solution's duration, s), ``peak_M1``, ``peak_M2`` (N m),
+  ``peak_lam1``, ``peak_lam2`` (N), the least loads ``min_N1``, ``min_N2``,
+  ``min_N3`` (N) and the most friction needed ``peak_mu1``, ``peak_mu2`` on
+  the solution grid, the point's ``N0`` (N), ``effort`` (``int (M1^2 + M2^2) dt``),
+  ``battery_energy`` (J, with a drive), ``intervals_final`` (the grid of
+  the solution: the sweep's, or a refined mesh's),
   iterations, times (IPOPT's, the build's, the point's wall and CPU time,
   s), how it was started (``cold``, ``warm``, ``warm then cold``,
   ``refused`` by the pre-check), the attempt
@@ -24,9 +30,13 @@ there). A row cut short by a kill is dropped. A point with a row is done
 and is not solved again, whether it succeeded or failed: a failure is the
 pre-check's verdict or that of a cold solve from the paper's profile (a
 failed warm start is retried cold, ``worker.py``), both deterministic, so
-it would come out the same. The exception is status ``error`` (an exception on the worker, a
-lost worker): those are retried. ``retry_failed=True`` (``--retry-failed``)
-retries every failed point. A retried point gets ``attempt`` + 1.
+it would come out the same. The exceptions are ``RETRIED_STATUSES``:
+``error`` (an exception on the worker, a lost worker) and ``interrupted``
+(a solve a Ctrl-C stopped on a worker): those are retried. A Ctrl-C of the
+command stops it where it is: the points being solved are not recorded at
+all (each row is written whole, once its point is finished), so a resume
+solves them. ``retry_failed=True`` (``--retry-failed``) retries every failed
+point. A retried point gets ``attempt`` + 1.
 
 A lock (``flock`` on ``.lock``, released by the OS when the process ends,
 even by a kill) keeps two sweeps from writing one directory at once.
@@ -45,16 +55,20 @@ from pathlib import Path
 from .. import __version__
 from ..output.atomic import atomic_write
 from ..output.records import dump_json
+from ..output.units import OBJECTIVE_UNITS, column_units
 from .points import INPUT_FIELDS, SweepDefinition, SweepPoint
 
-__all__ = ["SweepStore", "columns", "OUTPUT_COLUMNS", "read_rows", "RETRIED_STATUS"]
+__all__ = ["SweepStore", "columns", "OUTPUT_COLUMNS", "read_rows", "RETRIED_STATUS", "RETRIED_STATUSES"]
 
-OUTPUT_COLUMNS = ("success", "status", "objective", "T", "peak_M1", "peak_M2", "peak_lam1", "peak_lam2",
-                  "effort", "iterations", "solve_time", "build_time", "wall_time", "cpu_time", "start",
-                  "attempt", "worker", "finished_at", "message")
+OUTPUT_COLUMNS = ("success", "valid", "status", "reasons", "objective", "T", "peak_M1", "peak_M2",
+                  "peak_lam1", "peak_lam2", "min_N1", "min_N2", "min_N3", "peak_mu1", "peak_mu2", "N0",
+                  "effort", "battery_energy", "iterations", "intervals_final", "solve_time", "build_time",
+                  "wall_time", "cpu_time", "start", "attempt", "worker", "finished_at", "message")
 RETRIED_STATUS = "error"
-_INT = {"index", "iterations", "attempt"}
-_TEXT = {"id", "layout", "status", "start", "worker", "finished_at", "message"}
+RETRIED_STATUSES = (RETRIED_STATUS, "interrupted")
+_INT = {"index", "iterations", "attempt", "intervals_final"}
+_TEXT = {"id", "layout", "status", "reasons", "start", "worker", "finished_at", "message"}
+_BOOL = {"success", "valid"}
 CSV_NAME, MANIFEST_NAME, LOCK_NAME = "points.csv", "sweep.json", ".lock"
 
 
@@ -78,7 +92,7 @@ def _format(value) -> str:
 def _parse(name: str, text: str):
     if name in _TEXT:
         return text
-    if name == "success":
+    if name in _BOOL:
         return text == "True"
     if text == "":
         return None if name in INPUT_FIELDS else math.nan
@@ -195,7 +209,7 @@ class SweepStore:
                 return True
             if row["success"]:
                 return False
-            return retry_failed or row["status"] == RETRIED_STATUS
+            return retry_failed or row["status"] in RETRIED_STATUSES
         return [p for p in points if todo(p)]
 
     def next_attempt(self, point_id: str) -> int:
@@ -241,15 +255,25 @@ class SweepStore:
     def __exit__(self, *exc) -> None:
         self.close()
 
+    def _design_units(self) -> dict[str, str]:
+        """The units of the columns whose unit depends on the sweep: the varied
+        design fields and the objective."""
+        d = self.definition
+        return ({s.field: d.params.unit(s.field) for s in d.specs if s.is_param}
+                | {"objective": OBJECTIVE_UNITS[d.objective]})
+
     def _write_manifest(self, state: str, rows: list[dict] | None = None) -> dict:
         rows = list(self.rows.values()) if rows is None else rows
         counts = {"points": self.definition.size, "done": len(rows),
                   "succeeded": sum(bool(r["success"]) for r in rows),
-                  "failed": sum(not r["success"] for r in rows)}
+                  "failed": sum(not r["success"] for r in rows),
+                  "invalid": sum(bool(r["success"]) and not r.get("valid") for r in rows)}
         manifest = {"tool": "twr-opt sweep", "version": __version__, "state": state,
                     "updated": datetime.now(UTC).isoformat(timespec="seconds"),
                     "definition": self.definition.describe(), "columns": self.columns,
                     "counts": counts, "resume": "points with a row are not solved again, except "
-                                                "status 'error' (or every failure with --retry-failed)"}
+                                                "status 'error' or 'interrupted' (or every failure "
+                                                "with --retry-failed)",
+                    "units": column_units(self.columns, self._design_units())}
         atomic_write(self.manifest_path, lambda f: f.write(dump_json(manifest)))
         return counts

@@ -8,14 +8,25 @@ re-solves it warm from the last point it solved (``warm=True``); the problem
 repeats a warm start that fails cold from the paper's profile, so that a warm
 start never turns a solvable point into a failure, and the ``start`` column
 says which it took (``OptimalProfile.start``, or ``refused`` by the pre-check).
-The cache holds ``CACHE_SIZE`` problems, least recently used out.
+The cache holds ``CACHE_SIZE`` problems, least recently used out. On a
+refined mesh (``SweepDefinition.mesh``) the cache holds the robot on its
+path (``PathDynamics``, per design) instead, and each point is refined from
+the sweep's grid by ``studies.refined_mesh.refine_case``, cold
+(``intervals_final`` its last grid).
 A problem is not safe to solve from two threads at once, so the cache is
 per thread (``threading.local``): with the single-threaded workers of the
 embedded cluster that is one cache per process; a multi-threaded worker of
 an external cluster builds one problem per thread.
 
 Nothing here raises for a point: a failure of any kind comes back as a row
-with ``success`` false and its reason (``status``, ``message``).
+with ``success`` false and its reason (``status``, ``message``). A solved
+point carries its verdict (``valid``, ``reasons``: ``OptimalProfile.verdict``)
+and the loads it needed (``min_N1`` ... ``peak_mu2``). But a Ctrl-C is no
+verdict: in this process's main thread it propagates (``KeyboardInterrupt``,
+nothing returned, nothing recorded); on a worker thread, where CasADi itself
+catches the signal and stops IPOPT (status ``User_Requested_Stop``), the
+row's status is ``interrupted``, which a resume solves again
+(``store.RETRIED_STATUSES``).
 """
 
 from __future__ import annotations
@@ -29,22 +40,32 @@ from collections import OrderedDict
 from dataclasses import dataclass
 from datetime import UTC, datetime
 
+import numpy as np
+
 from ..ocp import PathDynamics, VelocityProfileProblem
 from ..ocp.spec import objective_spec, solve_values
-from ..path.geometry import paper_path
+from ..path.inverse_kinematics import inverse_kinematics
 from ..path.tracking import PathTracking
+from ..studies.optimization import grades_everywhere
+from ..studies.refined_mesh import refine_case
 from .points import PointInputs, SweepDefinition, SweepPoint
 
-__all__ = ["solve_point", "clear_cache", "cache_info", "CACHE_SIZE"]
+__all__ = ["solve_point", "clear_cache", "cache_info", "CACHE_SIZE", "INTERRUPTED_STATUS"]
 
 CACHE_SIZE = 4
-REFUSED_STATUS = "infeasible_torque_limit"  # the pre-check's status: no solve was run
+REFUSED_PREFIX = "infeasible_"  # the pre-check's statuses: no solve was run
+STOPPED = "User_Requested_Stop"  # IPOPT stopped by a callback: on a worker, CasADi's own Ctrl-C check
+INTERRUPTED_STATUS = "interrupted"
+_LOADS = {"min_N1": ("N1", np.min), "min_N2": ("N2", np.min), "min_N3": ("N3", np.min),
+          "peak_mu1": ("mu1", np.max), "peak_mu2": ("mu2", np.max)}
 
 
 @dataclass
 class _Entry:
     problem: VelocityProfileProblem | None
     error: str | None  # why this geometry has no problem
+    dynamics: PathDynamics | None = None  # a refined mesh's: each point builds its problems
+    paper_duration: float | None = None
 
 
 _LOCAL = threading.local()
@@ -74,14 +95,17 @@ def _entry(definition: SweepDefinition, inputs: PointInputs) -> tuple[_Entry, fl
         return problems[key], 0.0
     clock = time.perf_counter()
     try:
-        path = paper_path(inputs.amplitude, inputs.period, inputs.lead_in, inputs.lead_out)
         design = definition.params if definition.vary_design else inputs.params
-        tracking = PathTracking(path, design, inputs.layout, track_offset=inputs.track_offset)
-        problem = VelocityProfileProblem(
-            PathDynamics(tracking), definition.objective, scheme=definition.scheme,
-            intervals=definition.intervals, limits=definition.problem_limits,
-            vary_design=definition.vary_design)
-        entry = _Entry(problem, None)
+        tracking = PathTracking(definition.path(inputs), design, inputs.layout,
+                                track_offset=inputs.track_offset)
+        dynamics = PathDynamics(tracking, wheel_loads=definition.wheel_loads)
+        if definition.mesh == "refined":
+            entry = _Entry(None, None, dynamics, inverse_kinematics(tracking, n=2001)[0].duration)
+        else:
+            problem = VelocityProfileProblem(dynamics, definition.objective, scheme=definition.scheme,
+                                             intervals=definition.intervals, limits=definition.problem_limits,
+                                             vary_design=definition.vary_design)
+            entry = _Entry(problem, None, paper_duration=float(problem.paper_guess[0]))
     except ValueError as exc:  # a geometry the tracking refuses: every point of it fails alike
         entry = _Entry(None, str(exc))
     problems[key] = entry
@@ -94,10 +118,14 @@ def _solve_kwargs(definition: SweepDefinition, inputs: PointInputs, duration: fl
     """The keywords of ``VelocityProfileProblem.solve`` for this point (ValueError on a bad value)."""
     limits = definition.problem_limits
     spec = objective_spec(definition.objective)
-    kwargs = {"gamma": inputs.gamma} | solve_values(spec, limits, duration if spec.fixed_duration else None,
-                                                    inputs.weight, {n: getattr(inputs, n) for n in limits})
+    numbers = {n: getattr(inputs, n) for n in limits if n not in ("drive", "current_rms")}
+    gamma = None if definition.route is not None and grades_everywhere(definition.route) else inputs.gamma
+    kwargs = {"gamma": gamma} | solve_values(spec, limits, duration if spec.fixed_duration else None,
+                                                    inputs.weight, numbers)
     if definition.vary_design:
         kwargs["params"] = inputs.params
+    if inputs.drive is not None:
+        kwargs["drive"] = inputs.drive
     return kwargs
 
 
@@ -120,37 +148,54 @@ def solve_point(definition: SweepDefinition, point: SweepPoint, warm: bool = Tru
     inputs = definition.inputs(point)
     row = {"id": point.id, "index": point.index, "layout": point.layout.value}
     row |= inputs.values() | dict(point.varied)
-    row |= {"success": False, "status": "", "objective": math.nan, "T": math.nan,
-            "peak_M1": math.nan, "peak_M2": math.nan, "peak_lam1": math.nan, "peak_lam2": math.nan,
-            "effort": math.nan, "iterations": 0, "solve_time": 0.0, "build_time": 0.0, "start": "",
+    row |= {"success": False, "valid": False, "status": "", "reasons": "", "objective": math.nan,
+            "T": math.nan, "peak_M1": math.nan, "peak_M2": math.nan, "peak_lam1": math.nan,
+            "peak_lam2": math.nan, **dict.fromkeys(_LOADS, math.nan), "N0": inputs.params.N0,
+            "effort": math.nan, "battery_energy": math.nan, "iterations": 0, "solve_time": 0.0,
+            "build_time": 0.0, "start": "", "intervals_final": definition.intervals,
             "worker": f"{socket.gethostname()}:{os.getpid()}"}
     try:
         entry, build_time = _entry(definition, inputs)
         row["build_time"] = build_time
-        if entry.problem is None:
+        if entry.error is not None:
             row |= {"status": "invalid_geometry", "message": entry.error}
             return _finish(row, clock)
-        problem = entry.problem
         duration = inputs.duration
         if objective_spec(definition.objective).fixed_duration and duration is None:
-            duration = float(problem.paper_guess[0])
+            duration = entry.paper_duration
             row["duration"] = duration
         try:
-            result = problem.solve(warm=warm, **_solve_kwargs(definition, inputs, duration))
+            kwargs = _solve_kwargs(definition, inputs, duration)
+            if entry.problem is not None:
+                result = entry.problem.solve(warm=warm, **kwargs)
+            else:
+                result, rounds = refine_case(entry.dynamics, definition.objective, definition.problem_limits,
+                                             kwargs, definition.scheme, definition.intervals)
+                row["intervals_final"] = result.intervals
         except ValueError as exc:
             row |= {"status": "invalid_input", "message": _one_line(exc)}
             return _finish(row, clock)
         # A refusal of the pre-check solved nothing.
-        start = "refused" if result.status == REFUSED_STATUS else result.start
-        row |= {"success": bool(result.success), "status": result.status,
+        start = "refused" if result.status.startswith(REFUSED_PREFIX) else result.start
+        status = INTERRUPTED_STATUS if result.status == STOPPED else result.status
+        reasons = result.verdict.reasons if result.success else [f"{status}: {_one_line(result.message)}"]
+        row |= {"success": bool(result.success), "valid": bool(result.valid), "status": status,
+                "reasons": " | ".join(_one_line(r) for r in reasons),
                 "message": _one_line(result.message), "iterations": result.iterations,
                 "solve_time": result.solve_time, "start": start}
+        if entry.problem is None:  # every solve of the refinement
+            row |= {"iterations": sum(r["iterations"] for r in rounds),
+                    "solve_time": sum(r["solve_time_s"] for r in rounds)}
         if result.success:
-            peaks = result.peaks
-            row |= {"objective": result.objective, "T": result.duration, "effort": result.effort}
+            peaks, h = result.peaks, result.histories
+            row |= {"objective": result.objective, "T": result.duration, "effort": result.effort,
+                    "battery_energy": result.battery_energy}
             row |= {f"peak_{k}": peaks[k] for k in ("M1", "M2", "lam1", "lam2")}
+            row |= {name: float(reduce(h[column])) for name, (column, reduce) in _LOADS.items()}
     except Exception as exc:  # any failure of a point is recorded, never raised
-        row |= {"success": False, "status": "error", "message": _one_line(f"{type(exc).__name__}: {exc}")}
+        message = _one_line(f"{type(exc).__name__}: {exc}")
+        row |= {"success": False, "valid": False, "status": "error", "message": message,
+                "reasons": f"error: {message}"}
     return _finish(row, clock)
 
 
