@@ -20,7 +20,7 @@ from ..paper.case import PaperSettings
 from ..path.geometry import paper_path
 from ..studies.optimization import MESHES, OptimizeSettings, check_case, grades_everywhere, solve_layout
 from . import common
-from .scenario import add_route_option, add_wheel_loads_option, load_route
+from .scenario import add_drive_options, add_route_option, add_wheel_loads_option, load_route
 
 __all__ = ["register", "run", "route_inclinations"]
 
@@ -61,11 +61,8 @@ def register(sub) -> None:
     common.add_case_options(parser)
     common.add_text_options(parser, _SOLVE_OPTIONS)
     common.add_traction_options(parser)
-    parser.add_argument("--drive", metavar="FILE", default=None,
-                        help="a drive file (.toml, [drive] table, see examples/drives/): the motion "
-                             "stays within its voltage and peak current, the energy is its battery's")
-    parser.add_argument("--rms-current", dest="rms_current", action="store_true",
-                        help="also hold each motor's RMS current to the drive's continuous rating")
+    add_drive_options(parser, "the motion stays within its voltage and peak current, the energy is its "
+                              "battery's")
     add_wheel_loads_option(parser, "dynamic")
     parser.add_argument("--intervals", metavar="N", default=None,
                         help="collocation intervals, evenly spaced in p within each path segment "

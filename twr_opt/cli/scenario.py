@@ -10,7 +10,7 @@ from ..model.loads import LOAD_MODELS
 from ..path.geometry import Path as RobotPath
 from ..path.route import Route
 
-__all__ = ["add_route_option", "load_route", "add_wheel_loads_option"]
+__all__ = ["add_route_option", "load_route", "add_wheel_loads_option", "add_drive_options"]
 
 
 def add_route_option(parser: argparse.ArgumentParser) -> None:
@@ -39,7 +39,16 @@ def load_route(text: str | None, track_offset: float, default: RobotPath) -> Rob
 
 def add_wheel_loads_option(parser: argparse.ArgumentParser, default: str) -> None:
     """Add ``--wheel-loads dynamic|paper`` with the command's ``default``."""
-    parser.add_argument("--wheel-loads", dest="wheel_loads", default=default, choices=LOAD_MODELS,
+    parser.add_argument("--wheel-loads", dest="wheel_loads", default=default, metavar="|".join(LOAD_MODELS),
                         help="wheel loads: 'dynamic' from the robot's dynamics (masses where they are, "
                              "the caster at its contact, load transfer), or 'paper', eqs. (18)/(24) as "
                              f"printed (default {default})")
+
+
+def add_drive_options(parser: argparse.ArgumentParser, what: str) -> None:
+    """``--drive FILE`` (``what`` says what the drive does to the command's motions) and
+    ``--rms-current``."""
+    parser.add_argument("--drive", metavar="FILE", default=None,
+                        help=f"a drive file (.toml, [drive] table, see examples/drives/): {what}")
+    parser.add_argument("--rms-current", dest="rms_current", action="store_true",
+                        help="also hold each motor's RMS current to the drive's continuous rating")

@@ -19,7 +19,7 @@ from ..sweep.runner import require_dask, run_sweep
 from ..sweep.spec import parse_vary
 from ..sweep.store import SweepStore
 from . import common
-from .scenario import add_route_option, add_wheel_loads_option, load_route
+from .scenario import add_drive_options, add_route_option, add_wheel_loads_option, load_route
 
 __all__ = ["register", "run", "definition_from_args"]
 
@@ -65,11 +65,7 @@ def register(sub) -> None:
                         help="a varied field and its values (see below); repeat for a grid")
     common.add_text_options(parser, _NUMBERS)
     common.add_traction_options(parser)
-    parser.add_argument("--drive", metavar="FILE", default=None,
-                        help="a drive file (.toml, see examples/drives/): every point within its envelope, "
-                             "the energy its battery's")
-    parser.add_argument("--rms-current", dest="rms_current", action="store_true",
-                        help="also hold each motor's RMS current to the drive's continuous rating")
+    add_drive_options(parser, "every point within its envelope, the energy its battery's")
     parser.add_argument("--gear-ratio", dest="gear_ratio", metavar="START:STOP:COUNT", default=None,
                         help="vary the drive's gear ratio (as --vary gear_ratio=START:STOP:COUNT)")
     add_wheel_loads_option(parser, "dynamic")

@@ -134,10 +134,10 @@ def quadrature_weights(t) -> np.ndarray:
 class Duty:
     """What a motion asks of the drive (per wheel: tuples ``(wheel 1, wheel 2)``).
 
-    Parameters
+    Attributes
     ----------
     drive : str
-        The drive's name.
+        Name of the drive the duty was computed for.
     duration : float
         ``sum q`` (s).
     peak_current, rms_current : tuple of float

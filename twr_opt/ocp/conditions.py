@@ -105,14 +105,17 @@ class RouteConditions:
         mask = ca.DM(np.isnan(own).astype(float)[None, :])
         return mask * gamma + ca.DM(np.nan_to_num(own)[None, :])
 
-    def grade_changes(self) -> list[tuple[int, int]]:
+    def joint_changes(self) -> list[tuple[int, int]]:
         """``(joint index k, segment before)`` of every joint ``breakpoints[k]`` where the
-        grade may change (one of the two segments sets its own)."""
+        grade, the speed limit or the friction limit may change (one of the two segments
+        sets its own): the limits at its node must hold on both sides."""
         out = []
         for k in range(1, self.grades.size):
-            a, b = self.grades[k - 1], self.grades[k]
-            if not (np.isnan(a) and np.isnan(b)) and not a == b:
-                out.append((k, k - 1))
+            for values in (self.grades, self.speed_limits, self.frictions):
+                a, b = values[k - 1], values[k]
+                if not (np.isnan(a) and np.isnan(b)) and not a == b:
+                    out.append((k, k - 1))
+                    break
         return out
 
 

@@ -54,7 +54,7 @@ from .path_model import PathModel, check_nodes, path_nodes
 from .postprocess import failure, profile_of
 from .problem import MAX_INTERVALS
 from .result import OptimalProfile
-from .spec import objective_spec, problem_limits, solve_values
+from .spec import check_case, objective_spec, problem_limits, solve_values
 from .transcription import Transcription, model_outputs
 
 __all__ = ["ConicMinTime", "MinTimeProfile", "DEFAULT_SMOOTHING", "CLARABEL_INSTALL_HINT"]
@@ -327,15 +327,7 @@ class ConicMinTime:
 
     # ------------------------------------------------------------------ checks
     def _check_values(self, gamma, params, limit_values: dict) -> dict:
-        gamma = check_number("gamma", gamma)
-        if abs(gamma) >= np.pi / 2:
-            raise ValueError(f"gamma must lie in (-pi/2, pi/2), got {gamma!r}")
-        if params is not None and not self.vary_design:
-            raise ValueError("this problem fixes the design at build; build it with vary_design=True "
-                             "to solve other RobotParams")
-        params = self.params if params is None else params
-        if not isinstance(params, RobotParams):
-            raise ValueError("params must be a RobotParams")
+        gamma, params = check_case(gamma, params, self.params, self.vary_design)
         if "lift_off" not in self.limits and limit_values.get("lift_off") is None:
             limit_values.pop("lift_off", None)  # a limit the committed spec may not know yet
         return {"gamma": gamma, "params": params.vector(),

@@ -29,14 +29,14 @@ from ..drive.envelope import holding_message
 from ..drive.params import DriveParams
 from ..model.params import RobotParams
 from ..path.inverse_kinematics import inverse_kinematics
-from ..util.checks import check_integer, check_number
+from ..util.checks import check_integer
 from .collocation import DEFAULT_SCHEME, Scheme
 from .interrupt import StopOnInterrupt, interruptible
 from .path_dynamics import PathDynamics
 from .path_model import PathModel, check_nodes, path_nodes
 from .postprocess import diagnose, failure, profile_of
 from .result import OptimalProfile
-from .spec import objective_spec, problem_limits, solve_values
+from .spec import check_case, objective_spec, problem_limits, solve_values
 from .transcription import H_MIN, Transcription, model_outputs
 
 __all__ = ["VelocityProfileProblem", "IPOPT_DEFAULTS", "MAX_INTERVALS"]
@@ -224,15 +224,7 @@ class VelocityProfileProblem:
                       lift_off, drive, params) -> dict:
         if gamma is not None and np.all(np.isfinite(self.dynamics.conditions.grades)):
             raise ValueError("the route sets the grade of every segment: give no gamma")
-        gamma = check_number("gamma", 0.0 if gamma is None else gamma)
-        if abs(gamma) >= np.pi / 2:
-            raise ValueError(f"gamma must lie in (-pi/2, pi/2), got {gamma!r}")
-        if params is not None and not self.vary_design:
-            raise ValueError("this problem fixes the design at build; build it with vary_design=True "
-                             "to solve other RobotParams")
-        params = self.params if params is None else params
-        if not isinstance(params, RobotParams):
-            raise ValueError("params must be a RobotParams")
+        gamma, params = check_case(0.0 if gamma is None else gamma, params, self.params, self.vary_design)
         if self._route_friction_only and friction is None:
             friction = ROUTE_ONLY_FRICTION
         limit_values = {"torque_limit": torque_limit, "wheel_speed_limit": wheel_speed_limit,

@@ -15,14 +15,16 @@ not from a value of their own.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 
+from ..model.params import RobotParams
 from ..util.checks import check_number
 
 __all__ = ["Objective", "Limit", "OBJECTIVES", "OBJECTIVE_SPECS", "LIMITS", "DEFAULT_LIMITS", "DRIVE_LIMITS",
-           "DEFAULT_TRACTION",
-           "objective_spec", "problem_limits", "solve_values", "with_default_limits"]
+           "DEFAULT_TRACTION", "objective_spec", "problem_limits", "solve_values", "with_default_limits",
+           "check_case"]
 
 
 @dataclass(frozen=True)
@@ -152,3 +154,19 @@ def with_default_limits(objective: Objective, limit_values: Mapping[str, float |
             continue
         out.setdefault(name, DEFAULT_LIMITS[name])
     return out
+
+
+def check_case(gamma, params, design, vary_design: bool) -> tuple[float, object]:
+    """The inclination (rad, in (-pi/2, pi/2)) and the design (``params``, a
+    ``RobotParams``, or the problem's ``design`` when None) of one solve; another
+    design only where the problem was built with ``vary_design``."""
+    gamma = check_number("gamma", gamma)
+    if abs(gamma) >= math.pi / 2:
+        raise ValueError(f"gamma must lie in (-pi/2, pi/2), got {gamma!r}")
+    if params is not None and not vary_design:
+        raise ValueError("this problem fixes the design at build; build it with vary_design=True "
+                         "to solve other RobotParams")
+    params = design if params is None else params
+    if not isinstance(params, RobotParams):
+        raise ValueError("params must be a RobotParams")
+    return gamma, params

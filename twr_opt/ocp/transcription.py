@@ -145,14 +145,14 @@ class Transcription:
                         heat = heat + ca.dot(dwell, (rest[i] ** 2).T)
                     opti.subject_to(heat <= rated**2 * T)
         # Limits hold at the evaluation points and at the nodes they miss, and at a joint
-        # where the grade changes with the grade before it too.
+        # where the segments' conditions change with those of the segment before it too.
         extra = col.boundary_points()
         if extra is not None and (limits or cond.has_speed_limits):
             xb, ub = extra
             nodes = np.arange(xb.shape[1])
             out, columns = self._more_columns(out, columns, par, nodes, xb[1, :], ub[0, :],
                                               self.interval_segment[np.minimum(nodes, N - 1)])
-        for k, before in cond.grade_changes():
+        for k, before in cond.joint_changes():
             j = int(np.argmin(np.abs(p_nodes - cond.breakpoints[k])))
             out, columns = self._more_columns(out, columns, par, np.array([j]), col.X[1, j], col.U[0, j],
                                               np.array([before]))

@@ -80,11 +80,7 @@ def comparison_table(comparison: Comparison) -> str:
 
 def markdown_table(comparison: Comparison) -> str:
     """The comparison table in Markdown, the same cells as ``comparison_table``."""
-    head = [c[3] for c in TABLE_COLUMNS]
-    lines = ["| " + " | ".join(head) + " |", "|" + "|".join("---" if i < 3 else "---:"
-                                                            for i in range(len(head))) + "|"]
-    lines += ["| " + " | ".join(cells) + " |" for cells in table_cells(comparison)]
-    return "\n".join(lines)
+    return _markdown([c[3] for c in TABLE_COLUMNS], table_cells(comparison), text_columns=3)
 
 
 _TRACTION_HEAD = (("layout", "", "layout"), ("gamma", "[deg]", "γ [deg]"), ("T", "[s]", "T [s]"),
@@ -128,11 +124,13 @@ def traction_table(comparison: Comparison) -> str:
 
 def traction_markdown(comparison: Comparison) -> str:
     """``traction_table`` in Markdown."""
-    head = [h[2] for h in _TRACTION_HEAD]
-    lines = ["| " + " | ".join(head) + " |", "|" + "|".join("---" if i < 1 else "---:"
-                                                            for i in range(len(head))) + "|"]
-    lines += ["| " + " | ".join(cells) + " |" for cells in _traction_cells(comparison)]
-    return "\n".join(lines)
+    return _markdown([h[2] for h in _TRACTION_HEAD], _traction_cells(comparison), text_columns=1)
+
+
+def _markdown(head: list[str], rows: list[list[str]], text_columns: int) -> str:
+    """A Markdown table, its first ``text_columns`` left-aligned, the numbers right-aligned."""
+    rule = "|" + "|".join("---" if i < text_columns else "---:" for i in range(len(head))) + "|"
+    return "\n".join(["| " + " | ".join(head) + " |", rule] + ["| " + " | ".join(r) + " |" for r in rows])
 
 
 def _verdict(diff: float) -> str:
@@ -172,10 +170,8 @@ def findings(comparison: Comparison) -> list[str]:
     settings = comparison.settings
     for gamma in settings.gammas:
         g = f"At γ = {math.degrees(gamma):.4g}°"
-        savings = []
-        for layout in settings.layouts:
-            run = comparison.run(layout, gamma, "min-torque")
-            savings.append("failed" if not run.success else f"{100 * comparison.saving(run):.1f}%")
+        savings = _per_layout(comparison, gamma, "min-torque",
+                              lambda run: f"{100 * comparison.saving(run):.1f}%")
         out.append(f"{g} the min-torque profile, in the paper's time "
                    f"({_pair(comparison, gamma, 'paper', 'duration', '{:.2f}')} s), lowers ∫(M1²+M2²)dt "
                    f"by {' / '.join(savings)} ({layouts}) against the paper's motion; its peak torque is "
@@ -190,10 +186,8 @@ def findings(comparison: Comparison) -> list[str]:
                                    for name, w in waits)
                        + " (holding the robot there costs less than spreading the motion over the "
                          "whole time; the figures against time show the waits).")
-        saved = []
-        for layout in settings.layouts:
-            run = comparison.run(layout, gamma, "min-time")
-            saved.append("failed" if not run.success else f"{100 * comparison.time_saved(run):.1f}%")
+        saved = _per_layout(comparison, gamma, "min-time",
+                            lambda run: f"{100 * comparison.time_saved(run):.1f}%")
         out.append(f"{g} the min-time profile (|M_i| ≤ {settings.torque_limit:g} N m, "
                    f"|dα_i| ≤ {settings.wheel_speed_limit:g} rad/s, μ_i ≤ {settings.friction:g}, every load "
                    f"≥ {settings.lift_off:g} N) takes "
@@ -381,3 +375,9 @@ def render_markdown(comparison: Comparison, figures: dict[str, dict], files: lis
             lines += [f"- {title}: {cells}."]
     lines += ["", f"Written by twr-opt {__version__} (`twr-opt compare`).", ""]
     return "\n".join(lines)
+
+
+def _per_layout(comparison, gamma: float, profile: str, text) -> list[str]:
+    """``text(run)`` of each layout's run of ``profile`` at ``gamma``; "failed" where it failed."""
+    runs = (comparison.run(layout, gamma, profile) for layout in comparison.settings.layouts)
+    return ["failed" if not run.success else text(run) for run in runs]
