@@ -134,6 +134,9 @@ def quadrature_weights(t) -> np.ndarray:
 class Duty:
     """What a motion asks of the drive (per wheel: tuples ``(wheel 1, wheel 2)``).
 
+    Integrals and RMS values use the quadrature weights ``q`` the duty was
+    computed with (``duty_figures``); peaks are over the samples.
+
     Attributes
     ----------
     drive : str
