@@ -106,3 +106,20 @@ def test_drive_arguments_are_checked(dynamics, min_time):
     boxes = VelocityProfileProblem(dynamics, "min-time", intervals=20)
     with pytest.raises(ValueError, match="without a drive"):
         boxes.solve(gamma=GAMMA, torque_limit=2.0, wheel_speed_limit=15.0, drive=MARGINAL)
+
+
+def test_battery_energy_is_checked_against_the_exact_model(dynamics):
+    """The trapezoidal rule lets the battery power zig-zag between the nodes: its quadrature
+    then understates the energy (by ~10 % at N = 100) and the verdict says so; the default
+    scheme of min-energy (hermite-simpson) meets the exact model to the smoothing's ~0.1 %."""
+    duration = 19.14
+    trapezoidal = VelocityProfileProblem(dynamics, "min-energy", scheme="trapezoidal", intervals=100,
+                                         limits=["drive"]).solve(gamma=GAMMA, drive=COMFORTABLE,
+                                                                 duration=duration)
+    default = VelocityProfileProblem(dynamics, "min-energy", intervals=100, limits=["drive"])
+    assert default.scheme.name == "hermite-simpson"
+    good = default.solve(gamma=GAMMA, drive=COMFORTABLE, duration=duration)
+    assert trapezoidal.success and good.success
+    assert any("battery energy" in r for r in trapezoidal.verdict.reasons)
+    assert not any("battery energy" in r for r in good.verdict.reasons)
+    assert good.objective == pytest.approx(good.battery_energy, rel=5e-3)

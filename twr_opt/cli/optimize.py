@@ -12,7 +12,7 @@ from __future__ import annotations
 import time
 
 from ..drive.params import DriveParams
-from ..ocp import DEFAULT_LIMITS, DEFAULT_SCHEME, OBJECTIVES, SCHEME_NAMES
+from ..ocp import DEFAULT_LIMITS, OBJECTIVES, SCHEME_NAMES
 from ..ocp.problem import MAX_INTERVALS
 from ..ocp.spec import DEFAULT_TRACTION
 from ..output.optimize_files import check_case_names, optimize_table, write_outputs
@@ -73,8 +73,11 @@ def register(sub) -> None:
     parser.add_argument("--mesh", metavar="|".join(MESHES), default="refined",
                         help="refined (default): refine each case's grid until the limits hold between "
                              "the nodes; fixed: one grid per layout, inclinations re-solved warm")
-    parser.add_argument("--scheme", metavar="NAME", default=DEFAULT_SCHEME,
-                        help=f"collocation scheme: {', '.join(SCHEME_NAMES)} (default {DEFAULT_SCHEME})")
+    parser.add_argument("--scheme", metavar="NAME", default=None,
+                        help=f"collocation scheme of the NLP: {', '.join(SCHEME_NAMES)} (default by "
+                             "objective: trapezoidal for min-torque, radau-3 for min-time and time-energy "
+                             "(the cone program for min-time where it applies), hermite-simpson for "
+                             "min-energy)")
     common.add_text_options(parser, _PATH_OPTIONS)
     add_route_option(parser)
     common.add_params_option(parser)
@@ -140,7 +143,7 @@ def run(args) -> int:
     n = "refined from the default grid" if settings.intervals is None and settings.mesh == "refined" else \
         f"N = {settings.intervals or 100}" + (" (first grid, refined)" if settings.mesh == "refined" else "")
     progress(f"{settings.objective}: {len(settings.paper.layouts)} layout(s) x "
-             f"{len(settings.paper.gammas)} inclination(s), {settings.scheme}, {n}, "
+             f"{len(settings.paper.gammas)} inclination(s), {settings.scheme or 'scheme by objective'}, {n}, "
              f"{settings.wheel_loads} wheel loads, limits {', '.join(settings.problem_limits) or 'none'}")
     outcomes, build_times = [], {}
     for layout in settings.paper.layouts:

@@ -7,6 +7,8 @@ interpolated coefficient functions) against the full model (``model_error``).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ..drive.electrical import electrical
@@ -141,7 +143,8 @@ def profile_of(tr: Transcription, dynamics: PathDynamics, x, pvec, values: dict,
                           wheel_speed=_excess(fine, ("dalpha1", "dalpha2"), values.get("wheel_speed_limit")),
                           friction=friction, current=current, voltage=voltage, lift_off=lift_off,
                           speed=speed)
-    verdict = judge(fine, values, overshoot, model_error, histories)
+    verdict = judge(fine, values, overshoot, model_error, histories,
+                    (float(parts["battery"].item()), battery_energy))
     objective = float(parts["f"].item())
     message = (f"{tr.objective.name}: objective {objective:.6g}, T = {T:.4g} s, "
                f"{iterations} iterations, {solve_time * 1e3:.0f} ms")
@@ -158,14 +161,20 @@ def profile_of(tr: Transcription, dynamics: PathDynamics, x, pvec, values: dict,
 # MODEL_ERROR_TOL (relative to the peak torque).
 BETWEEN_NODES_TOL = 1e-3
 MODEL_ERROR_TOL = 1e-6
+# The optimiser's battery energy (its quadrature of the smoothed power) may differ from the exact
+# model's on the dense grid by this much (relative): the smoothing overstates it by ~0.1 %.
+BATTERY_TOL = 1e-2
 # The box limits; friction and lift-off are judged as assumptions on the dense grid.
 _OVERSHOOTS = (("torque", "torque_limit", "N m", "|M_i|"),
                ("wheel_speed", "wheel_speed_limit", "rad/s", "|dalpha_i|"))
 
 
-def judge(fine: dict, values: dict, overshoot: Overshoot, model_error: float, histories: dict) -> Verdict:
+def judge(fine: dict, values: dict, overshoot: Overshoot, model_error: float, histories: dict,
+          battery: tuple[float, float] = (math.nan, math.nan)) -> Verdict:
     """The verdict of a solved profile (``model.validity``): the model's
-    assumptions on the dense grid, the limits between the nodes, the model error."""
+    assumptions on the dense grid, the limits between the nodes, the model error,
+    and with a drive the optimiser's battery energy against the exact model's
+    (``battery``: the two, J)."""
     findings = assumption_findings(fine, values.get("friction"), values.get("lift_off", 0.0))
     for field, name, unit, what in _OVERSHOOTS:
         excess = getattr(overshoot, field)
@@ -183,6 +192,13 @@ def judge(fine: dict, values: dict, overshoot: Overshoot, model_error: float, hi
     if overshoot.speed > BETWEEN_NODES_TOL * 0.1:  # m/s: 1e-3 of a slow speed limit (0.1 m/s)
         findings.append(Finding("limit between nodes", f"H's speed exceeds its segment's speed limit by "
                                 f"{overshoot.speed:.3g} m/s between the nodes", overshoot.speed, 0.0))
+    seen, exact = battery
+    if np.isfinite(seen) and np.isfinite(exact) and abs(seen - exact) > BATTERY_TOL * max(abs(exact), 1.0):
+        miss = abs(seen - exact) / abs(exact)
+        findings.append(Finding("model error", f"the optimiser's battery energy {seen:.4g} J misses the "
+                                f"drive's exact model ({exact:.4g} J) by {miss:.2%}: "
+                                "its quadrature does not resolve the battery power (more intervals, or "
+                                "hermite-simpson)", seen, exact))
     peak = max(float(np.max(np.abs(histories["M1"]))), float(np.max(np.abs(histories["M2"]))), 1e-9)
     if model_error > MODEL_ERROR_TOL * peak:
         findings.append(Finding("model error", f"the optimiser's torques miss the full model by "

@@ -36,7 +36,7 @@ from .path_dynamics import PathDynamics
 from .path_model import PathModel, check_nodes, path_nodes
 from .postprocess import diagnose, failure, profile_of
 from .result import OptimalProfile
-from .spec import check_case, objective_spec, problem_limits, solve_values
+from .spec import auto_scheme, check_case, objective_spec, problem_limits, solve_values
 from .transcription import H_MIN, Transcription, model_outputs
 
 __all__ = ["VelocityProfileProblem", "IPOPT_DEFAULTS", "MAX_INTERVALS"]
@@ -76,8 +76,9 @@ class VelocityProfileProblem:
         The robot on its path.
     objective : {"min-torque", "min-time", "time-energy"}
         ``int (M1^2 + M2^2) dt`` at fixed ``T``; ``T``; or ``T + w int (M1^2 + M2^2) dt``.
-    scheme : str
-        Collocation scheme (``collocation.SCHEME_NAMES``).
+    scheme : str, optional
+        Collocation scheme (``collocation.SCHEME_NAMES``); by default
+        ``DEFAULT_SCHEME``, hermite-simpson for min-energy (``spec.AUTO_SCHEMES``).
     intervals : int
         ``N``.
     limits : iterable of str, optional
@@ -95,7 +96,7 @@ class VelocityProfileProblem:
         ``dynamics.tracking.params`` and another is refused.
     """
 
-    def __init__(self, dynamics: PathDynamics, objective: str, scheme: str = DEFAULT_SCHEME,
+    def __init__(self, dynamics: PathDynamics, objective: str, scheme: str | None = None,
                  intervals: int = 100, limits: Iterable[str] | None = None, vary_design: bool = False,
                  nodes=None):
         self.spec = objective_spec(objective)
@@ -112,6 +113,8 @@ class VelocityProfileProblem:
         else:
             self._route_friction_only = False
         self.dynamics = dynamics
+        if scheme is None:
+            scheme = auto_scheme(self.objective, None) if self.spec.battery else DEFAULT_SCHEME
         self.scheme = Scheme.parse(scheme)
         self.params = dynamics.tracking.params
         self.vary_design = bool(vary_design)

@@ -26,11 +26,11 @@ import numpy as np
 
 from ..model.validity import FRICTION_TOL, LOAD_TOL
 from ..util.checks import check_integer, check_number
-from .collocation import DEFAULT_SCHEME
 from .path_dynamics import PathDynamics
 from .postprocess import DENSE_PER_INTERVAL
 from .problem import MAX_INTERVALS, VelocityProfileProblem
 from .result import OptimalProfile
+from .spec import auto_scheme
 
 __all__ = ["solve_refined", "RefinedProfile", "RefinementRound", "interval_excess", "refine_nodes",
            "DEFAULT_TOLERANCE"]
@@ -191,9 +191,7 @@ def solve_refined(dynamics: PathDynamics, objective: str, tolerance: float = DEF
         raise ValueError("the conic solver does min-time on the trapezoidal scheme only")
 
     intervals = intervals if intervals is not None else (200 if solver == "conic" else 100)
-    # The NLP's min-time: radau-3, whose torques do not zig-zag as the trapezoidal ones do
-    # (there the wheel speed bulges between the nodes and refining does not cure it).
-    nlp_scheme = "radau-3" if objective == "min-time" else DEFAULT_SCHEME
+    nlp_scheme = auto_scheme(objective, None)  # the objective's (spec.AUTO_SCHEMES)
 
     def build(nodes=None):
         if solver == "conic":

@@ -24,7 +24,7 @@ from ..util.checks import check_number
 
 __all__ = ["Objective", "Limit", "OBJECTIVES", "OBJECTIVE_SPECS", "LIMITS", "DEFAULT_LIMITS", "DRIVE_LIMITS",
            "DEFAULT_TRACTION", "objective_spec", "problem_limits", "solve_values", "with_default_limits",
-           "check_case"]
+           "check_case", "AUTO_SCHEMES", "auto_scheme"]
 
 
 @dataclass(frozen=True)
@@ -85,6 +85,22 @@ OBJECTIVE_SPECS: dict[str, Objective] = {
 }
 #: The objectives' names: min-torque, min-time, time-energy, min-energy.
 OBJECTIVES = tuple(OBJECTIVE_SPECS)
+
+
+#: The collocation scheme of the NLP where the caller names none. Min-torque: trapezoidal (its
+#: points are the nodes, where the model is exact; within 1e-4 of the converged objective at
+#: N = 200). Min-time and time-energy: radau-3 (the trapezoidal rule lets the torques zig-zag
+#: between bang-bang arcs and the wheel speed bulge between the nodes). Min-energy:
+#: hermite-simpson (the trapezoidal rule lets the battery power zig-zag between the nodes, its
+#: quadrature missing the exact energy by 10 % at N = 100; Hermite-Simpson and radau-3 by 0.13 %,
+#: the smoothing of max(P, 0)).
+AUTO_SCHEMES = {"min-torque": "trapezoidal", "min-time": "radau-3", "time-energy": "radau-3",
+                "min-energy": "hermite-simpson"}
+
+
+def auto_scheme(objective: str, scheme: str | None) -> str:
+    """``scheme`` where one is given, else the objective's ``AUTO_SCHEMES``."""
+    return AUTO_SCHEMES[objective_spec(objective).name] if scheme is None else scheme
 
 
 def objective_spec(name: str) -> Objective:

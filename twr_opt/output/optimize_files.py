@@ -28,6 +28,7 @@ from ..drive.params import DRIVE_FIELDS, DriveParams
 from ..model.params import RobotParams
 from ..ocp.histories import HISTORY_COLUMNS
 from ..ocp.result import OptimalProfile
+from ..ocp.spec import auto_scheme
 from ..plots.optimal import optimal_figure, optimal_figure_name
 from ..plots.paper import case_name, gamma_label, save_figure
 from ..studies.optimization import CaseOutcome, OptimizeSettings
@@ -111,7 +112,7 @@ def summary_dict(params: RobotParams, settings: OptimizeSettings, outcomes: list
     return {
         "tool": "twr-opt optimize", "version": __version__,
         "objective": settings.objective, "objective_unit": OBJECTIVE_UNITS[settings.objective],
-        "scheme": settings.scheme, "mesh": settings.mesh,
+        "scheme": auto_scheme(settings.objective, settings.scheme), "mesh": settings.mesh,
         "intervals": settings.intervals, "resolution_per_m": settings.resolution,
         "limits": settings.limits(), "problem_limits": list(settings.problem_limits),
         "duration_requested": settings.duration, "wheel_loads": settings.wheel_loads,

@@ -37,7 +37,7 @@ from ..drive.params import DriveParams
 from ..model.layout import Layout
 from ..model.loads import parse_load_model
 from ..model.params import RobotParams
-from ..ocp import DEFAULT_SCHEME, LIMITS, OptimalProfile, PathDynamics, Scheme, VelocityProfileProblem
+from ..ocp import LIMITS, OptimalProfile, PathDynamics, Scheme, VelocityProfileProblem
 from ..ocp.histories import motion_histories
 from ..ocp.problem import MAX_INTERVALS
 from ..ocp.spec import (
@@ -45,6 +45,7 @@ from ..ocp.spec import (
     DRIVE_LIMITS,
     OBJECTIVE_SPECS,
     OBJECTIVES,
+    auto_scheme,
     objective_spec,
     problem_limits,
     solve_values,
@@ -132,7 +133,9 @@ class OptimizeSettings:
         refinement's own first grid otherwise. At most ``MAX_INTERVALS``.
     resolution : float, optional
         Intervals per metre of the path instead of ``intervals``.
-    scheme : str
+    scheme : str, optional
+        The NLP's collocation scheme; None: the objective's (``ocp.spec.AUTO_SCHEMES``;
+        the cone program for min-time where it applies on the refined mesh).
     mesh : {"refined", "fixed"}
     no_default : tuple of str
         Limits not to default (``"friction"``, ``"lift_off"``).
@@ -152,7 +155,7 @@ class OptimizeSettings:
     route: Path | None = None
     intervals: int | None = None
     resolution: float | None = None
-    scheme: str = DEFAULT_SCHEME
+    scheme: str | None = None
     mesh: str = "refined"
     no_default: tuple[str, ...] = ()
 
@@ -187,7 +190,8 @@ class OptimizeSettings:
             object.__setattr__(self, name, values.get(name))
         object.__setattr__(self, "weight", values.get("weight"))
         object.__setattr__(self, "duration", duration)
-        object.__setattr__(self, "scheme", Scheme.parse(self.scheme).name)
+        if self.scheme is not None:
+            object.__setattr__(self, "scheme", Scheme.parse(self.scheme).name)
         if self.intervals is not None and self.resolution is not None:
             raise ValueError("give the intervals or a resolution per metre, not both")
         if self.resolution is not None:
@@ -290,11 +294,12 @@ def solve_layout(params: RobotParams, layout: Layout, settings: OptimizeSettings
     graded = grades_everywhere(path)  # the route's grades; the case's gamma its first segment's
     outcomes, build_time, problem = [], None, None
     if settings.mesh == "fixed":
-        problem = VelocityProfileProblem(dynamics, settings.objective, scheme=settings.scheme,
+        problem = VelocityProfileProblem(dynamics, settings.objective,
+                                         scheme=auto_scheme(settings.objective, settings.scheme),
                                          intervals=settings.intervals or _FIXED_INTERVALS,
                                          limits=settings.problem_limits)
         build_time = problem.build_time
-        progress(f"{layout.value}: {settings.objective}, {settings.scheme}, N = {problem.intervals} "
+        progress(f"{layout.value}: {settings.objective}, {problem.scheme.name}, N = {problem.intervals} "
                  f"built in {build_time:.2f} s")
     for paper in papers:
         clock = time.perf_counter()

@@ -24,6 +24,7 @@ import numpy as np
 
 from ..ocp import OptimalProfile, PathDynamics, VelocityProfileProblem
 from ..ocp.refine import DEFAULT_TOLERANCE, interval_excess, refine_nodes
+from ..ocp.spec import auto_scheme
 from ..util.progress import Progress, quiet
 
 __all__ = ["refine_case", "solver_for", "solve_record", "MAX_REFINE_ROUNDS",
@@ -38,7 +39,7 @@ def solver_for(dynamics: PathDynamics, objective: str, limits, scheme: str) -> s
     boxes, no drive, the trapezoidal scheme, no route conditions), else ``"ipopt"``."""
     c = dynamics.conditions
     route = c.has_grades or c.has_speed_limits or c.has_frictions or c.moving_ends
-    conic = (objective == "min-time" and scheme == "trapezoidal" and not route
+    conic = (objective == "min-time" and scheme in (None, "trapezoidal") and not route
              and "drive" not in limits and {"torque_limit", "wheel_speed_limit"} <= set(limits))
     return "conic" if conic else "ipopt"
 
@@ -58,7 +59,7 @@ def _excess(profile: OptimalProfile) -> tuple[np.ndarray, list[str]]:
 
 
 def refine_case(dynamics: PathDynamics, objective: str, limits: tuple[str, ...], values: dict,
-                scheme: str = "trapezoidal", intervals: int | None = None,
+                scheme: str | None = None, intervals: int | None = None,
                 tolerance: float = DEFAULT_TOLERANCE, progress: Progress = quiet,
                 label: str = "") -> tuple[OptimalProfile, list[dict]]:
     """One case on a refined mesh (module notes): the profile and one ``solve_record`` per solve.
@@ -71,7 +72,8 @@ def refine_case(dynamics: PathDynamics, objective: str, limits: tuple[str, ...],
         The limits of the problem (``ocp.LIMITS`` names).
     values : dict
         The keywords of ``solve``, ``gamma`` included.
-    scheme : str
+    scheme : str, optional
+        The NLP's scheme; by default the objective's (``ocp.spec.AUTO_SCHEMES``).
     intervals : int, optional
         ``N`` of the first grid; default 200 for the conic min-time, 100 for the NLP.
     tolerance : float
@@ -90,7 +92,8 @@ def refine_case(dynamics: PathDynamics, objective: str, limits: tuple[str, ...],
 
             problem = ConicMinTime(dynamics, limits=limits, **grid)
         else:
-            problem = VelocityProfileProblem(dynamics, objective, scheme=scheme, limits=limits, **grid)
+            problem = VelocityProfileProblem(dynamics, objective, scheme=auto_scheme(objective, scheme),
+                                             limits=limits, **grid)
         progress(f"{label}solve {k + 1}, N = {problem.intervals} built in {problem.build_time:.2f} s")
         guess = {} if solver == "conic" or previous is None else {"guess": previous}
         result = problem.solve(**values, **guess)
