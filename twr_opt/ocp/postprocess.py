@@ -143,8 +143,9 @@ def profile_of(tr: Transcription, dynamics: PathDynamics, x, pvec, values: dict,
                           wheel_speed=_excess(fine, ("dalpha1", "dalpha2"), values.get("wheel_speed_limit")),
                           friction=friction, current=current, voltage=voltage, lift_off=lift_off,
                           speed=speed)
+    slowest = np.nanmin(cond.speed_limits) if cond.has_speed_limits else math.inf
     verdict = judge(fine, values, overshoot, model_error, histories,
-                    (float(parts["battery"].item()), battery_energy))
+                    (float(parts["battery"].item()), battery_energy), slowest)
     objective = float(parts["f"].item())
     message = (f"{tr.objective.name}: objective {objective:.6g}, T = {T:.4g} s, "
                f"{iterations} iterations, {solve_time * 1e3:.0f} ms")
@@ -170,11 +171,12 @@ _OVERSHOOTS = (("torque", "torque_limit", "N m", "|M_i|"),
 
 
 def judge(fine: dict, values: dict, overshoot: Overshoot, model_error: float, histories: dict,
-          battery: tuple[float, float] = (math.nan, math.nan)) -> Verdict:
+          battery: tuple[float, float] = (math.nan, math.nan), speed_limit: float = math.inf) -> Verdict:
     """The verdict of a solved profile (``model.validity``): the model's
     assumptions on the dense grid, the limits between the nodes, the model error,
     and with a drive the optimiser's battery energy against the exact model's
-    (``battery``: the two, J)."""
+    (``battery``: the two, J); ``speed_limit`` (m/s) the slowest of a route's
+    segment speed limits, the scale of their tolerance."""
     findings = assumption_findings(fine, values.get("friction"), values.get("lift_off", 0.0))
     for field, name, unit, what in _OVERSHOOTS:
         excess = getattr(overshoot, field)
@@ -189,7 +191,7 @@ def judge(fine: dict, values: dict, overshoot: Overshoot, model_error: float, hi
             if excess > BETWEEN_NODES_TOL * rating:
                 findings.append(Finding("limit between nodes", f"the drive's {field} exceeds its {rating:g} "
                                         f"{unit} by {excess:.3g} {unit} between the nodes", excess, rating))
-    if overshoot.speed > BETWEEN_NODES_TOL * 0.1:  # m/s: 1e-3 of a slow speed limit (0.1 m/s)
+    if overshoot.speed > BETWEEN_NODES_TOL * speed_limit:  # m/s: relative to the slowest segment limit
         findings.append(Finding("limit between nodes", f"H's speed exceeds its segment's speed limit by "
                                 f"{overshoot.speed:.3g} m/s between the nodes", overshoot.speed, 0.0))
     seen, exact = battery

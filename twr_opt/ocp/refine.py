@@ -79,11 +79,13 @@ class RefinedProfile(OptimalProfile):
     final: OptimalProfile | None = None
 
 
-def interval_excess(profile: OptimalProfile, values: dict) -> tuple[np.ndarray, list]:
+def interval_excess(profile: OptimalProfile, values: dict,
+                    dynamics: PathDynamics | None = None) -> tuple[np.ndarray, list]:
     """Worst relative excess per interval between the nodes, by the full model.
 
     Returns ``(excess (N,), where)``: ``where[k] = (limit, t, p)`` of interval
-    ``k``'s worst sample. Limits absent from ``values`` are not checked.
+    ``k``'s worst sample. Limits absent from ``values`` are not checked; with
+    ``dynamics``, a route's speed limits of H on its segments are.
     """
     t_nodes = np.asarray(profile.node_times, dtype=float)
     N = t_nodes.size - 1
@@ -103,6 +105,11 @@ def interval_excess(profile: OptimalProfile, values: dict) -> tuple[np.ndarray, 
         # Below the margin, in units of LOAD_SCALE: the verdict's LOAD_TOL counts as its FRICTION_TOL.
         low = np.min(np.vstack([h[n] for n in ("N1", "N2", "N3")]), axis=0)
         ratios["lift_off"] = (values["lift_off"] - low) / LOAD_SCALE
+    if dynamics is not None and dynamics.conditions.has_speed_limits:
+        limit = dynamics.conditions.speed_limits[dynamics.conditions.segment_at(h["p"])]
+        v_H = h["dp"] * np.linalg.norm(dynamics.tracking.path.sample(h["p"])["dP"], axis=1)
+        limited = np.isfinite(limit)
+        ratios["speed_limit"] = np.where(limited, v_H / np.where(limited, limit, 1.0) - 1, -np.inf)
     drive = getattr(profile, "drive", None)
     if drive is not None:
         from ..drive.electrical import electrical
@@ -209,7 +216,7 @@ def solve_refined(dynamics: PathDynamics, objective: str, tolerance: float = DEF
             rounds.append(_round(result, -math.inf, ("", math.nan, math.nan), 0))
             return _refined(result, rounds, tolerance, result.status, result.message, False)
         values = dict(result.limits) | {"gamma": result.gamma}
-        excess, where = interval_excess(result, values)
+        excess, where = interval_excess(result, values, dynamics)
         k = int(np.argmax(excess))
         over = excess > tolerance
         nodes = refine_nodes(result.p_nodes, excess, tolerance)

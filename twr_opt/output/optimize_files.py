@@ -33,7 +33,7 @@ from ..plots.optimal import optimal_figure, optimal_figure_name
 from ..plots.paper import case_name, gamma_label, save_figure
 from ..studies.optimization import CaseOutcome, OptimizeSettings
 from .atomic import write_files
-from .records import finite, params_record, route_record, write_columns, write_json
+from .records import finite, params_record, route_figure_writers, route_record, write_columns, write_json
 from .units import OBJECTIVE_UNITS, column_units
 
 __all__ = ["check_case_names", "summary_dict", "write_outputs", "optimize_table", "csv_columns",
@@ -144,6 +144,9 @@ def write_outputs(params: RobotParams, settings: OptimizeSettings, outcomes: lis
                 figure = optimal_figure_name(o.layout, o.gamma)
                 writers[figure] = partial(_write_figure, o)
         files[name] = (csv, figure)
+    if figures:
+        writers |= route_figure_writers(settings.path(), params, settings.paper.layouts,
+                                        settings.paper.track_offset)
     writers["summary.json"] = partial(write_json, data=summary_dict(params, settings, outcomes,
                                                                     build_times, files))
     return write_files(out_dir, writers)

@@ -17,7 +17,7 @@ from ..path.route import Route
 from ..plots.paper import case_name, figure_set, save_figure
 from ..util.progress import Progress, quiet
 from .atomic import check_out_dir, write_files
-from .records import finite, params_record, route_record, write_columns, write_json
+from .records import finite, params_record, route_figure_writers, route_record, write_columns, write_json
 
 __all__ = ["case_csv_name", "summary_dict", "write_case_csv", "write_results"]
 
@@ -110,6 +110,11 @@ def write_results(results: PaperResults, out_dir: str | Path, figures: bool = Tr
     drawn = figure_set(results.cases) if figures else {}
     writers = {name: partial(write_case_csv, c) for c, name in zip(results.cases, csv_names, strict=True)}
     writers |= {name: partial(_save, fig) for name, fig in drawn.items()}
+    if figures:
+        routes = route_figure_writers(results.path, results.params, results.settings.layouts,
+                                      results.settings.track_offset)
+        writers |= routes
+        drawn = {**drawn, **routes}
     writers["summary.json"] = partial(write_json, data=summary_dict(results, list(drawn), friction))
     written = write_files(out_dir, writers)
     if figures:

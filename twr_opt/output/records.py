@@ -19,8 +19,8 @@ from ..model.params import PARAM_NAMES, RobotParams
 from ..path.geometry import Path as RobotPath
 from ..path.route import Route
 
-__all__ = ["route_record", "params_record", "N0_SOURCES", "finite", "write_json", "dump_json",
-           "write_columns"]
+__all__ = ["route_record", "route_figure_writers", "params_record", "N0_SOURCES", "finite", "write_json",
+           "dump_json", "write_columns"]
 
 #: Where ``N0`` comes from, by ``RobotParams.n0_mode``: for messages and reports.
 N0_SOURCES = {"table": "from the paper's table (made with g = 10)",
@@ -60,3 +60,24 @@ def route_record(path: RobotPath) -> dict:
     ``curvature_max`` (1/m), the segments and their joints (the paper's path too)."""
     route = path if isinstance(path, Route) else Route(path.segments, source={"path": path.spec})
     return route.as_dict()
+
+
+def route_figure_writers(path: RobotPath, params: RobotParams, layouts, track_offset: float | None) -> dict:
+    """``{"route_{layout}.png": writer}`` for a ``Route`` (the path of H and of A, the robot
+    drawn along it, the curvature), none for the paper's path: what a designer checks first
+    of a route of their own."""
+    if not isinstance(path, Route):
+        return {}
+    from ..path.tracking import route_profile
+    from ..plots.paper import save_figure
+    from ..plots.route import route_figure
+
+    d = params.l5 if track_offset is None else track_offset
+    profile = route_profile(path, d)
+
+    def writer(layout):
+        return lambda target: save_figure(route_figure(profile, params, layout,
+                                                       title=f"the route, {getattr(layout, 'value', layout)} "
+                                                             f"layout (H {d:g} m ahead of A)"), target)
+
+    return {f"route_{getattr(x, 'value', x)}.png": writer(x) for x in layouts}

@@ -35,7 +35,7 @@ from ..studies.comparison import PROFILES, Comparison, ProfileRun
 from ..studies.metrics import SAMPLE_COLUMNS
 from ..util.progress import Progress, quiet
 from .atomic import write_files
-from .records import finite, params_record, write_columns, write_json
+from .records import finite, params_record, route_figure_writers, write_columns, write_json
 from .report_text import findings, render_markdown
 
 __all__ = ["CSV_FIELDS", "FIELD_UNITS", "UNITS", "run_csv_name", "report_json", "write_report"]
@@ -174,6 +174,9 @@ def write_report(comparison: Comparison, out_dir: str | Path,
                 save_figure(profiles_figure(comparison, layout, gamma), path))
     writers["summary.png"] = lambda path: save_figure(
         summary_figure([r for r in comparison.rows() if r["valid"]]), path)
+    paper = comparison.paper
+    writers |= route_figure_writers(paper.path, comparison.params, comparison.settings.layouts,
+                                    paper.settings.track_offset)
     files = list(writers) + ["comparison.json", "report.md"]
     writers["comparison.json"] = lambda path: write_json(path, report_json(comparison, figures, files))
     writers["report.md"] = lambda path: path.write_text(render_markdown(comparison, figures, files, UNITS))

@@ -52,9 +52,9 @@ def solve_record(intervals, success, status, excess=math.nan, limit="", iteratio
             "iterations": int(iterations), "solve_time_s": float(solve_time)}
 
 
-def _excess(profile: OptimalProfile) -> tuple[np.ndarray, list[str]]:
+def _excess(profile: OptimalProfile, dynamics: PathDynamics) -> tuple[np.ndarray, list[str]]:
     """Worst relative excess per interval of every limit the profile has, and on which."""
-    excess, where = interval_excess(profile, dict(profile.limits) | {"gamma": profile.gamma})
+    excess, where = interval_excess(profile, dict(profile.limits) | {"gamma": profile.gamma}, dynamics)
     return excess, [w[0] for w in where]
 
 
@@ -101,7 +101,7 @@ def refine_case(dynamics: PathDynamics, objective: str, limits: tuple[str, ...],
             rounds.append(solve_record(result.intervals, False, result.status, iterations=result.iterations,
                                        solve_time=result.solve_time))
             return (result if previous is None else previous), rounds
-        excess, names = _excess(result)
+        excess, names = _excess(result, dynamics)
         worst = int(np.argmax(excess))
         rounds.append(solve_record(result.intervals, True, result.status, excess[worst], names[worst],
                                    result.iterations, result.solve_time))

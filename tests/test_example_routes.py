@@ -1,0 +1,33 @@
+"""Every example route runs through the commands (fast settings) and is described in the outputs."""
+
+import json
+from pathlib import Path
+
+import pytest
+
+from twr_opt.cli import main
+from twr_opt.path.route import Route
+
+ROUTES = sorted((Path(__file__).parents[1] / "examples" / "routes").iterdir())
+
+
+def test_the_examples_are_there():
+    names = {p.name for p in ROUTES}
+    assert {"paper.toml", "corridor_corner.toml", "s_bend.toml", "ramp.toml", "waypoints.csv"} <= names
+
+
+@pytest.mark.parametrize("route", ROUTES, ids=lambda p: p.name)
+def test_optimize_and_paper_take_the_route(route, tmp_path):
+    read = Route.from_csv(route) if route.suffix == ".csv" else Route.from_toml(route)
+    out = tmp_path / "optimize"
+    code = main(["optimize", "--objective", "min-torque", "--route", str(route), "--layout", "dragging",
+                 "--intervals", "40", "--out", str(out)])
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["route"]["length"] == pytest.approx(read.length, rel=1e-12)
+    assert summary["route"]["curvature_max"] == pytest.approx(read.curvature_max, rel=1e-12)
+    assert (out / "route_dragging.png").stat().st_size > 0
+    assert code == (0 if summary["all_valid"] else 1)
+    assert summary["all_valid"], [c["reasons"] for c in summary["cases"]]
+    out = tmp_path / "paper"
+    code = main(["paper", "--route", str(route), "--layout", "dragging", "--out", str(out), "--samples", "401"])
+    assert code == 0 and (out / "route_dragging.png").exists()
