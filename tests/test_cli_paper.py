@@ -276,9 +276,9 @@ def test_invalid_options(tmp_path, capsys, options):
 
 
 def test_unknown_load_model_is_refused(tmp_path, capsys):
-    with pytest.raises(SystemExit) as exit_info:  # argparse's choices
-        main(["paper", "--wheel-loads", "static", "--out", str(tmp_path / "o")])
-    assert exit_info.value.code == 2 and "invalid choice: 'static'" in capsys.readouterr().err
+    code = main(["paper", "--wheel-loads", "static", "--out", str(tmp_path / "o")])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(err) == 1 and "wheel_loads" in err[0] and "'static'" in err[0]
     assert list(tmp_path.iterdir()) == []
 
 
