@@ -119,3 +119,22 @@ def test_refined_gear_ratio_is_a_local_minimum():
         near = problem.solve(gamma=np.pi / 24,
                              drive=dataclasses.replace(drive, gear_ratio=study.best_ratio * factor))
         assert near.success and near.duration >= study.best_value - 1e-6
+
+
+def test_compare_report_gains_a_drives_section(tmp_path):
+    out = tmp_path / "compare"
+    code = main(["compare", "--quick", "--drive", str(COMFORTABLE), "--out", str(out)])
+    assert code == 0
+    record = json.loads((out / "comparison.json").read_text())
+    rows = record["drives"]
+    assert {r["profile"] for r in rows} == {"paper", "min-torque", "min-time"}
+    assert all(r["drive"] == "24 V gearmotor 40:1" and "ratios" in r for r in rows)
+    # The paper's motion on the slope: the verdict `twr-opt size` gives it (its own samples and
+    # quadrature: trapezoid weights on 2001 samples, against the comparison's Simpson weights).
+    paper = next(r for r in rows if r["profile"] == "paper" and r["gamma"] > 0 and r["layout"] == "dragging")
+    size_code, size_out = run(tmp_path, "--drive", str(COMFORTABLE), "--layout", "dragging", "--no-figures")
+    (sized,) = json.loads((size_out / "summary.json").read_text())["records"]
+    assert paper["pass"] and sized["pass"] and size_code == 0
+    for k in ("current_peak", "current_continuous", "voltage", "no_load_speed"):
+        assert paper["ratios"][k] == pytest.approx(sized[k], rel=1e-2), k
+    assert "## Drives" in (out / "report.md").read_text()

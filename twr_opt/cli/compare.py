@@ -17,12 +17,15 @@ from __future__ import annotations
 import time
 from dataclasses import replace
 
+from ..drive.params import load_drives
 from ..ocp import SCHEME_NAMES
+from ..output.drives_section import drives_table
 from ..output.records import N0_SOURCES
 from ..output.report import write_report
 from ..output.report_text import comparison_table, traction_table
 from ..paper.case import LOAD_MODEL_TEXT, check_feasible
 from ..path.geometry import paper_path
+from ..studies.compare_drives import drive_verdicts
 from ..studies.comparison import CompareSettings, run_comparison
 from . import common
 from .scenario import add_route_option, add_wheel_loads_option, load_route
@@ -70,6 +73,9 @@ def register(sub) -> None:
                              f"{_DEFAULTS.lift_off:g}), likewise")
     add_wheel_loads_option(parser, _DEFAULTS.wheel_loads)
     add_route_option(parser)
+    parser.add_argument("--drive", action="append", metavar="FILE|DIR", default=None,
+                        help="a drive file or a folder of them (repeatable): the report gains a drives "
+                             "section, each drive's verdict on each compared motion")
     parser.add_argument("--quick", action="store_true",
                         help=f"a coarser, faster run: {_QUICK.intervals} intervals, {_QUICK.samples} "
                              "samples, no round trip")
@@ -106,8 +112,10 @@ def run(args) -> int:
              f"{LOAD_MODEL_TEXT[settings.wheel_loads]}; friction {settings.friction:g} per wheel, "
              f"loads >= {settings.lift_off:g} N; min-torque {settings.scheme}, N = {settings.intervals}; "
              f"N0 {N0_SOURCES[params.n0_mode]}")
+    drives = load_drives(args.drive) if args.drive else []
     comparison = run_comparison(params, settings, progress=progress, path=path)
-    written = write_report(comparison, out_dir, progress=progress)
+    rows = drive_verdicts(comparison, drives) if drives else None
+    written = write_report(comparison, out_dir, progress=progress, drives=rows)
     invalid = comparison.invalid
     common.report_written(progress, written, out_dir, clock,
                           f"; {len(invalid)} run(s) INVALID" if invalid else "")
@@ -116,6 +124,9 @@ def run(args) -> int:
     print(comparison_table(comparison))
     print()
     print(traction_table(comparison))
+    if rows:
+        print()
+        print(drives_table(rows))
     for run in invalid:
         print(f"INVALID: {run.layout.value}, gamma = {run.gamma:.6g} rad, {run.profile}: "
               + "; ".join(run.reasons))

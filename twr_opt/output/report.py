@@ -35,6 +35,7 @@ from ..studies.comparison import PROFILES, Comparison, ProfileRun
 from ..studies.metrics import SAMPLE_COLUMNS
 from ..util.progress import Progress, quiet
 from .atomic import write_files
+from .drives_section import drives_markdown
 from .records import finite, params_record, route_figure_writers, write_columns, write_json
 from .report_text import findings, render_markdown
 
@@ -158,8 +159,11 @@ def _write_rows(comparison: Comparison, path: Path) -> None:
 
 
 def write_report(comparison: Comparison, out_dir: str | Path,
-                 progress: Progress = quiet) -> list[Path]:
-    """Write the report into ``out_dir`` (module notes), all or nothing; returns the paths."""
+                 progress: Progress = quiet, drives: list | None = None) -> list[Path]:
+    """Write the report into ``out_dir`` (module notes), all or nothing; returns the paths.
+
+    ``drives``: the drives' verdicts on the runs (``studies.compare_drives``), for a
+    drives section in ``report.md`` and ``comparison.json``."""
     clock = time.perf_counter()
     writers: dict[str, Callable[[Path], None]] = {}
     for run in comparison.runs:
@@ -178,8 +182,13 @@ def write_report(comparison: Comparison, out_dir: str | Path,
     writers |= route_figure_writers(paper.path, comparison.params, comparison.settings.layouts,
                                     paper.settings.track_offset)
     files = list(writers) + ["comparison.json", "report.md"]
-    writers["comparison.json"] = lambda path: write_json(path, report_json(comparison, figures, files))
-    writers["report.md"] = lambda path: path.write_text(render_markdown(comparison, figures, files, UNITS))
+    record = report_json(comparison, figures, files)
+    text = render_markdown(comparison, figures, files, UNITS)
+    if drives:
+        record["drives"] = [row.as_dict() for row in drives]
+        text += "\n" + drives_markdown(drives)
+    writers["comparison.json"] = lambda path: write_json(path, record)
+    writers["report.md"] = lambda path: path.write_text(text)
     written = write_files(out_dir, writers)
     progress(f"report: {len(written)} files ({time.perf_counter() - clock:.2f} s)")
     return written
