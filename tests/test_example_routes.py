@@ -29,5 +29,17 @@ def test_optimize_and_paper_take_the_route(route, tmp_path):
     assert code == (0 if summary["all_valid"] else 1)
     assert summary["all_valid"], [c["reasons"] for c in summary["cases"]]
     out = tmp_path / "paper"
-    code = main(["paper", "--route", str(route), "--layout", "dragging", "--out", str(out), "--samples", "401"])
+    code = main(["paper", "--route", str(route), "--layout", "dragging", "--out", str(out),
+                 "--samples", "401"])
     assert code == 0 and (out / "route_dragging.png").exists()
+
+
+def test_the_readme_corner(tmp_path):
+    """The README's route example: the fastest run round the corridor corner, valid, 4.934 s."""
+    out = tmp_path / "corner"
+    corner = ROUTES[0].parent / "corridor_corner.toml"
+    code = main(["optimize", "--objective", "min-time", "--route", str(corner), "--layout", "dragging",
+                 "--out", str(out), "--no-figures"])
+    (case,) = json.loads((out / "summary.json").read_text())["cases"]
+    assert code == 0 and case["valid"]
+    assert case["duration"] == pytest.approx(4.934, abs=5e-4)
