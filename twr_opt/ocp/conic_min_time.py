@@ -258,12 +258,13 @@ class ConicMinTime:
         return stage, shares, spent
 
     def _run(self, stage: str, V: np.ndarray, values: dict, T_bound: float | None = None,
-             weights: np.ndarray | None = None, shares: np.ndarray | None = None) -> dict:
+             weights: np.ndarray | None = None, shares: np.ndarray | None = None,
+             time_weight: float = 0.0) -> dict:
         """One stage, "fast" settings then "robust" should they not solve:
         ``"time"`` (min T) or ``"effort"`` (min effort at ``T <= T_bound``)."""
         cols = self.model.columns
         A, b, cones, groups = cp.constraints(V, cols, self.widths, values, T_bound, shares)
-        P, q = cp.objective(V, cols, self.intervals, values["gamma"], weights)
+        P, q = cp.objective(V, cols, self.intervals, values["gamma"], weights, time_weight)
         design = tuple(None if x is None else np.asarray(x).tobytes()
                        for x in (V, values.get("friction"), weights, shares))
         spent, iterations = 0.0, 0

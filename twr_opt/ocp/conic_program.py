@@ -42,16 +42,17 @@ def node_output(V: np.ndarray, columns: dict, name: str, gamma: float):
     return Vn[0], Vn[1], Vn[2] * np.cos(gamma) + Vn[3] * np.sin(gamma)
 
 
-def objective(V: np.ndarray, columns: dict, N: int, gamma: float, weights: np.ndarray | None):
+def objective(V: np.ndarray, columns: dict, N: int, gamma: float, weights: np.ndarray | None,
+              time_weight: float = 0.0):
     """``(P, q)``: ``sum t_k`` (``weights`` None), or the effort
-    ``sum_k w_k (M1_k^2 + M2_k^2)`` with node weights ``w`` (s), P upper triangular."""
+    ``sum_k w_k (M1_k^2 + M2_k^2)`` with node weights ``w``, plus ``time_weight * sum t_k``;
+    P upper triangular."""
     ix = variables(N)
     q = np.zeros(ix["n"])
     rows, cols = np.r_[ix["u"], ix["u"], ix["b"]], np.r_[ix["u"], ix["b"], ix["b"]]
     vals = np.zeros(rows.size)
-    if weights is None:
-        q[ix["t"]] = 1.0
-    else:
+    q[ix["t"]] = 1.0 if weights is None else time_weight
+    if weights is not None:
         for name in ("M1", "M2"):  # w (a u + bb b + c)^2 = 1/2 x'Px + q'x + const
             a, bb, c = node_output(V, columns, name, gamma)
             vals += 2 * np.tile(weights, 3) * np.r_[a * a, a * bb, bb * bb]

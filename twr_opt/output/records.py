@@ -18,6 +18,9 @@ import numpy as np
 from ..model.params import PARAM_NAMES, RobotParams
 from ..path.geometry import Path as RobotPath
 from ..path.route import Route
+from ..path.tracking import route_profile
+from ..plots.paper import save_figure
+from ..plots.route import route_figure
 
 __all__ = ["route_record", "route_figure_writers", "params_record", "N0_SOURCES", "finite", "write_json",
            "dump_json", "write_columns"]
@@ -68,10 +71,6 @@ def route_figure_writers(path: RobotPath, params: RobotParams, layouts, track_of
     of a route of their own."""
     if not isinstance(path, Route):
         return {}
-    from ..path.tracking import route_profile
-    from ..plots.paper import save_figure
-    from ..plots.route import route_figure
-
     d = params.l5 if track_offset is None else track_offset
     profile = route_profile(path, d)
 
