@@ -138,3 +138,15 @@ def test_compare_report_gains_a_drives_section(tmp_path):
     for k in ("current_peak", "current_continuous", "voltage", "no_load_speed"):
         assert paper["ratios"][k] == pytest.approx(sized[k], rel=1e-2), k
     assert "## Drives" in (out / "report.md").read_text()
+
+
+def test_the_load_model_is_an_option_and_is_recorded(tmp_path):
+    """Paper loads (eq. 18) understate the drive-wheel loads, so the RMS current they need is lower."""
+    ratios = {}
+    for model in ("paper", "dynamic"):
+        code, out = run(tmp_path / model, "--drive", str(COMFORTABLE), "--layout", "dragging", "--no-figures",
+                        "--wheel-loads", model)
+        summary = json.loads((out / "summary.json").read_text())
+        assert code == 0 and summary["settings"]["wheel_loads"] == model
+        ratios[model] = summary["records"][0]["current_continuous"]
+    assert ratios["paper"] < ratios["dynamic"]

@@ -14,7 +14,7 @@ from ..studies.gear_ratio import GEAR_OBJECTIVES, gear_ratio_study
 from ..studies.sizing import DUTIES, SizingSettings, size_drives
 from ..util.checks import parse_angle, parse_integer, parse_number
 from .common import add_command, add_output_options, add_params_option, parse_layouts, prepare, report_written
-from .scenario import add_route_option, load_route
+from .scenario import add_route_option, add_wheel_loads_option, load_route
 
 __all__ = ["register", "run", "parse_grid"]
 
@@ -65,6 +65,7 @@ def register(sub) -> None:
                         help="what the best gear ratio minimises (default min-time; min-energy "
                              "at --duration)")
     add_route_option(parser)
+    add_wheel_loads_option(parser, "dynamic")
     add_params_option(parser)
     add_output_options(parser, "results/size")
 
@@ -79,7 +80,7 @@ def run(args) -> int:
     settings = SizingSettings(duty=duty, gamma=parse_angle("--gamma", args.gamma), duration=duration,
                               layouts=parse_layouts(args.layout),
                               intervals=parse_integer("--intervals", args.intervals, minimum=2),
-                              track_offset=track_offset)
+                              track_offset=track_offset, wheel_loads=args.wheel_loads)
     ratios = None if args.gear_ratio is None else parse_grid("--gear-ratio", args.gear_ratio)
     gear_objective = args.gear_objective.strip().lower()
     if gear_objective not in GEAR_OBJECTIVES:
@@ -89,7 +90,7 @@ def run(args) -> int:
     out_dir, params, progress = prepare(args, "size")
     route = load_route(args.route, track_offset or params.l5, paper_path())
     progress(f"{len(drives)} drive(s) x {len(settings.layouts)} layout(s), {duty} duty, "
-             f"gamma = {settings.gamma:.6g} rad")
+             f"gamma = {settings.gamma:.6g} rad, wheel loads {settings.wheel_loads}")
     records = size_drives(params, drives, route, settings, progress)
     studies = [gear_ratio_study(params, route, layout, drive, ratios, gear_objective, settings.gamma,
                                 settings.duration, settings.intervals, track_offset, progress=progress)

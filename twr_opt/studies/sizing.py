@@ -27,6 +27,7 @@ from ..drive.electrical import Duty, duty_figures, quadrature_weights
 from ..drive.params import DriveParams
 from ..drive.sizing import SizingVerdict, size_duty
 from ..model.layout import Layout
+from ..model.loads import parse_load_model
 from ..model.params import RobotParams
 from ..ocp import OptimalProfile, PathDynamics, VelocityProfileProblem
 from ..ocp.histories import motion_histories
@@ -59,6 +60,8 @@ class SizingSettings:
         Collocation intervals of the optimal profiles.
     track_offset : float or None
         ``d`` (m), None for ``l5``.
+    wheel_loads : {"dynamic", "paper"}
+        The load model (``model.loads``).
     """
 
     duty: str = "paper"
@@ -67,6 +70,7 @@ class SizingSettings:
     layouts: tuple[Layout, ...] = tuple(Layout)
     intervals: int = 100
     track_offset: float | None = None
+    wheel_loads: str = "dynamic"
 
     def __post_init__(self):
         if self.duty not in DUTIES:
@@ -79,6 +83,7 @@ class SizingSettings:
         if not self.layouts:
             raise ValueError("layouts must name at least one layout")
         object.__setattr__(self, "layouts", tuple(Layout.parse(x) for x in self.layouts))
+        object.__setattr__(self, "wheel_loads", parse_load_model(self.wheel_loads))
 
 
 @dataclass(frozen=True)
@@ -154,7 +159,7 @@ def size_drives(params: RobotParams, drives: Sequence[DriveParams], path: Path, 
     records = []
     for layout in settings.layouts:
         tracking = PathTracking(path, params, layout, settings.track_offset)
-        dynamics = PathDynamics(tracking)
+        dynamics = PathDynamics(tracking, wheel_loads=settings.wheel_loads)
         min_time = VelocityProfileProblem(dynamics, "min-time", intervals=settings.intervals,
                                           limits=["drive"])
         min_energy = None
