@@ -19,10 +19,10 @@
 
 4. *Min-time solvers beside TOPP-RA*, in one run (paper's slope, each
    layout, N = 200 and 400): TOPP-RA's solve on N + 1 points, the conic
-   min-time (``ocp/conic_min_time.py``: its least-time stage alone, and with
-   the smoothing stage, the default), IPOPT trapezoidal and radau-3 (cold),
-   each as a ratio to TOPP-RA's solve. Targets for the conic default: 3x at
-   N = 200, 4x at N = 400.
+   min-time (``ocp/conic_min_time.py``: the least time alone, ``smoothing=0``,
+   and the default, one program of least time plus a small weight on the
+   effort), IPOPT trapezoidal and radau-3 (cold), each as a ratio to
+   TOPP-RA's solve. Targets for the conic default: 3x at N = 200, 4x at N = 400.
 5. *Ratios*: min-torque warm re-solve / cold solve (target <= 0.4); the
    whole ``solve()`` call / the solver's call (target <= 1.2), for the NLP
    min-torque, the NLP min-time and the conic min-time.
@@ -188,7 +188,7 @@ def _timed(call, repeats: int) -> tuple[list, list]:
 
 
 def min_time_solvers(params: RobotParams, repeats: int) -> None:
-    from twr_opt.ocp.conic_min_time import ConicMinTime
+    from twr_opt.ocp.conic_min_time import DEFAULT_SMOOTHING, ConicMinTime
     from twr_opt.ocp.topp_reference import topp_min_time
 
     print(f"4. min-time solvers beside TOPP-RA in the same run, gamma = pi/24 ({TORQUE:g} N m, "
@@ -216,8 +216,9 @@ def min_time_solvers(params: RobotParams, repeats: int) -> None:
                   f"{ms['ipopt']:>14.1f} "
                   f"{ms['ipopt'] / ms['topp']:>6.2f} {ms['radau']:>11.0f} {ms['radau'] / ms['topp']:>6.1f} "
                   f"{raw[0].duration / ipopt[0].duration - 1:>18.1e}")
-    print("   conic T*: the least-time stage alone; conic: with the smoothing stage (the default, "
-          "T <= 1.001 T*); targets for the default: ratio <= 3 at N = 200, <= 4 at N = 400")
+    print("   conic T*: the least time alone (smoothing=0); conic: the default (least T + "
+          f"{DEFAULT_SMOOTHING:g}-weighted effort, one program); targets for the default: ratio <= 3 "
+          "at N = 200, <= 4 at N = 400")
 
 
 def ratios(params: RobotParams, intervals: int, repeats: int) -> None:

@@ -4,8 +4,11 @@ The cone program is the trapezoidal NLP rewritten in ``b = dp^2``: on the
 same grid both must find the same least time (to the solvers' tolerances,
 1e-6 relative). TOPP-RA discretises differently (constant acceleration per
 step), so it agrees to the discretisation, 0.5 % as in test_ocp_toppra.py.
-The smoothing stage may cost at most its slack in time, and its torques must
-still meet every limit at the nodes.
+The smoothed program (least time plus a small weight on the effort) may cost
+at most 1.5e-3 of the least time at this coarse grid (``SLACK``: on flat
+ground the zig-zag itself buys 1e-3 of T at N = 100; 1e-3 from N = 200 on,
+tests/test_ocp_smoothness.py), and its torques must still meet every limit
+at the nodes.
 """
 
 import math
@@ -27,6 +30,7 @@ TORQUE, WHEEL_SPEED = 2.0, 15.0
 N = 100
 LIMITS = {"torque_limit": TORQUE, "wheel_speed_limit": WHEEL_SPEED}
 FRICTION = ("torque_limit", "wheel_speed_limit", "friction")
+SLACK = 1.5e-3  # what the default smoothing may cost in T at N = 100, relative
 
 
 @cache
@@ -50,10 +54,9 @@ def test_least_time_equals_the_ipopt_trapezoidal_one(layout, gamma):
     assert raw.duration == pytest.approx(ref.duration, rel=1e-6)
     assert raw.time_optimal == raw.duration
     smooth = conic(layout).solve(gamma=gamma, **LIMITS)
-    assert smooth.time_optimal == pytest.approx(ref.duration, rel=1e-6)
-    # the smoothing costs at most its slack, and the first stage's T* is the least
-    slack = (1 + DEFAULT_SMOOTHING) * (1 + 1e-8)
-    assert ref.duration * (1 - 1e-6) <= smooth.duration <= smooth.time_optimal * slack
+    assert smooth.smoothing == DEFAULT_SMOOTHING and math.isnan(smooth.time_optimal)
+    # the smoothing costs at most its slack, and T* is the least
+    assert ref.duration * (1 - 1e-6) <= smooth.duration <= ref.duration * (1 + SLACK)
 
 
 @pytest.mark.parametrize("layout", [x.value for x in Layout])
@@ -97,7 +100,7 @@ def test_friction_cone_on_the_slope():
     free = conic("dragging").solve(gamma=math.pi / 24, **LIMITS)
     r = conic("dragging", True).solve(gamma=math.pi / 24, **LIMITS, friction=0.5)
     assert r.success, r.message
-    assert r.time_optimal > free.time_optimal * 1.01
+    assert r.duration > free.duration * 1.01
     h = _node_outputs(r)
     if "mu1" in h:  # per wheel: the friction each drive wheel needs
         need = np.maximum(h["mu1"], h["mu2"])
@@ -147,7 +150,7 @@ def test_parametric_re_solve_equals_a_fresh_build():
                                                                        wheel_speed_limit=12.0)
         assert again.success and fresh.success
         assert again.duration == pytest.approx(fresh.duration, rel=1e-7)
-        assert again.time_optimal == pytest.approx(fresh.time_optimal, rel=1e-7)
+        assert again.effort == pytest.approx(fresh.effort, rel=1e-6)
 
 
 def test_tighter_limits_cost_time():
@@ -164,7 +167,7 @@ def test_sampler_reproduces_the_histories():
         assert np.allclose(s[k], r.histories[k], atol=1e-9)
 
 
-@pytest.mark.parametrize("kwargs", [{"smoothing": -1e-3}, {"smoothing": 0.5}, {"gamma": 2.0},
+@pytest.mark.parametrize("kwargs", [{"smoothing": -1e-3}, {"smoothing": 1.5}, {"gamma": 2.0},
                                     {"torque_limit": -1.0}, {"friction": 0.5}, {"params": PARAMS}],
                          ids=lambda k: next(iter(k)))
 def test_invalid_values(kwargs):

@@ -2,7 +2,8 @@
 
 The least time does not fix the torque between bang-bang arcs, and the
 trapezoidal optimum zig-zags from node to node. The conic min-time's
-smoothing stage (least effort at ``T <= (1 + smoothing) T*``) must give:
+smoothing (the least ``T + w int (M1^2 + M2^2) dp``, a small weight ``w``)
+must give, at a cost in ``T`` of at most ``SLACK`` (1e-3) of ``T*``:
 
 - a total variation of the torques ``sum |M_k+1 - M_k|`` no larger than
   1.1 times that of radau-3 at N = 400, whose interpolating polynomials do
@@ -24,7 +25,7 @@ import pytest
 
 from twr_opt import Layout, RobotParams
 from twr_opt.ocp import PathDynamics, VelocityProfileProblem
-from twr_opt.ocp.conic_min_time import DEFAULT_SMOOTHING, ConicMinTime
+from twr_opt.ocp.conic_min_time import ConicMinTime
 from twr_opt.ocp.refine import solve_refined
 from twr_opt.path.geometry import paper_path
 from twr_opt.path.tracking import PathTracking
@@ -35,6 +36,7 @@ PARAMS = RobotParams.paper()
 LIMITS = {"gamma": math.pi / 24, "torque_limit": 2.0, "wheel_speed_limit": 15.0}
 DEFAULT_N = 200
 TV_FACTOR = 1.1
+SLACK = 1e-3
 
 
 @cache
@@ -62,12 +64,11 @@ def test_smoothed_min_time_has_the_total_variation_of_a_converged_radau_solution
     reference = total_variation(radau(layout).histories)
     tv = total_variation(smooth.histories)
     print(f"\n{layout}: TV smoothed {tv:.2f} N m, unsmoothed {total_variation(raw.histories):.2f}, "
-          f"radau-3 N = 400 {reference:.2f}; T {smooth.duration:.5f} s against T* {smooth.time_optimal:.5f}")
+          f"radau-3 N = 400 {reference:.2f}; T {smooth.duration:.5f} s against T* {raw.duration:.5f}")
     assert tv <= TV_FACTOR * reference
     assert total_variation(raw.histories) >= 3 * reference
     # what it costs: at most the slack in time
-    slack = (1 + DEFAULT_SMOOTHING) * (1 + 1e-9)
-    assert smooth.time_optimal <= smooth.duration <= slack * smooth.time_optimal
+    assert raw.duration <= smooth.duration <= (1 + SLACK) * raw.duration
     assert smooth.effort < raw.effort
 
 
@@ -79,7 +80,7 @@ def test_effort_at_the_default_grid_is_within_half_a_percent_of_its_converged_va
           f"{converged.effort:.5f} (N = 1600), radau-3 N = 400 {radau(layout).effort:.5f}")
     assert at_default.effort == pytest.approx(converged.effort, rel=5e-3)
     # and the smoothed optimum is slower than the least time by its slack only, at both grids
-    assert converged.duration == pytest.approx(at_default.duration, rel=1e-3)
+    assert converged.duration == pytest.approx(at_default.duration, rel=SLACK)
 
 
 def test_refined_default_holds_the_limits_between_the_nodes():

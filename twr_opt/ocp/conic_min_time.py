@@ -19,14 +19,28 @@ The fastest torque is not unique, and the trapezoidal rule makes it zig-zag:
 its defect fixes ``u_k + u_{k+1}`` only, so ``u_k + (-1)^k c`` meets it for any
 ``c``, and where the wheel-speed limit fixes ``b`` between two torque-bound
 arcs the least time *needs* some ``c`` (the NLP's optimum swung between -0.8
-and +1.5 N m from node to node). A second, lexicographic stage picks a smooth
-motion among the nearly fastest: minimise the effort
-``sum_k w_k (M1_k^2 + M2_k^2)`` (the trapezoidal ``int (M1^2 + M2^2) dt``
-with the node weights ``w_k = (h_{k-1} + h_k)/2`` of the first stage, a
-convex quadratic) subject to ``T <= (1 + smoothing) T*``. The slack the
-zig-zag needs falls with ``N`` (about ``3e-4`` at ``N = 100``, ``1e-4`` at 400
-on the paper's slope); ``DEFAULT_SMOOTHING`` leaves room for it at ``N >= 100``.
-The result keeps ``T*`` (``time_optimal``) beside its own ``duration``.
+and +1.5 N m from node to node). By default one cone program picks a smooth
+motion among the nearly fastest: it minimises ``T + w E`` with the effort
+``E = sum_k c_k (M1_k^2 + M2_k^2)`` (``int (M1^2 + M2^2) dp``, trapezoidal
+node weights ``c_k`` in ``p``: a convex quadratic in ``(u, b)``) and
+
+    ``w = smoothing * T_w / (2 tau^2 L)``,
+
+``T_w = sum_k dp_k / max(v_k, v_k+1)`` the time at the wheel-speed limit
+everywhere (``v_k`` that limit's path speed at node ``k``), ``tau`` the torque
+limit and ``L`` the path's length in ``p``: ``2 tau^2 L`` is ``E`` with every
+torque at its limit, so ``w E <= smoothing * T_w``, a fraction of a time
+scale of the problem that needs no first solve. It bounds what the smoothing
+may cost: ``T - T* <= w (E(fastest) - E) <= smoothing * T_w``; what it does
+cost is far less. On the paper's path, ``DEFAULT_SMOOTHING`` (0.15) costs
+2e-4 ... 5.2e-4 of ``T*`` at N = 200 and 400 (both layouts, gamma 0 and
+pi/24; 2e-4 at N = 1600 on the slope), and 5e-4 ... 1.2e-3 at N = 100, where the zig-zag itself buys about
+1e-3 of ``T`` on flat ground; it leaves the torques' total variation within
+that of a radau-3 solution (tests/test_ocp_smoothness.py; 0.2 costs up to
+8.5e-4 at N = 200, 0.1 leaves 5 % more variation at N = 200, 0.05 20 %).
+It takes the iterations of the least time alone (half those of the least
+time, then the least effort at ``T <= 1.001 T*``, which it replaces).
+``smoothing=0`` solves for ``T*`` itself (``time_optimal``; NaN when smoothed).
 
 The result is the trapezoidal NLP's own representation (``postprocess.profile_of``
 on its primal vector): the same histories, dense check and model error as an
@@ -60,9 +74,11 @@ from .transcription import Transcription, model_outputs
 __all__ = ["ConicMinTime", "MinTimeProfile", "DEFAULT_SMOOTHING", "CLARABEL_INSTALL_HINT"]
 
 CLARABEL_INSTALL_HINT = "the conic min-time solver needs the clarabel package: pip install clarabel"
-# Slack in T of the smoothing stage: 1e-3 of T (5 ms in 5.3 s) smooths the paper's
-# min-time from N = 100 on (tests/test_ocp_smoothness.py, benchmarks/bench_ocp.py).
-DEFAULT_SMOOTHING = 1e-3
+# The effort's weight in the smoothed program (module docstring): 0.15 costs at most
+# 5.2e-4 of T* on the paper's path at N = 200 and 400, and smooths it as well as the least
+# effort at T <= 1.001 T* did (tests/test_ocp_smoothness.py, benchmarks/bench_ocp.py).
+DEFAULT_SMOOTHING = 0.15
+MAX_SMOOTHING = 1.0
 # Clarabel's settings: "fast" first (no iterative refinement: half the time, the same
 # optimum on the benchmarks), then its defaults should that not solve.
 _BASE = {"verbose": False, "presolve_enable": False, "input_sparse_dropzeros": False, "max_threads": 1}
@@ -78,18 +94,20 @@ _HOLD_SAMPLES = 401  # the pre-check's grid of p (with the nodes)
 
 @dataclass(frozen=True)
 class MinTimeProfile(OptimalProfile):
-    """An ``OptimalProfile`` of the conic min-time, with what the smoothing cost.
+    """An ``OptimalProfile`` of the conic min-time, with its smoothing.
 
     Attributes
     ----------
     time_optimal : float
-        ``T*`` (s), the least time of the first stage; ``duration`` is the
-        smoothed motion's, at most ``(1 + smoothing) T*``.
+        ``T*`` (s), the least time, when solved for (``smoothing`` 0, then
+        ``duration`` itself); NaN for a smoothed solve, whose ``duration``
+        exceeds ``T*`` by at most ``smoothing * T_w`` (module docstring).
     smoothing : float
-        The relative slack in ``T`` of the smoothing stage (0: none, the
-        first stage's torques as the solver found them).
+        The effort's weight (dimensionless, module docstring; 0: none, the
+        least time's torques as the solver found them).
     effort_time_optimal : float
-        ``int (M1^2 + M2^2) dt`` (N^2 m^2 s) of the first stage's solution.
+        ``int (M1^2 + M2^2) dt`` (N^2 m^2 s) of the least-time solution
+        (NaN for a smoothed solve).
     solver : str
     """
 
@@ -184,7 +202,8 @@ class ConicMinTime:
         params : RobotParams, optional
             Another design on the same path (``vary_design``).
         smoothing : float
-            Relative slack in ``T`` for the second stage, in [0, 0.1]; 0 skips it.
+            The effort's weight (dimensionless, module docstring), in [0, 1];
+            0 solves for the least time alone.
 
         Returns
         -------
@@ -197,8 +216,9 @@ class ConicMinTime:
                  "lift_off": lift_off}
         values = self._check_values(gamma, params, given)
         smoothing = check_number("smoothing", smoothing, non_negative=True)
-        if smoothing > 0.1:
-            raise ValueError(f"smoothing must be at most 0.1 (a relative slack in T), got {smoothing:g}")
+        if smoothing > MAX_SMOOTHING:
+            raise ValueError(f"smoothing must be at most {MAX_SMOOTHING:g} (the effort's weight), "
+                             f"got {smoothing:g}")
         refused = self._precheck(values)
         if refused is not None:
             return refused
@@ -206,28 +226,29 @@ class ConicMinTime:
         shares = None
         if "friction" in values and "F_long1" in self.model.columns:
             shares = self._first_shares(V, values)
-        first, shares, spent = self._settled("time", V, values, shares)
-        if first["status"] not in _SOLVED:
-            return self._failed(first, values)
-        final, note = first, ""
-        if smoothing > 0:
-            second, _, more = self._settled("effort", V, values, shares, (1 + smoothing) * first["t_sum"],
-                                            first["weights"])
-            if second["status"] in _SOLVED:
-                final = second
-            else:
-                note = f"; the smoothing stage did not solve ({second['status']}): torques unsmoothed"
-            iterations, solve_time = (spent[k] + more[k] for k in ("iterations", "time"))
-        else:
-            iterations, solve_time = spent["iterations"], spent["time"]
-        status = "Solved" if all(s["status"] == "Solved" for s in (first, final)) else "AlmostSolved"
-        profile = profile_of(self.nlp, self.dynamics, final["x_nlp"], final["pvec"], values, status,
+        weights = smoothing * self._effort_weights(V, values) if smoothing > 0 else None
+        final, _, spent = self._settled("smooth" if smoothing > 0 else "time", V, values, shares, weights)
+        if final["status"] not in _SOLVED:
+            return self._failed(final, values)
+        iterations, solve_time = spent["iterations"], spent["time"]
+        profile = profile_of(self.nlp, self.dynamics, final["x_nlp"], final["pvec"], values, final["status"],
                              iterations, solve_time, "cold")
-        used = smoothing if final is not first else 0.0
-        message = (f"min-time (conic): T = {profile.duration:.6g} s, T* = {first['T']:.6g} s "
-                   f"(smoothing {used:g}{note}), {iterations} iterations, {solve_time * 1e3:.0f} ms")
-        return _as_min_time(profile, message=message, time_optimal=first["T"], smoothing=used,
-                            effort_time_optimal=first["effort"])
+        T_star, effort_star = (final["T"], final["effort"]) if smoothing == 0 else (np.nan, np.nan)
+        what = f"smoothing {smoothing:g}" if smoothing > 0 else "the least time"
+        message = (f"min-time (conic): T = {profile.duration:.6g} s ({what}), {iterations} iterations, "
+                   f"{solve_time * 1e3:.0f} ms")
+        return _as_min_time(profile, message=message, time_optimal=T_star, smoothing=smoothing,
+                            effort_time_optimal=effort_star)
+
+    def _effort_weights(self, V: np.ndarray, values: dict) -> np.ndarray:
+        """``T_w / (2 tau^2 L) c_k`` (s / (N^2 m^2) per unit of ``p``), (N+1,): the effort's
+        node weights at ``smoothing`` 1 (module docstring)."""
+        cols = self.model.columns
+        D = np.maximum(np.abs(V[cols["dalpha1"]][0]), np.abs(V[cols["dalpha2"]][0]))
+        v = values["wheel_speed_limit"] / np.maximum(D, 1e-9)
+        T_w = float(np.sum(self.widths / np.maximum(v[:-1], v[1:])))
+        c = (np.r_[self.widths, 0.0] + np.r_[0.0, self.widths]) / 2
+        return T_w / (2 * values["torque_limit"] ** 2 * float(np.sum(self.widths))) * c
 
     def _first_shares(self, V: np.ndarray, values: dict) -> np.ndarray:
         """Load shares to start the per-wheel friction from: those of the fastest motion
@@ -241,13 +262,13 @@ class ConicMinTime:
         return cp.load_shares(V, self.model.columns, values["gamma"], zero, zero)
 
     def _settled(self, stage_name: str, V: np.ndarray, values: dict, shares: np.ndarray | None,
-                 T_bound: float | None = None, weights: np.ndarray | None = None) -> tuple:
+                 weights: np.ndarray | None = None) -> tuple:
         """A stage; with the per-wheel friction, repeated with the load shares of
         its last solution until they settle (``conic_program``). Returns the last
         solve, the shares it used, and the iterations and time of all its solves."""
         spent = {"iterations": 0, "time": 0.0}
         for _ in range(_SHARE_ROUNDS):
-            stage = self._run(stage_name, V, values, T_bound, weights, shares)
+            stage = self._run(stage_name, V, values, weights, shares)
             spent = {k: spent[k] + stage[k] for k in spent}
             if stage["status"] not in _SOLVED or shares is None:
                 break
@@ -257,14 +278,13 @@ class ConicMinTime:
             shares = new
         return stage, shares, spent
 
-    def _run(self, stage: str, V: np.ndarray, values: dict, T_bound: float | None = None,
-             weights: np.ndarray | None = None, shares: np.ndarray | None = None,
-             time_weight: float = 0.0) -> dict:
-        """One stage, "fast" settings then "robust" should they not solve:
-        ``"time"`` (min T) or ``"effort"`` (min effort at ``T <= T_bound``)."""
+    def _run(self, stage: str, V: np.ndarray, values: dict, weights: np.ndarray | None = None,
+             shares: np.ndarray | None = None) -> dict:
+        """One program, "fast" settings then "robust" should they not solve:
+        ``"time"`` (min T, ``weights`` None) or ``"smooth"`` (min T + effort with ``weights``)."""
         cols = self.model.columns
-        A, b, cones, groups = cp.constraints(V, cols, self.widths, values, T_bound, shares)
-        P, q = cp.objective(V, cols, self.intervals, values["gamma"], weights, time_weight)
+        A, b, cones, groups = cp.constraints(V, cols, self.widths, values, shares)
+        P, q = cp.objective(V, cols, self.intervals, values["gamma"], weights)
         design = tuple(None if x is None else np.asarray(x).tobytes()
                        for x in (V, values.get("friction"), weights, shares))
         spent, iterations = 0.0, 0
@@ -312,8 +332,7 @@ class ConicMinTime:
         x_nlp[self._index["u"]], x_nlp[self._index["h"]] = u, h
         pvec = self._pvec(V, values)
         effort = float(self.nlp.unpack(x_nlp, pvec)["effort"].item())
-        return {"x_nlp": x_nlp, "pvec": pvec, "T": float(h.sum()), "effort": effort, "u": u, "b": b,
-                "t_sum": float(np.sum(x[3 * (N + 1):])), "weights": (np.r_[h, 0.0] + np.r_[0.0, h]) / 2}
+        return {"x_nlp": x_nlp, "pvec": pvec, "T": float(h.sum()), "effort": effort, "u": u, "b": b}
 
     def _failed(self, stage: dict, values: dict) -> MinTimeProfile:
         what = {"PrimalInfeasible": "no motion meets the limits (the cone program is infeasible)",

@@ -42,16 +42,14 @@ def node_output(V: np.ndarray, columns: dict, name: str, gamma: float):
     return Vn[0], Vn[1], Vn[2] * np.cos(gamma) + Vn[3] * np.sin(gamma)
 
 
-def objective(V: np.ndarray, columns: dict, N: int, gamma: float, weights: np.ndarray | None,
-              time_weight: float = 0.0):
-    """``(P, q)``: ``sum t_k`` (``weights`` None), or the effort
-    ``sum_k w_k (M1_k^2 + M2_k^2)`` with node weights ``w``, plus ``time_weight * sum t_k``;
-    P upper triangular."""
+def objective(V: np.ndarray, columns: dict, N: int, gamma: float, weights: np.ndarray | None):
+    """``(P, q)``: ``sum t_k``, plus the effort ``sum_k w_k (M1_k^2 + M2_k^2)`` with
+    node weights ``w`` (s / (N m)^2) unless ``weights`` is None; P upper triangular."""
     ix = variables(N)
     q = np.zeros(ix["n"])
     rows, cols = np.r_[ix["u"], ix["u"], ix["b"]], np.r_[ix["u"], ix["b"], ix["b"]]
     vals = np.zeros(rows.size)
-    q[ix["t"]] = 1.0 if weights is None else time_weight
+    q[ix["t"]] = 1.0
     if weights is not None:
         for name in ("M1", "M2"):  # w (a u + bb b + c)^2 = 1/2 x'Px + q'x + const
             a, bb, c = node_output(V, columns, name, gamma)
@@ -62,11 +60,11 @@ def objective(V: np.ndarray, columns: dict, N: int, gamma: float, weights: np.nd
 
 
 def constraints(V: np.ndarray, columns: dict, widths: np.ndarray, values: dict,
-                T_bound: float | None = None, shares: np.ndarray | None = None):
+                shares: np.ndarray | None = None):
     """``(A, b, cones, groups)``: the defects and rest at both ends, the limits of
     ``values`` (``torque_limit``, ``wheel_speed_limit``, ``friction`` with the load
-    ``shares`` (2, N+1), ``lift_off``), ``T <= T_bound`` when given, and the time
-    cones; ``groups`` maps each limit's name to its rows ``(start, stop)``."""
+    ``shares`` (2, N+1), ``lift_off``) and the time cones; ``groups`` maps each
+    limit's name to its rows ``(start, stop)``."""
     N, w = widths.size, widths
     ix = variables(N)
     iu, ib, is_, it = ix["u"], ix["b"], ix["s"], ix["t"]
@@ -91,7 +89,7 @@ def constraints(V: np.ndarray, columns: dict, widths: np.ndarray, values: dict,
     block(N, 1, [(0, iu[:-1], 1.0), (0, iu[1:], 1.0), (0, ib[:-1], 1 / w), (0, ib[1:], -1 / w)], 0.0)
     block(4, 1, [(0, [ib[0], ib[-1], is_[0], is_[-1]], 1.0)], 0.0)
     cones.append(("zero", N + 4))
-    # ---- linear inequalities: torque box, wheel speeds, lift-off, the time bound
+    # ---- linear inequalities: torque box, wheel speeds, lift-off
     tau, start = values["torque_limit"], count[0]
     groups["torque_limit"] = (start, start + 4 * (N + 1))
     for name in ("M1", "M2"):
@@ -107,10 +105,6 @@ def constraints(V: np.ndarray, columns: dict, widths: np.ndarray, values: dict,
         for name in ("N1", "N2", "N3"):
             a, bb, c = out(name)
             block(N + 1, 1, [(0, iu, -a), (0, ib, -bb)], (c - values["lift_off"])[:, None])
-    if T_bound is not None:
-        rows.append(np.full(N, count[0])), cols.append(it), vals.append(np.ones(N))
-        rhs.append(np.array([T_bound]))
-        count[0] += 1
     cones.append(("nonneg", count[0] - start))
     # ---- cones: friction, s^2 <= b, time
     if "friction" in values:
