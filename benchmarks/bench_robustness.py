@@ -1,7 +1,7 @@
 """Robustness of the default solves: instances each solved (and valid) or refused for the right reason.
 
 The defaults a designer gets: min-time by the conic program with its
-smoothing stage and mesh refinement (``ocp.refine.solve_refined``; on a
+smoothing (an effort term) and mesh refinement (``ocp.refine.solve_refined``; on a
 route with conditions of its own, speed limits or grades, the NLP),
 min-torque by the NLP (default scheme) with the same refinement. An instance
 is *solved* when the result succeeds, which for a refined result means the

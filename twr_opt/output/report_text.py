@@ -305,7 +305,8 @@ def render_markdown(comparison: Comparison, figures: dict[str, dict], files: lis
         f"{s.wheel_speed_limit:g} rad/s and the traction limits: each drive wheel's friction μ_i = "
         f"\\|F_i\\|/N_i ≤ {s.friction:g} and every normal load N1, N2, N3 ≥ {s.lift_off:g} N (no "
         "wheel or caster lifts off; `ocp.spec.DEFAULT_TRACTION`), as a cone program on the trapezoidal "
-        f"scheme (Clarabel; N = {s.min_time_intervals} first) with a smoothing stage, its grid refined "
+        f"scheme (Clarabel; N = {s.min_time_intervals} first) with a small effort term in the objective "
+        "(smooth torques), its grid refined "
         "until every limit holds between the nodes too. Beside it, the min-time without the traction "
         "limits: what they cost in time.",
         f"- Verdict: every run is judged against friction {s.friction:g} per drive wheel and loads ≥ "

@@ -84,8 +84,8 @@ class CompareSettings:
     lift_off : float
         The least normal load (N, >= 0) of each wheel and the caster, likewise.
     min_time_intervals : int
-        First grid of the min-time cone programs (>= 100: the smoothing stage
-        needs it), refined where a limit fails between the nodes.
+        First grid of the min-time cone programs (>= 100: coarser, the smoothing term
+        costs more time), refined where a limit fails between the nodes.
     """
 
     # The min-torque figures come from radau-3, not the default scheme: it solves
