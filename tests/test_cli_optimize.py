@@ -172,7 +172,8 @@ def test_time_objectives_are_valid_by_default(tmp_path, objective, extra):
     assert solves[-1]["excess"] <= 1e-3
     _, cols = read_csv(out / case["csv"])
     assert np.max(np.abs(np.r_[cols["M1"], cols["M2"]])) <= 2.0 + 1e-6  # imposed at the nodes
-    assert np.max(np.r_[cols["mu1"], cols["mu2"]]) <= 0.8 * (1 + 1e-6)
+    # The cone program holds each wheel's friction with the load shares iterated to 1e-5.
+    assert np.max(np.r_[cols["mu1"], cols["mu2"]]) <= 0.8 * (1 + 1e-5)
     assert np.min(np.r_[cols["N1"], cols["N2"], cols["N3"]]) >= 1.0 - 1e-6
     if objective == "time-energy":
         assert summary["limits"]["weight"] == 0.1

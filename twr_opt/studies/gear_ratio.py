@@ -22,6 +22,7 @@ from ..drive.params import DriveParams
 from ..model.layout import Layout
 from ..model.params import RobotParams
 from ..ocp import OptimalProfile, PathDynamics, VelocityProfileProblem
+from ..ocp.spec import DEFAULT_TRACTION
 from ..path.geometry import Path
 from ..path.tracking import PathTracking
 from ..util.checks import check_number
@@ -107,7 +108,7 @@ def gear_ratio_study(params: RobotParams, path: Path, layout: Layout | str, driv
     objective : {"min-time", "min-energy"}
         Minimum time under the drive's envelope, or minimum battery energy at
         ``duration`` (s; default the paper motion's) under the envelope and
-        the RMS rating.
+        the RMS rating; both under the traction limits (``DEFAULT_TRACTION``).
     tolerance : float
         Relative tolerance of the refined best ratio.
     """
@@ -118,9 +119,11 @@ def gear_ratio_study(params: RobotParams, path: Path, layout: Layout | str, driv
         raise ValueError("ratios must be at least two increasing gear ratios")
     layout = Layout.parse(layout)
     dynamics = PathDynamics(PathTracking(path, params, layout, track_offset))
-    limits = ["drive"] if objective == "min-time" else ["drive", "current_rms"]
+    # The traction limits too (ocp.spec.DEFAULT_TRACTION): a ratio fast enough to lift the
+    # caster or slip a wheel is no design.
+    limits = (["drive"] if objective == "min-time" else ["drive", "current_rms"]) + list(DEFAULT_TRACTION)
     problem = VelocityProfileProblem(dynamics, objective, intervals=intervals, limits=limits)
-    values = {"gamma": gamma}
+    values = {"gamma": gamma, **DEFAULT_TRACTION}
     if objective == "min-energy":
         values["duration"] = duration or problem.paper_guess[0]
 

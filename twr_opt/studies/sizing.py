@@ -3,7 +3,9 @@
 For each layout and drive:
 
 - the *minimum time* the drive allows along the path: min-time under its
-  envelope (voltage and peak current, ``ocp`` limit ``drive``);
+  envelope (voltage and peak current, ``ocp`` limit ``drive``) and the traction
+  limits (no slip, no lift-off), the grid refined until they hold between
+  the nodes (``refined_mesh.refine_case``);
 - the *duty*: the paper's motion (take-off, 0.3 m/s, braking), that
   minimum-time profile, or the min-energy profile at a given duration (battery
   energy, under the envelope and the RMS rating);
@@ -12,8 +14,10 @@ For each layout and drive:
 
 The verdict reads the duty by the drive's exact model on a dense grid (the
 waits at rest included), not the optimiser's smoothed one, so a limit broken
-between the nodes shows. One problem per layout and objective is built and
-re-solved for every drive (the drive's numbers are NLP parameters).
+between the nodes shows. Each optimal motion is
+solved on a refined mesh, for every drive; an optimal duty that fails its own
+verdict (a wheel slips or lifts, a limit breaks between the nodes) is no duty
+to judge a drive on: the record fails with the reason.
 """
 
 from __future__ import annotations
@@ -29,18 +33,21 @@ from ..drive.sizing import SizingVerdict, size_duty
 from ..model.layout import Layout
 from ..model.loads import parse_load_model
 from ..model.params import RobotParams
-from ..ocp import OptimalProfile, PathDynamics, VelocityProfileProblem
+from ..ocp import OptimalProfile, PathDynamics
 from ..ocp.histories import motion_histories
+from ..ocp.spec import DEFAULT_TRACTION
 from ..path.geometry import Path
 from ..path.inverse_kinematics import inverse_kinematics
 from ..path.tracking import PathTracking
 from ..util.checks import check_integer, check_number
 from ..util.progress import Progress, quiet
+from .refined_mesh import refine_case
 
 __all__ = ["DUTIES", "SizingSettings", "SizingRecord", "size_drives", "dense_samples"]
 
 DUTIES = ("paper", "min-time", "min-energy")
 DENSE_SAMPLES = 4001  # samples of an optimal duty for the verdict (exact model, waits included)
+TRACTION = tuple(DEFAULT_TRACTION)  # the limit names: friction, lift_off
 
 
 @dataclass(frozen=True)
@@ -62,6 +69,11 @@ class SizingSettings:
         ``d`` (m), None for ``l5``.
     wheel_loads : {"dynamic", "paper"}
         The load model (``model.loads``).
+    friction, lift_off : float
+        The traction limits of the optimal motions (the minimum time, the
+        min-energy duty): each drive wheel's friction and the least normal load
+        (N); by default ``ocp.spec.DEFAULT_TRACTION``, so that the motion a drive
+        is judged on is one the model describes.
     """
 
     duty: str = "paper"
@@ -71,6 +83,8 @@ class SizingSettings:
     intervals: int = 100
     track_offset: float | None = None
     wheel_loads: str = "dynamic"
+    friction: float = DEFAULT_TRACTION["friction"]
+    lift_off: float = DEFAULT_TRACTION["lift_off"]
 
     def __post_init__(self):
         if self.duty not in DUTIES:
@@ -80,6 +94,8 @@ class SizingSettings:
             raise ValueError(f"gamma must lie in (-pi/2, pi/2), got {self.gamma!r}")
         check_number("duration", self.duration, positive=True, required=False)
         check_integer("intervals", self.intervals, minimum=2)
+        check_number("friction", self.friction, positive=True)
+        check_number("lift_off", self.lift_off, non_negative=True)
         if not self.layouts:
             raise ValueError("layouts must name at least one layout")
         object.__setattr__(self, "layouts", tuple(Layout.parse(x) for x in self.layouts))
@@ -127,8 +143,9 @@ class SizingRecord:
 
     @property
     def minimum_time(self) -> float | None:
-        """The shortest run along the path this drive allows (s), None if none."""
-        return self.min_time.duration if self.min_time.success else None
+        """The shortest valid run along the path this drive allows (s), under the traction
+        limits, its limits held between the nodes; None if there is none."""
+        return self.min_time.duration if self.min_time.valid else None
 
 
 def dense_samples(profile: OptimalProfile, n: int = DENSE_SAMPLES) -> tuple[dict, np.ndarray]:
@@ -137,8 +154,8 @@ def dense_samples(profile: OptimalProfile, n: int = DENSE_SAMPLES) -> tuple[dict
     return profile.sample(t), quadrature_weights(t)
 
 
-def _paper_samples(dynamics: PathDynamics, gamma: float, params: RobotParams) -> tuple[dict, np.ndarray]:
-    traj, _ = inverse_kinematics(dynamics.tracking, n=2001)
+def _paper_samples(dynamics: PathDynamics, traj, gamma: float,
+                   params: RobotParams) -> tuple[dict, np.ndarray]:
     h = motion_histories(dynamics, traj.t, traj.p, traj.dp, traj.ddp, gamma, params.vector())
     return h, quadrature_weights(traj.t)
 
@@ -157,34 +174,36 @@ def size_drives(params: RobotParams, drives: Sequence[DriveParams], path: Path, 
     if len(set(names)) != len(names):
         raise ValueError(f"two drives share a name: {names}")
     records = []
+    traction = {"friction": settings.friction, "lift_off": settings.lift_off}
     for layout in settings.layouts:
         tracking = PathTracking(path, params, layout, settings.track_offset)
         dynamics = PathDynamics(tracking, wheel_loads=settings.wheel_loads)
-        min_time = VelocityProfileProblem(dynamics, "min-time", intervals=settings.intervals,
-                                          limits=["drive"])
-        min_energy = None
-        if settings.duty == "min-energy":
-            min_energy = VelocityProfileProblem(dynamics, "min-energy", intervals=settings.intervals,
-                                                limits=["drive", "current_rms"])
+        traj, _ = inverse_kinematics(tracking, n=2001)  # the paper's motion: a duty, and the default T
         paper = None
         for drive in drives:
-            fastest = min_time.solve(gamma=settings.gamma, drive=drive)
-            progress(f"{layout.value}, {drive.name}: min-time "
-                     + (f"{fastest.duration:.3f} s" if fastest.success else f"none ({fastest.message})"))
+            label = f"{layout.value}, {drive.name}: "
+            values = {"gamma": settings.gamma, "drive": drive, **traction}
+            fastest, _ = refine_case(dynamics, "min-time", ("drive", *TRACTION), values,
+                                     intervals=settings.intervals, progress=progress, label=label)
+            found = f"{fastest.duration:.3f} s" + ("" if fastest.valid else ", INVALID")
+            progress(f"{label}min-time " + (found if fastest.success else f"none ({fastest.message})"))
             profile, reason = None, ""
             if settings.duty == "paper":
-                paper = paper or _paper_samples(dynamics, settings.gamma, params)
+                paper = paper or _paper_samples(dynamics, traj, settings.gamma, params)
                 samples, weights = paper
             elif settings.duty == "min-time":
                 profile = fastest
             else:
-                T = settings.duration or min_time.paper_guess[0]
-                profile = min_energy.solve(gamma=settings.gamma, drive=drive, duration=T)
-                progress(f"{layout.value}, {drive.name}: min-energy at T = {T:.3f} s: "
+                T = settings.duration or traj.duration
+                profile, _ = refine_case(dynamics, "min-energy", ("drive", "current_rms", *TRACTION),
+                                         values | {"duration": T}, intervals=settings.intervals,
+                                         progress=progress, label=label)
+                progress(f"{label}min-energy at T = {T:.3f} s: "
                          + (f"{profile.battery_energy:.2f} J" if profile.success else profile.message))
             if profile is not None:
-                if not profile.success:
-                    reason = f"no {settings.duty} duty: {profile.status}: {profile.message}"
+                if not profile.valid:
+                    why = "; ".join(profile.verdict.reasons) if profile.success else profile.message
+                    reason = f"no valid {settings.duty} duty: {profile.status}: {why}"
                     records.append(SizingRecord(drive, layout, settings.duty, fastest, profile, None, None,
                                                 {}, reason))
                     continue
