@@ -43,3 +43,16 @@ def test_the_readme_corner(tmp_path):
     (case,) = json.loads((out / "summary.json").read_text())["cases"]
     assert code == 0 and case["valid"]
     assert case["duration"] == pytest.approx(4.934, abs=5e-4)
+
+
+def test_compare_takes_a_route(tmp_path):
+    """The layout comparison along the S-bend: its report, the route as read, the route figures."""
+    out = tmp_path / "compare"
+    code = main(["compare", "--quick", "--route", str(ROUTES[0].parent / "s_bend.toml"), "--out", str(out)])
+    record = json.loads((out / "comparison.json").read_text())
+    route = Route.from_toml(ROUTES[0].parent / "s_bend.toml")
+    assert record["route"]["length"] == pytest.approx(route.length, rel=1e-12)
+    assert record["route"]["curvature_max"] == pytest.approx(route.curvature_max, rel=1e-12)
+    assert (out / "route_dragging.png").exists() and (out / "route_propelling.png").exists()
+    rows = record["rows"]
+    assert len(rows) == 12 and code == (0 if all(r["valid"] for r in rows) else 1)

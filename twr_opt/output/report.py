@@ -36,7 +36,7 @@ from ..studies.metrics import SAMPLE_COLUMNS
 from ..util.progress import Progress, quiet
 from .atomic import write_files
 from .drives_section import drives_markdown
-from .records import finite, params_record, route_figure_writers, write_columns, write_json
+from .records import finite, params_record, route_figure_writers, route_record, write_columns, write_json
 from .report_text import findings, render_markdown
 
 __all__ = ["CSV_FIELDS", "FIELD_UNITS", "UNITS", "run_csv_name", "report_json", "write_report"]
@@ -115,6 +115,7 @@ def report_json(comparison: Comparison, figures: dict[str, dict], files: list[st
         "settings": s.describe(),
         "paper_settings": paper.settings.describe() | {"track_offset": paper.track_offset},
         "path": {"spec": paper.path.spec, "p_end": paper.path.p_end, "length_m": paper.path.arc_length()},
+        "route": route_record(paper.path),
         "columns": {"samples": list(SAMPLE_COLUMNS), "comparison_csv": list(CSV_FIELDS)},
         "units": UNITS,
         "rows": rows,
