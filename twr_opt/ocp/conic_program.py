@@ -25,8 +25,10 @@ from __future__ import annotations
 import numpy as np
 from scipy import sparse
 
-__all__ = ["constraints", "objective", "node_output", "load_shares", "cone_list", "variables",
-           "holding_refusal", "route_conditions"]
+from .conditions import RouteConditions
+
+__all__ = ["conic_applies", "constraints", "objective", "node_output", "load_shares", "cone_list",
+           "variables", "holding_refusal", "route_conditions"]
 
 
 def variables(N: int) -> dict[str, np.ndarray]:
@@ -160,12 +162,16 @@ def cone_list(spec, clarabel) -> list:
 def route_conditions(path) -> list[str]:
     """What a route asks of the motion beyond the robot's limits (per-segment grades,
     speed limits, frictions; moving ends), by name; empty for a plain path."""
-    asks = [name for attr, name in (("gammas", "grades"), ("speed_limits", "speed limits"),
-                                    ("frictions", "frictions"))
-            if any(v is not None for v in (getattr(path, attr, None) or ()))]
-    if getattr(path, "start_speed", 0.0) or getattr(path, "end_speed", 0.0):
-        asks.append("moving ends")
-    return asks
+    c = RouteConditions.of(path)
+    return [name for asks, name in ((c.has_grades, "grades"), (c.has_speed_limits, "speed limits"),
+                                    (c.has_frictions, "frictions"), (c.moving_ends, "moving ends")) if asks]
+
+
+def conic_applies(path, objective: str, limits, scheme: str | None) -> bool:
+    """Whether the cone program solves this problem: min-time on the trapezoidal scheme,
+    a path that asks nothing of its own (``route_conditions``), no drive."""
+    return (objective == "min-time" and scheme in (None, "trapezoidal") and not route_conditions(path)
+            and not set(limits or ()) & {"drive", "current_rms"})
 
 
 def holding_refusal(p: np.ndarray, out: dict, values: dict) -> tuple[str, str] | None:

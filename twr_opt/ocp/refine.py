@@ -187,11 +187,9 @@ def solve_refined(dynamics: PathDynamics, objective: str, tolerance: float = DEF
     max_rounds = check_integer("max_rounds", max_rounds, minimum=0, maximum=50)
     max_intervals = check_integer("max_intervals", max_intervals, minimum=2, maximum=MAX_INTERVALS)
     if solver is None:
-        from .conic_program import route_conditions
+        from .conic_program import conic_applies
 
-        conic = objective == "min-time" and scheme in (None, "trapezoidal") \
-            and not route_conditions(dynamics.tracking.path)
-        solver = "conic" if conic else "ipopt"
+        solver = "conic" if conic_applies(dynamics.tracking.path, objective, limits, scheme) else "ipopt"
     if solver not in ("conic", "ipopt"):
         raise ValueError(f"solver must be 'conic' or 'ipopt', got {solver!r}")
     if solver == "conic" and (objective != "min-time" or scheme not in (None, "trapezoidal")):

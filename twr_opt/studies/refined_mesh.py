@@ -23,6 +23,7 @@ import math
 import numpy as np
 
 from ..ocp import OptimalProfile, PathDynamics, VelocityProfileProblem
+from ..ocp.conic_program import conic_applies
 from ..ocp.refine import DEFAULT_TOLERANCE, interval_excess, refine_nodes
 from ..ocp.spec import auto_scheme
 from ..util.progress import Progress, quiet
@@ -34,14 +35,10 @@ MAX_REFINED_INTERVALS = 8000  # no grid beyond this (or the first grid, if large
 MAX_REFINE_ROUNDS = 6  # refinements after the first solve
 
 
-def solver_for(dynamics: PathDynamics, objective: str, limits, scheme: str) -> str:
-    """``"conic"`` where the cone program applies (min-time, torque and wheel-speed
-    boxes, no drive, the trapezoidal scheme, no route conditions), else ``"ipopt"``."""
-    c = dynamics.conditions
-    route = c.has_grades or c.has_speed_limits or c.has_frictions or c.moving_ends
-    conic = (objective == "min-time" and scheme in (None, "trapezoidal") and not route
-             and "drive" not in limits and {"torque_limit", "wheel_speed_limit"} <= set(limits))
-    return "conic" if conic else "ipopt"
+def solver_for(dynamics: PathDynamics, objective: str, limits, scheme: str | None) -> str:
+    """``"conic"`` where the cone program applies (``ocp.conic_program.conic_applies``: min-time,
+    the trapezoidal scheme, no route conditions, no drive), else ``"ipopt"``."""
+    return "conic" if conic_applies(dynamics.tracking.path, objective, limits, scheme) else "ipopt"
 
 
 def solve_record(intervals, success, status, excess=math.nan, limit="", iterations=0, solve_time=0.0) -> dict:
