@@ -23,9 +23,11 @@
    and the default, one program of least time plus a small weight on the
    effort), IPOPT trapezoidal and radau-3 (cold), each as a ratio to
    TOPP-RA's solve. Targets for the conic default: 3x at N = 200, 4x at N = 400.
-5. *Ratios*: min-torque warm re-solve / cold solve (target <= 0.4); the
-   whole ``solve()`` call / the solver's call (target <= 1.2), for the NLP
-   min-torque, the NLP min-time and the conic min-time.
+5. *Ratios*: min-torque warm re-solve / cold solve (target <= 0.4) at
+   N = 100, 200 and 400; the whole ``solve()`` call (the result, its dense
+   check and verdict) / the solver's call (target <= 1.2), for the NLP
+   min-torque (cold and warm), the NLP min-time and the conic min-time, and
+   the same with the result's histories read once (they are computed at first use).
 
 The machine's other load makes single timings noisy: every time printed is
 a median over ``--repeats`` runs (builds: over ``--build-repeats``).
@@ -221,29 +223,59 @@ def min_time_solvers(params: RobotParams, repeats: int) -> None:
           "at N = 200, <= 4 at N = 400")
 
 
+def _timed_with_histories(call, repeats: int) -> tuple[list, list, list]:
+    """As ``_timed``, and the wall time of ``call()`` followed by the first read of
+    its histories (computed at first use: what writing the CSV adds)."""
+    results, walls, with_histories = [], [], []
+    for _ in range(repeats):
+        clock = time.perf_counter()
+        result = call()
+        walls.append(time.perf_counter() - clock)
+        _ = result.histories["M1"]
+        with_histories.append(time.perf_counter() - clock)
+        results.append(result)
+    return results, walls, with_histories
+
+
+def _alternating_warm(problem: VelocityProfileProblem, repeats: int):
+    """A warm re-solve after a change of gamma by 0.01 rad, back and forth."""
+    flip = iter(range(10 * repeats))
+    return lambda: problem.solve(gamma=GAMMA + (0.01 if next(flip) % 2 == 0 else 0.0), duration=T, warm=True)
+
+
+def _cold_and_warm(problem: VelocityProfileProblem, repeats: int) -> tuple[list, list]:
+    cold = _timed(lambda: problem.solve(gamma=GAMMA, duration=T), repeats)[0]
+    return cold, _timed(_alternating_warm(problem, repeats), repeats)[0]
+
+
 def ratios(params: RobotParams, intervals: int, repeats: int) -> None:
     from twr_opt.ocp.conic_min_time import ConicMinTime
 
-    print(f"5. ratios, N = {intervals}, dragging, gamma = pi/24 (medians of {repeats})")
+    print(f"5. ratios, dragging, gamma = pi/24 (medians of {repeats})")
     dyn = PathDynamics(PathTracking(paper_path(), params, Layout.DRAGGING))
+    for N in sorted({100, intervals, 400}):
+        cold, warm = _cold_and_warm(VelocityProfileProblem(dyn, "min-torque", intervals=N), repeats)
+        cold_ms, warm_ms = (median(r.solve_time for r in v) * 1e3 for v in (cold, warm))
+        iterations = "/".join(f"{median(r.iterations for r in v):.0f}" for v in (warm, cold))
+        print(f"   N = {N}: min-torque warm re-solve / cold: {warm_ms:.1f} / {cold_ms:.1f} ms = "
+              f"{warm_ms / cold_ms:.2f} (target <= 0.4; iterations {iterations})")
+    print(f"   N = {intervals}: the whole solve() (result, dense check and verdict) / the solver's call "
+          "(target <= 1.2); and with the histories read once")
     problem = VelocityProfileProblem(dyn, "min-torque", intervals=intervals)
-    cold, cold_walls = _timed(lambda: problem.solve(gamma=GAMMA, duration=T), repeats)
-    flip = iter(range(10 * repeats))
-    warm, warm_walls = _timed(lambda: problem.solve(gamma=GAMMA + (0.01 if next(flip) % 2 == 0 else 0.0),
-                                                    duration=T, warm=True), repeats)
-    cold_ms, warm_ms = (median(r.solve_time for r in v) * 1e3 for v in (cold, warm))
-    print(f"   min-torque warm re-solve / cold: {warm_ms:.1f} / {cold_ms:.1f} ms = {warm_ms / cold_ms:.2f} "
-          "(target <= 0.4)")
     limits = {"gamma": GAMMA, "torque_limit": TORQUE, "wheel_speed_limit": WHEEL_SPEED}
     nlp_time = VelocityProfileProblem(dyn, "min-time", intervals=intervals)
     conic = ConicMinTime(dyn, intervals=intervals)
-    cases = (("NLP min-torque, cold", cold, cold_walls), ("NLP min-torque, warm", warm, warm_walls),
-             ("NLP min-time, cold", *_timed(lambda: nlp_time.solve(**limits), repeats)),
-             ("conic min-time", *_timed(lambda: conic.solve(**limits), repeats)))
-    for name, results, walls in cases:
-        solver, wall = median(r.solve_time for r in results) * 1e3, median(walls) * 1e3
-        print(f"   {name:<22} solve() {wall:>7.1f} ms, solver {solver:>7.1f} ms: ratio {wall / solver:.2f} "
-              "(target <= 1.2)")
+    problem.solve(gamma=GAMMA, duration=T)
+    cases = (("NLP min-torque, cold", lambda: problem.solve(gamma=GAMMA, duration=T)),
+             ("NLP min-torque, warm", _alternating_warm(problem, repeats)),
+             ("NLP min-time, cold", lambda: nlp_time.solve(**limits)),
+             ("conic min-time", lambda: conic.solve(**limits)))
+    for name, call in cases:
+        results, walls, with_histories = _timed_with_histories(call, repeats)
+        solver, wall, full = (median(v) * 1e3 for v in ([r.solve_time for r in results], walls,
+                                                        with_histories))
+        print(f"   {name:<22} solver {solver:>7.1f} ms, solve() {wall:>7.1f} ms: ratio {wall / solver:.2f}; "
+              f"with histories {full:>7.1f} ms: {full / solver:.2f}")
 
 
 def main() -> int:

@@ -358,7 +358,8 @@ def electrical_reference(drive: DriveParams, c: dict) -> dict:
     n, eta, kt = drive.gear_ratio, drive.efficiency, drive.torque_constant
     for i in (1, 2):
         da, dda, M = c[f"dalpha{i}"], c[f"ddalpha{i}"], c[f"M{i}"]
-        tau = drive.rotor_inertia * n * dda + np.where(M * da >= 0, M / (n * eta), M * eta / n)
+        tau = drive.rotor_inertia * n * dda + np.where((M * da >= 0) | (np.abs(da) <= 1e-9),
+                                                         M / (n * eta), M * eta / n)
         current = tau / kt
         voltage = drive.resistance * current + kt * n * da
         out |= {f"w{i}": n * da, f"tau{i}": tau, f"I{i}": current, f"V{i}": voltage,

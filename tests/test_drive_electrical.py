@@ -23,7 +23,7 @@ def _reference(drive, dalpha, ddalpha, M):
     """One sample, written out from the definitions with an explicit branch."""
     n, eta, kt = drive.gear_ratio, drive.efficiency, drive.torque_constant
     w = n * dalpha
-    if M * dalpha >= 0:
+    if M * dalpha >= 0 or abs(dalpha) <= 1e-9:  # driving, or at rest (holding)
         gear = M / (n * eta)
     else:
         gear = M * eta / n
@@ -65,12 +65,13 @@ def test_identities_between_the_columns():
 
 def test_direction_switch_is_exact():
     n, eta, kt = DRIVE.gear_ratio, DRIVE.efficiency, DRIVE.torque_constant
-    # driving, braking (wheel drives the motor), at rest with torque, braking with negative torque
-    dalpha = np.array([5.0, 5.0, 0.0, -5.0, 1e-12])
-    M = np.array([1.0, -1.0, 1.0, 1.0, -1.0])
-    zeros = np.zeros(5)
-    cols = electrical(DRIVE, np.arange(5.0), dalpha, dalpha, zeros, zeros, M, M)
-    factor = np.array([1 / (n * eta), eta / n, 1 / (n * eta), eta / n, eta / n])
+    # driving, braking (wheel drives the motor), at rest with torque, braking with negative torque,
+    # braking slowly (just above REST_RATE), and at rest to rounding (a solver's end speed) holding
+    dalpha = np.array([5.0, 5.0, 0.0, -5.0, 1e-8, -1e-15])
+    M = np.array([1.0, -1.0, 1.0, 1.0, -1.0, 1.0])
+    zeros = np.zeros(6)
+    cols = electrical(DRIVE, np.arange(6.0), dalpha, dalpha, zeros, zeros, M, M)
+    factor = np.array([1 / (n * eta), eta / n, 1 / (n * eta), eta / n, eta / n, 1 / (n * eta)])
     np.testing.assert_allclose(cols["tau1"], M * factor, rtol=1e-15)
     np.testing.assert_allclose(cols["I2"], M * factor / kt, rtol=1e-15)
     # the braking sample: what the motor sees is less than the wheel torque / n

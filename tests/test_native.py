@@ -87,3 +87,32 @@ def test_loop_never_reads_past_its_inputs():
     loop = compile_loop(f)
     with pytest.raises(ValueError, match="shape"):
         loop([np.zeros(3), np.zeros(3), np.zeros(2), 0.0], 3)
+
+
+@needs_cc
+@pytest.mark.parametrize("layout", list(Layout))
+def test_path_dynamics_native_equals_virtual_machine(layout):
+    """A dense check's evaluation (native, the robot parameters as inputs) against the
+    same along-path function bound to the design on CasADi's virtual machine; and the
+    geometry's numeric splines against CasADi's of the same data."""
+    from twr_opt.ocp import PathDynamics
+    from twr_opt.ocp.path_dynamics import NATIVE_SAMPLES
+    from twr_opt.path.geometry import paper_path
+    from twr_opt.path.tracking import PathTracking
+
+    params = RobotParams.paper().replace(m1=5.0)
+    dynamics = PathDynamics(PathTracking(paper_path(), params, layout))
+    rng = np.random.default_rng(3)
+    n = NATIVE_SAMPLES + 7
+    p = np.sort(rng.uniform(0.0, dynamics.p_end, n))
+    dp, ddp, gamma = rng.uniform(0.0, 0.5, n), rng.uniform(-0.5, 0.5, n), rng.uniform(-0.2, 0.2, n)
+    fast = dynamics.evaluate(p, dp, ddp, gamma, params.vector())
+    assert dynamics._native.native_status.startswith("compiled")
+    bound = MappedEvaluator(dynamics.bound_function(params.vector()), native=False)
+    slow = bound(("p", "dp", "ddp", "beta", "psi", "gamma"), (p, dp, ddp, fast["beta"], fast["psi"], gamma))
+    for name, value in zip(dynamics.function.name_out(), slow, strict=True):
+        np.testing.assert_allclose(fast[name], value, rtol=1e-11, atol=1e-11, err_msg=name)
+    for name in ("beta", "psi", "alpha1", "alpha2", "alpha3"):
+        casadi_spline = np.asarray(dynamics.splines[name].map(n)(p[None])).ravel()
+        np.testing.assert_allclose(dynamics.spline_at(name, p), casadi_spline, rtol=0, atol=1e-11,
+                                   err_msg=name)

@@ -5,7 +5,7 @@ in the robot model; ``n, eta, k_t, R, J_m`` from ``DriveParams``):
 
 - motor speed ``w_i = n dalpha_i``;
 - motor torque ``tau_i = J_m n ddalpha_i + M_i/(n eta)`` while the gearbox
-  drives the wheel (``M_i dalpha_i >= 0``, rest included) and
+  drives the wheel (``M_i dalpha_i >= 0``, and at rest, ``|dalpha_i| <= REST_RATE``) and
   ``J_m n ddalpha_i + M_i eta/n`` while the wheel drives it back. The switch
   is exact here (not smoothed; the optimiser's smooth form is ``envelope.py``).
   The rotor inertia is carried by the motor torque, not added to the robot:
@@ -38,6 +38,10 @@ ELECTRICAL_COLUMNS = ("ddalpha1", "ddalpha2", "w1", "w2", "tau1", "tau2", "I1", 
 HISTORY_INPUTS = ("t", "dalpha1", "dalpha2", "ddalpha1", "ddalpha2", "M1", "M2")
 
 
+# A wheel turning slower than this (rad/s) is at rest.
+REST_RATE = 1e-9
+
+
 def wheel_electrical(drive: DriveParams, dalpha, ddalpha, M) -> dict[str, np.ndarray]:
     """One wheel's ``w, tau, I, V, P`` (rad/s, N m, A, V, W), arrays shaped like the inputs.
 
@@ -52,7 +56,8 @@ def wheel_electrical(drive: DriveParams, dalpha, ddalpha, M) -> dict[str, np.nda
     dalpha, ddalpha, M = np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in (dalpha, ddalpha, M)))
     n, eta, kt = drive.gear_ratio, drive.efficiency, drive.torque_constant
     w = n * dalpha
-    driving = M * dalpha >= 0
+    # At rest (to rounding: a solver's end speed of 1e-16 m/s) the motor holds, as when driving.
+    driving = (M * dalpha >= 0) | (np.abs(dalpha) <= REST_RATE)
     tau = drive.rotor_inertia * n * ddalpha + np.where(driving, M / (n * eta), M * eta / n)
     current = tau / kt
     voltage = drive.resistance * current + kt * w

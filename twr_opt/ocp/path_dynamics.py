@@ -26,6 +26,7 @@ from functools import cached_property
 
 import casadi as ca
 import numpy as np
+from scipy.interpolate import make_interp_spline
 
 from ..model.loads import parse_load_model
 from ..model.params import PARAM_NAMES
@@ -41,6 +42,14 @@ ALONG_PATH_OUTPUTS = ("M1", "M2", "lam1", "lam2", "N1", "N2", "dalpha1", "dalpha
 # Width of the smoothed rolling sign along the path, in dalpha_i/dp (rad per unit of p):
 # at 0.3 m/s the same as tanh(dalpha_i / 0.003 rad/s), a rim speed of 0.25 mm/s.
 SIGN_WIDTH = 0.01
+# Evaluations of at least this many samples (a result's dense check) run as native
+# code with the robot parameters as inputs: one library per path, layout and load
+# model, compiled once (~0.25 s) and kept on disk (``model.native``).
+NATIVE_SAMPLES = 1000
+_SPLINE_NAMES = ("beta", "psi", "alpha1", "alpha2", "alpha3")
+
+
+_INPUTS = ("p", "dp", "ddp", "beta", "psi", "gamma")
 
 
 class PathDynamics:
@@ -60,13 +69,15 @@ class PathDynamics:
         self.layout = tracking.layout
         self.wheel_loads = parse_load_model(wheel_loads)
         self.profile = tracking.geometry(n=samples, margin=0.02 * tracking.path.p_end)
-        grid = [self.profile.p]
-        # Splines of the geometric configuration; beta feeds the dynamics, the
-        # others only the reported histories.
-        self.splines = {name: ca.interpolant(name, "bspline", grid, getattr(self.profile, name))
-                        for name in ("beta", "psi", "alpha1", "alpha2", "alpha3")}
+        # Cubic not-a-knot interpolating splines of the geometric configuration; beta
+        # and psi feed the dynamics, the others only the reported histories. Numbers
+        # come from scipy's (a tenth of CasADi's time on a dense check); ``splines``
+        # are CasADi's of the same data and end conditions, for symbolic use
+        # (expandable to SX), equal to them to 1e-13 rad.
+        self._splines = {name: make_interp_spline(self.profile.p, getattr(self.profile, name), k=3)
+                         for name in _SPLINE_NAMES}
         self._evaluators: dict[bytes, MappedEvaluator] = {}
-        self._mapped: dict[tuple[str, int], ca.Function] = {}
+        self._native: MappedEvaluator | None = None
 
     @property
     def p_end(self) -> float:
@@ -144,16 +155,14 @@ class PathDynamics:
         return self.spline_at("psi", p)
 
     def spline_at(self, name: str, p) -> np.ndarray:
-        """The geometry's spline ``name`` at ``p`` (1-D); the mapped function is kept
-        per sample count (building one costs more than evaluating it)."""
-        p = np.atleast_1d(np.asarray(p, dtype=float))
-        key = (name, p.size)
-        mapped = self._mapped.get(key)
-        if mapped is None:
-            if len(self._mapped) > 32:
-                self._mapped.clear()
-            mapped = self._mapped[key] = self.splines[name].map(p.size)
-        return np.asarray(mapped(p[None])).ravel()
+        """The geometry's spline ``name`` (one of beta, psi, alpha1, alpha2, alpha3) at ``p`` (1-D)."""
+        return self._splines[name](np.atleast_1d(np.asarray(p, dtype=float)))
+
+    @cached_property
+    def splines(self) -> dict[str, ca.Function]:
+        """The geometry's splines as CasADi functions ``p -> value`` (for symbolic use)."""
+        return {name: ca.interpolant(name, "bspline", [self.profile.p], getattr(self.profile, name))
+                for name in _SPLINE_NAMES}
 
     @cached_property
     def _geometry(self) -> ca.Function:
@@ -180,10 +189,29 @@ class PathDynamics:
         beta = self.beta_of(p) if beta is None else np.atleast_1d(np.asarray(beta, dtype=float))
         psi = self.psi_of(p) if psi is None else np.atleast_1d(np.asarray(psi, dtype=float))
         gamma = np.asarray(gamma, dtype=float)
-        out = self._evaluator(params)(("p", "dp", "ddp", "beta", "psi", "gamma"),
-                                      (p, dp, ddp, beta, psi, gamma if gamma.ndim else float(gamma)))
+        arrays = (p, dp, ddp, beta, psi, gamma if gamma.ndim else float(gamma))
+        # Once compiled, every evaluation is native: one rounding for all of a result's numbers.
+        native = self._native_evaluator() if p.size >= NATIVE_SAMPLES or self._native else None
+        if native is not None:
+            params = np.asarray(params, dtype=float).ravel()
+            out = native((*_INPUTS, *PARAM_NAMES), (*arrays, *params))
+        else:
+            out = self._evaluator(params)(_INPUTS, arrays)
         named = zip(ALONG_PATH_OUTPUTS, out, strict=True)
         return {"beta": beta, "psi": psi} | {k: np.asarray(v).ravel() for k, v in named}
+
+    def _native_evaluator(self) -> MappedEvaluator | None:
+        """``function`` as native code, every robot parameter a scalar input (so
+        that one library serves every design); None where it cannot be compiled."""
+        if self._native is None:
+            f = self.function
+            inputs = [ca.SX.sym(name) for name in _INPUTS]
+            params = [ca.SX.sym(name) for name in PARAM_NAMES]
+            scalar = ca.Function("along_path_scalar", inputs + params, f(*inputs, ca.vertcat(*params)),
+                                 [*_INPUTS, *PARAM_NAMES], f.name_out())
+            self._native = MappedEvaluator(scalar, native=True)
+            self._native(scalar.name_in(), [0.0] * scalar.n_in())  # compiles, or finds it cannot
+        return self._native if self._native.native is not False else None
 
     def _evaluator(self, params) -> MappedEvaluator:
         """A zero-copy evaluator of ``bound_function(params)``, one per design (the

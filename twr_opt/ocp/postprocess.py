@@ -15,12 +15,23 @@ from ..drive.electrical import electrical
 from ..model.validity import Finding, Verdict, assumption_findings
 from .histories import motion_histories
 from .path_dynamics import PathDynamics
-from .result import OptimalProfile, Overshoot
+from .result import LazyColumns, OptimalProfile, Overshoot
 from .transcription import Transcription
 
-__all__ = ["profile_of", "failure", "diagnose"]
+__all__ = ["profile_of", "failure", "diagnose", "dense_times", "DENSE_PER_INTERVAL"]
 
 DENSE_PER_INTERVAL = 21  # samples per interval of the dense check
+
+
+def dense_times(node_times) -> np.ndarray:
+    """The dense check's times (s): ``DENSE_PER_INTERVAL`` an interval, evenly
+    spaced, its ends included (each node twice, closing one interval and opening
+    the next), in order."""
+    node_times = np.asarray(node_times, dtype=float)
+    fractions = np.linspace(0.0, 1.0, DENSE_PER_INTERVAL)
+    t = node_times[:-1, None] + np.diff(node_times)[:, None] * fractions[None, :]
+    t[:, -1] = node_times[1:]  # exactly: the times never run back at a node
+    return t.ravel()
 
 
 def _header(tr: Transcription, values: dict, iterations: int, solve_time: float, start: str) -> dict:
@@ -98,21 +109,23 @@ def profile_of(tr: Transcription, dynamics: PathDynamics, x, pvec, values: dict,
 
     points = wait_start + col.point_times(h)
     grid = np.unique(np.r_[[0.0] if wait_start else [], node_times, points, [T] if wait_end else []])
-    histories = sampler(grid)
-    # What the NLP's torques (interpolated coefficient functions) missed of the full model.
-    # Each point on the grade of its interval (a point at a joint where the grade changes
-    # belongs to the interval it closes, not to the segment after the joint).
+    # One evaluation of the full model: at the evaluation points, for what the NLP's
+    # torques (interpolated coefficient functions) missed of it, each point on the
+    # grade of its interval (a point at a joint where the grade changes belongs to
+    # the interval it closes); and densely between the nodes, DENSE_PER_INTERVAL
+    # samples an interval (its ends included), for the limits where the NLP did not look.
     xs, us = col.dense(states, points - wait_start, h)
-    own = tr.conditions.grades[tr.interval_segment[col.interval]]
-    grade = np.where(np.isnan(own), gamma, own)
-    exact = dynamics.evaluate(xs[0], xs[1], us[0], grade, params, route_grades=False)
-    model_error = float(max(np.max(np.abs(parts[k].ravel() - exact[k])) for k in ("M1", "M2")))
-    # Dense check between the nodes: the limits where the NLP did not look.
-    fractions = np.linspace(0.0, 1.0, DENSE_PER_INTERVAL)
-    fine_t = np.unique((node_times[:-1, None] + h[:, None] * fractions[None, :]).ravel())
+    cond = tr.conditions
+    own = cond.grades[tr.interval_segment[col.interval]]
+    point_grade = np.where(np.isnan(own), gamma, own)
+    fine_t = dense_times(node_times)
     fine_p, fine_dp, fine_ddp = motion(fine_t)
-    fine = dynamics.evaluate(fine_p, fine_dp, fine_ddp, gamma, params)  # the loads, not the geometry
-    fine |= {"t": fine_t, "p": fine_p}
+    fine_grade = cond.grade(fine_p, gamma) if cond.has_grades else np.full(fine_p.size, float(gamma))
+    n = points.size
+    both = dynamics.evaluate(np.r_[xs[0], fine_p], np.r_[xs[1], fine_dp], np.r_[us[0], fine_ddp],
+                             np.r_[point_grade, fine_grade], params, route_grades=False)
+    model_error = float(max(np.max(np.abs(parts[k].ravel() - both[k][:n])) for k in ("M1", "M2")))
+    fine = {k: v[n:] for k, v in both.items()} | {"t": fine_t, "p": fine_p, "dp": fine_dp, "ddp": fine_ddp}
     friction = lift_off = 0.0
     if "friction" in values:
         friction = float(max(0.0, np.max(np.maximum(fine["mu1"], fine["mu2"])) - values["friction"]))
@@ -120,7 +133,6 @@ def profile_of(tr: Transcription, dynamics: PathDynamics, x, pvec, values: dict,
         lowest = min(float(np.min(fine[k])) for k in ("N1", "N2", "N3"))
         lift_off = max(0.0, values["lift_off"] - lowest)
     speed = 0.0
-    cond = tr.conditions
     if cond.has_speed_limits:  # H's speed on the segments with a limit of their own
         limit = cond.speed_limits[cond.segment_at(fine_p)]
         v_H = fine_dp * np.linalg.norm(dynamics.tracking.path.sample(fine_p)["dP"], axis=1)
@@ -135,25 +147,30 @@ def profile_of(tr: Transcription, dynamics: PathDynamics, x, pvec, values: dict,
                        fine["M1"], fine["M2"])
         current = _excess(e, ("I1", "I2"), drive.current_peak)
         voltage = _excess(e, ("V1", "V2"), drive.voltage)
-        rest = electrical(drive, np.zeros(2), np.zeros(2), np.zeros(2), np.zeros(2), np.zeros(2),
-                          histories["M1"][[0, -1]], histories["M2"][[0, -1]])
-        battery_energy = float(np.trapezoid(e["P_battery"], fine_t)
-                               + wait_start * rest["P_battery"][0] + wait_end * rest["P_battery"][1])
+        battery_energy = float(np.sum(np.trapezoid(e["P_battery"].reshape(h.size, -1),
+                                                   fine_t.reshape(h.size, -1), axis=1)))
+        if wait_start or wait_end:  # holding at rest at either end
+            ends = tr.model.p_nodes[[0, -1]]
+            held = dynamics.evaluate(ends, 0 * ends, 0 * ends, gamma, params)
+            zero = np.zeros(2)
+            rest = electrical(drive, zero, zero, zero, zero, zero, held["M1"], held["M2"])
+            battery_energy += wait_start * rest["P_battery"][0] + wait_end * rest["P_battery"][1]
     overshoot = Overshoot(torque=_excess(fine, ("M1", "M2"), values.get("torque_limit")),
                           wheel_speed=_excess(fine, ("dalpha1", "dalpha2"), values.get("wheel_speed_limit")),
                           friction=friction, current=current, voltage=voltage, lift_off=lift_off,
                           speed=speed)
     slowest = np.nanmin(cond.speed_limits) if cond.has_speed_limits else math.inf
-    verdict = judge(fine, values, overshoot, model_error, histories,
+    verdict = judge(fine, values, overshoot, model_error,
                     (float(parts["battery"].item()), battery_energy), slowest)
     objective = float(parts["f"].item())
     message = (f"{tr.objective.name}: objective {objective:.6g}, T = {T:.4g} s, "
                f"{iterations} iterations, {solve_time * 1e3:.0f} ms")
     return OptimalProfile(success=True, status=status, message=message, objective=objective, duration=T,
-                          histories=histories, overshoot=overshoot, effort=float(parts["effort"].item()),
+                          histories=LazyColumns(lambda: sampler(grid)), overshoot=overshoot,
+                          effort=float(parts["effort"].item()),
                           model_error=model_error, p_nodes=tr.model.p_nodes, node_times=node_times,
                           dwell=(wait_start, wait_end), _sampler=sampler, drive=drive,
-                          battery_energy=battery_energy, verdict=verdict,
+                          battery_energy=battery_energy, verdict=verdict, dense=fine,
                           **_header(tr, values, iterations, solve_time, start))
 
 
@@ -170,7 +187,7 @@ _OVERSHOOTS = (("torque", "torque_limit", "N m", "|M_i|"),
                ("wheel_speed", "wheel_speed_limit", "rad/s", "|dalpha_i|"))
 
 
-def judge(fine: dict, values: dict, overshoot: Overshoot, model_error: float, histories: dict,
+def judge(fine: dict, values: dict, overshoot: Overshoot, model_error: float,
           battery: tuple[float, float] = (math.nan, math.nan), speed_limit: float = math.inf) -> Verdict:
     """The verdict of a solved profile (``model.validity``): the model's
     assumptions on the dense grid, the limits between the nodes, the model error,
@@ -201,7 +218,7 @@ def judge(fine: dict, values: dict, overshoot: Overshoot, model_error: float, hi
                                 f"drive's exact model ({exact:.4g} J) by {miss:.2%}: "
                                 "its quadrature does not resolve the battery power (more intervals, or "
                                 "hermite-simpson)", seen, exact))
-    peak = max(float(np.max(np.abs(histories["M1"]))), float(np.max(np.abs(histories["M2"]))), 1e-9)
+    peak = max(float(np.max(np.abs(fine["M1"]))), float(np.max(np.abs(fine["M2"]))), 1e-9)
     if model_error > MODEL_ERROR_TOL * peak:
         findings.append(Finding("model error", f"the optimiser's torques miss the full model by "
                                 f"{model_error:.3g} N m", model_error, MODEL_ERROR_TOL * peak))

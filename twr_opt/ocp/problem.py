@@ -49,10 +49,13 @@ IPOPT_DEFAULTS = {"print_level": 0, "sb": "yes", "tol": 1e-9, "acceptable_tol": 
 # the time objectives; a little inside the bounds at a moderate barrier for
 # min-torque, where a small change of gamma moves the wait: 14 iterations the
 # first way, 4-5 the second (the time objectives: 2-3 against 4-6; bench_ocp.py).
+# Min-torque's barrier updates by LOQO's rule: the same 4 iterations as the
+# default quality-function oracle, which spends a solve per trial value, ~10 % faster.
 _WARM = {push: {"warm_start_init_point": "yes", "warm_start_bound_push": push,
                 "warm_start_bound_frac": push, "warm_start_slack_bound_push": push,
                 "warm_start_slack_bound_frac": push, "warm_start_mult_bound_push": push,
                 "mu_init": mu} for push, mu in ((1e-9, 1e-7), (1e-3, 1e-2))}
+_WARM[1e-3]["mu_oracle"] = "loqo"
 # Degrees tried for the per-interval polynomials of the dynamics, and what they
 # must meet (PathModel.check, relative): degree 5 does at N = 200 on the paper's path.
 MODEL_DEGREES = range(4, 13)

@@ -27,7 +27,7 @@ import numpy as np
 from ..model.validity import FRICTION_TOL, LOAD_TOL
 from ..util.checks import check_integer, check_number
 from .path_dynamics import PathDynamics
-from .postprocess import DENSE_PER_INTERVAL
+from .postprocess import DENSE_PER_INTERVAL, dense_times
 from .problem import MAX_INTERVALS, VelocityProfileProblem
 from .result import OptimalProfile
 from .spec import auto_scheme
@@ -90,8 +90,9 @@ def interval_excess(profile: OptimalProfile, values: dict,
     t_nodes = np.asarray(profile.node_times, dtype=float)
     N = t_nodes.size - 1
     s = np.linspace(0.0, 1.0, DENSE_PER_INTERVAL)
-    t = (t_nodes[:-1, None] + np.diff(t_nodes)[:, None] * s[None, :]).ravel()
-    h = profile.sample(t)
+    t = dense_times(t_nodes)
+    # The result's own dense check sampled these times: read it rather than sample again.
+    h = profile.dense if np.array_equal(profile.dense.get("t"), t) else profile.sample(t)
     ratios = {}
     if "torque_limit" in values:
         ratios["torque_limit"] = np.maximum(np.abs(h["M1"]), np.abs(h["M2"])) / values["torque_limit"] - 1

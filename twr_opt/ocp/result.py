@@ -2,13 +2,47 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from ..model.validity import Verdict
 
-__all__ = ["OptimalProfile", "Overshoot"]
+__all__ = ["OptimalProfile", "Overshoot", "LazyColumns"]
+
+
+class LazyColumns(Mapping):
+    """Named columns computed at their first use, then kept.
+
+    A result's histories are for files and plots, not for its verdict (the
+    dense check has its own samples): a solve that is only judged, as in a
+    sweep or a refinement round, does not pay for them.
+    """
+
+    def __init__(self, compute: Callable[[], dict]):
+        self._compute: Callable[[], dict] | None = compute
+        self._columns: dict | None = None
+
+    def _get(self) -> dict:
+        if self._columns is None:
+            self._columns, self._compute = self._compute(), None
+        return self._columns
+
+    def __getitem__(self, key):
+        return self._get()[key]
+
+    def __iter__(self) -> Iterator:
+        return iter(self._get())
+
+    def __len__(self) -> int:
+        return len(self._get())
+
+    def __or__(self, other: Mapping) -> dict:
+        return dict(self._get()) | dict(other)
+
+    def __ror__(self, other: Mapping) -> dict:
+        return dict(other) | dict(self._get())
 
 
 @dataclass(frozen=True)
@@ -61,9 +95,9 @@ class OptimalProfile:
         ``T`` (s); NaN on failure.
     gamma : float
         Inclination (rad).
-    histories : dict of ndarray (n,)
+    histories : mapping of ndarray (n,)
         The paper's CSV columns on the solution grid (nodes and collocation
-        points); empty on failure.
+        points), computed at first use (``LazyColumns``); empty on failure.
     overshoot : Overshoot
     effort : float
         ``int (M1^2 + M2^2) dt`` (N^2 m^2 s), by the scheme's quadrature.
@@ -89,6 +123,10 @@ class OptimalProfile:
     battery_energy : float
         The drive's battery energy over the run (J), by its exact model on
         the dense grid, the waits included; NaN without a drive.
+    dense : dict of ndarray
+        The dense check's samples between the nodes, ``DENSE_PER_INTERVAL``
+        an interval in order, its ends included (the along-path outputs and
+        ``t, p, dp, ddp``); empty on failure.
     start : str
         How the solve started: ``"cold"``, ``"warm"`` or ``"warm then cold"``
         (a warm start that failed, repeated cold).
@@ -106,7 +144,7 @@ class OptimalProfile:
     duration: float
     gamma: float
     limits: dict = field(default_factory=dict)
-    histories: dict = field(default_factory=dict, repr=False)
+    histories: Mapping = field(default_factory=dict, repr=False, compare=False)
     overshoot: Overshoot = field(default_factory=Overshoot)
     effort: float = float("nan")
     model_error: float = float("nan")
@@ -117,6 +155,7 @@ class OptimalProfile:
     drive: object = None
     battery_energy: float = float("nan")
     verdict: Verdict = field(default_factory=Verdict)
+    dense: dict = field(default_factory=dict, repr=False, compare=False)
 
     @property
     def valid(self) -> bool:

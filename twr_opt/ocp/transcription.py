@@ -294,7 +294,7 @@ class Transcription:
         col.set_initial(opti, x_of_t, u_of_t, h_values)
         opti.set_initial(col.X[0, :], self.model.p_nodes[None, :])  # the nodes' p are fixed
         opti.set_initial(self.h, np.asarray(h_values, dtype=float)[None, :])
-        return np.asarray(opti.value(opti.x, opti.initial())).ravel()
+        return np.asarray(opti.value(self.nlp["x"], opti.initial())).ravel()
 
     def unpack(self, x, pvec) -> dict[str, np.ndarray]:
         """The arrays of ``extract_names`` at the primal vector ``x``."""
