@@ -113,7 +113,7 @@ def instances(dyn: PathDynamics, robot: str, quick: bool = False) -> list[Instan
     slope = 0.0 if own_grades else math.pi / 24
     g_max = steepest(dyn)
     hold_torque, hold_mu = _holding(dyn, slope)
-    least = solve_refined(dyn, "min-time", gamma=slope, **BOX)  # the default way (conic or NLP)
+    least = solve_refined(dyn, "min-time", **_given(dyn, {"gamma": slope}), **BOX)  # the default way
     T = least.duration if least.success else least.final.duration
     out = [
         Instance("min-time gamma=0", robot, "min-time", {"gamma": 0.0} | BOX),
@@ -151,11 +151,18 @@ def instances(dyn: PathDynamics, robot: str, quick: bool = False) -> list[Instan
     return out
 
 
+def _given(dyn: PathDynamics, values: dict) -> dict:
+    """``values`` as a solve takes them: no gamma where the route grades every segment itself."""
+    if np.all(np.isfinite(dyn.conditions.grades)):
+        return {k: v for k, v in values.items() if k != "gamma"}
+    return values
+
+
 def run(instance: Instance, dyn: PathDynamics) -> dict:
     """Solve one instance the default way; whether it met its expectation, and the figures."""
     clock = time.perf_counter()
     r = solve_refined(dyn, instance.objective, tolerance=TOLERANCE, limits=instance.limits,
-                      **instance.values)
+                      **_given(dyn, instance.values))
     wall = time.perf_counter() - clock
     if instance.expect == "solve":
         ok = bool(r.success)

@@ -29,13 +29,15 @@ def dynamics() -> PathDynamics:
     return PathDynamics(PathTracking(paper_path(), PARAMS, "dragging"))
 
 
-def test_refine_nodes_splits_by_the_square_root_rule_and_keeps_every_node():
-    nodes = np.array([0.0, 1.0, 2.0, 4.0])
-    new = refine_nodes(nodes, [0.0, 2e-3, 0.05], 1e-3)
-    # interval 1: sqrt(2) -> 2 parts; interval 2: sqrt(50) = 7.1 -> capped at 4 parts
-    assert np.allclose(new, [0.0, 1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0])
+def test_refine_nodes_splits_in_proportion_to_the_excess_and_keeps_every_node():
+    nodes = np.array([0.0, 1.0, 2.0, 3.0, 5.0, 6.0, 7.0])
+    new = refine_nodes(nodes, [0.0, 1.5e-3, 0.0, 0.0, 0.0, 2.5e-3], 1e-3)
+    # interval 1: 1.5 -> 2 parts (the least), its neighbours 0 and 2 in two; interval 5:
+    # 2.5 -> 3 parts, its neighbour 4 in two; interval 3 kept
+    assert np.allclose(new, [0.0, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0, 5.0, 5.5, 6.0, 6 + 1 / 3, 6 + 2 / 3, 7.0])
+    assert np.allclose(refine_nodes(nodes[:3], [0.05, 0.0], 1e-3), [0.0, 0.25, 0.5, 0.75, 1.0, 1.5, 2.0])  # 4
     assert set(nodes) <= set(new)
-    assert np.array_equal(refine_nodes(nodes, [-1.0, 0.0, 1e-3], 1e-3), nodes)  # at the tolerance: kept
+    assert np.array_equal(refine_nodes(nodes, [-1.0, 0.0, 1e-3, 0.0, 0.0, 0.0], 1e-3), nodes)  # at it: kept
 
 
 def test_interval_excess_matches_the_results_dense_check():

@@ -7,8 +7,15 @@ round samples every interval densely (``postprocess.DENSE_PER_INTERVAL``
 points, the full model: torques, wheel speeds, friction, the drive's current
 and voltage where the problem has them), measures each interval's worst
 excess relative to its limit, and splits the intervals over ``tolerance``
-into ``ceil(sqrt(excess / tolerance))`` equal parts (the excess between the
-nodes falls as the square of the interval, capped at 4 parts a round). The
+into ``ceil(excess / tolerance)`` equal parts, at least 2 and at most 4 a
+round, and their neighbours in two. An excess falls at least as the interval
+(a smooth one as its square; the trapezoidal scheme's interpolated speed
+overshoots where the acceleration alternates from node to node by an amount
+in proportion to the interval), and the neighbours keep the grid graded:
+where the wheel-speed limit holds at every node, the trapezoidal defects fix
+only ``u_k + u_k+1`` and an abrupt change of interval length lets that
+alternation grow (a 4 rad/s limit on the paper's path: 0.2 % over between
+the nodes became 1.6 % after two rounds of splitting alone). The
 new grid keeps every old node, so the path's joints stay among them
 (``path_model.check_nodes``). The next solve starts from the previous result
 (the NLP: ``solve(guess=previous)``; the conic min-time needs no start).
@@ -26,6 +33,7 @@ import numpy as np
 
 from ..model.validity import FRICTION_TOL, LOAD_TOL
 from ..util.checks import check_integer, check_number
+from ..util.progress import Progress, quiet
 from .path_dynamics import PathDynamics
 from .postprocess import DENSE_PER_INTERVAL, dense_times
 from .problem import MAX_INTERVALS, VelocityProfileProblem
@@ -70,13 +78,16 @@ class RefinedProfile(OptimalProfile):
     ``success`` is true only when the last solve succeeded and every limit holds
     between the nodes within ``tolerance``; otherwise ``status`` is the solver's
     or ``"limits_exceeded_between_nodes"`` and ``message`` says where and by
-    how much, with no histories (the last round's profile is ``final``).
-    ``p_nodes`` is the final grid.
+    how much, with no histories (the last round's profile is ``final``, the
+    last round that solved ``solved``: the same, unless a finer grid failed).
+    ``p_nodes`` is the final grid; ``iterations`` and ``solve_time`` are the
+    rounds' totals.
     """
 
     tolerance: float = DEFAULT_TOLERANCE
     rounds: tuple = ()
     final: OptimalProfile | None = None
+    solved: OptimalProfile | None = None
 
 
 def interval_excess(profile: OptimalProfile, values: dict,
@@ -134,11 +145,16 @@ def interval_excess(profile: OptimalProfile, values: dict,
 
 def refine_nodes(p_nodes, excess, tolerance: float, max_split: int = _MAX_SPLIT) -> np.ndarray:
     """The grid with each interval whose ``excess`` is over ``tolerance`` split
-    into ``min(max_split, ceil(sqrt(excess / tolerance)))`` equal parts (at least 2)."""
+    into ``min(max_split, ceil(excess / tolerance))`` equal parts (at least 2),
+    and its neighbours in two (the grid stays graded: module notes)."""
     p_nodes = np.asarray(p_nodes, dtype=float)
     excess = np.asarray(excess, dtype=float)
-    parts = np.where(excess > tolerance,
-                     np.clip(np.ceil(np.sqrt(np.maximum(excess, tolerance) / tolerance)), 2, max_split), 1)
+    over = excess > tolerance
+    parts = np.where(over, np.clip(np.ceil(np.maximum(excess, tolerance) / tolerance), 2, max_split), 1)
+    beside = np.zeros_like(over)
+    beside[1:] |= over[:-1]
+    beside[:-1] |= over[1:]
+    parts = np.where(beside & ~over, 2, parts)
     pieces = [np.linspace(a, b, int(m) + 1)[:-1] for a, b, m in zip(p_nodes[:-1], p_nodes[1:], parts,
                                                                    strict=True)]
     return np.r_[np.concatenate(pieces), p_nodes[-1]]
@@ -147,7 +163,7 @@ def refine_nodes(p_nodes, excess, tolerance: float, max_split: int = _MAX_SPLIT)
 def solve_refined(dynamics: PathDynamics, objective: str, tolerance: float = DEFAULT_TOLERANCE,
                   max_rounds: int = 5, intervals: int | None = None, max_intervals: int = 8000,
                   scheme: str | None = None, limits=None, solver: str | None = None,
-                  **solve_values) -> RefinedProfile:
+                  progress: Progress = quiet, **solve_values) -> RefinedProfile:
     """Solve, then refine the grid until the limits hold between the nodes.
 
     Parameters
@@ -174,6 +190,8 @@ def solve_refined(dynamics: PathDynamics, objective: str, tolerance: float = DEF
     solver : {"conic", "ipopt"}, optional
         For min-time, the cone program (``conic_min_time``, the default where
         the path sets no route conditions) or the NLP; other objectives are the NLP's.
+    progress : callable
+        Called with one line per solve (its grid and build time).
     **solve_values
         ``gamma``, ``duration``, the limit values... as the problem's ``solve``
         takes them (``smoothing`` for the conic min-time).
@@ -207,13 +225,17 @@ def solve_refined(dynamics: PathDynamics, objective: str, tolerance: float = DEF
         return VelocityProfileProblem(dynamics, objective, scheme=scheme or nlp_scheme,
                                       intervals=intervals, limits=limits, nodes=nodes)
 
-    problem = build()
-    result = problem.solve(**solve_values)
     rounds: list[RefinementRound] = []
+    nodes, solved = None, None
     while True:
+        problem = build(nodes)
+        progress(f"solve {len(rounds) + 1}, N = {problem.intervals} built in {problem.build_time:.2f} s")
+        start = {} if solver == "conic" or solved is None else {"guess": solved}  # the cone needs none
+        result = problem.solve(**solve_values, **start)
         if not result.success:
             rounds.append(_round(result, -math.inf, ("", math.nan, math.nan), 0))
-            return _refined(result, rounds, tolerance, result.status, result.message, False)
+            return _refined(result, rounds, tolerance, result.status, result.message, False, solved)
+        solved = result
         values = dict(result.limits) | {"gamma": result.gamma}
         excess, where = interval_excess(result, values, dynamics)
         k = int(np.argmax(excess))
@@ -224,18 +246,17 @@ def solve_refined(dynamics: PathDynamics, objective: str, tolerance: float = DEF
         if not over.any():
             missed = _unchecked_excess(result, dynamics, tolerance)
             if missed:
-                return _refined(result, rounds, tolerance, "limits_exceeded_between_nodes", missed, False)
-            return _refined(result, rounds, tolerance, result.status, _ok(result, rounds, tolerance), True)
+                return _refined(result, rounds, tolerance, "limits_exceeded_between_nodes", missed, False,
+                                solved)
+            return _refined(result, rounds, tolerance, result.status, _ok(result, rounds, tolerance), True,
+                            solved)
         if budget:
             limit, t, p = where[k]
             message = (f"{limit.replace('_', ' ')} exceeded between the nodes by {excess[k]:.3%} "
                        f"(tolerance {tolerance:.3%}) at t = {t:.4g} s, p = {p:.4g}, after {len(rounds)} "
                        f"solve(s), N = {result.intervals}: the refinement's budget is spent")
-            return _refined(result, rounds, tolerance, "limits_exceeded_between_nodes", message, False)
-        problem = build(nodes)
-        previous = result
-        result = problem.solve(**solve_values) if solver == "conic" else \
-            problem.solve(**solve_values, guess=previous)
+            return _refined(result, rounds, tolerance, "limits_exceeded_between_nodes", message, False,
+                            solved)
 
 
 def _unchecked_excess(result: OptimalProfile, dynamics: PathDynamics, tolerance: float) -> str:
@@ -263,11 +284,11 @@ def _ok(result: OptimalProfile, rounds, tolerance: float) -> str:
 
 
 def _refined(result: OptimalProfile, rounds, tolerance: float, status: str, message: str,
-             success: bool) -> RefinedProfile:
+             success: bool, solved: OptimalProfile | None) -> RefinedProfile:
     base = {f.name: getattr(result, f.name) for f in fields(OptimalProfile)}
     base |= {"success": success, "status": status, "message": message,
              "iterations": sum(r.iterations for r in rounds if r.iterations > 0),
              "solve_time": sum(r.solve_time for r in rounds)}
     if not success:
         base |= {"histories": {}, "_sampler": None, "objective": math.nan, "duration": math.nan}
-    return RefinedProfile(**base, tolerance=tolerance, rounds=tuple(rounds), final=result)
+    return RefinedProfile(**base, tolerance=tolerance, rounds=tuple(rounds), final=result, solved=solved)

@@ -1,9 +1,10 @@
-"""One optimal profile on a refined mesh: solve, check every limit between the nodes, split, solve again.
+"""One optimal profile on a refined mesh, for the commands: ``ocp.refine.solve_refined`` with their budget.
 
-As ``ocp.refine.solve_refined`` (its excess per interval, ``interval_excess``:
-torque, wheel speed, per-wheel friction, no-lift-off margin, the drive's
-current and voltage; its split rule, ``refine_nodes``; its tolerance), with
-a progress line per build and a record per solve for the summary. The conic
+The loop is ``ocp.refine.solve_refined`` (its excess per interval,
+``interval_excess``: torque, wheel speed, per-wheel friction, no-lift-off
+margin, the drive's current and voltage, H's speed; its split rule,
+``refine_nodes``; its tolerance); here are the commands' budget, a progress
+line per build and a record per solve for the summary. The conic
 min-time (``ocp.conic_min_time``) solves where it applies (torque and
 wheel-speed boxes, no drive, the trapezoidal scheme, a path without route
 conditions), the NLP elsewhere, each round from the last (the NLP warm from
@@ -22,9 +23,9 @@ import math
 
 import numpy as np
 
-from ..ocp import OptimalProfile, PathDynamics, VelocityProfileProblem
+from ..ocp import OptimalProfile, PathDynamics
 from ..ocp.conic_program import conic_applies
-from ..ocp.refine import DEFAULT_TOLERANCE, interval_excess, refine_nodes
+from ..ocp.refine import DEFAULT_TOLERANCE, solve_refined
 from ..ocp.spec import auto_scheme
 from ..util.progress import Progress, quiet
 
@@ -47,12 +48,6 @@ def solve_record(intervals, success, status, excess=math.nan, limit="", iteratio
     return {"intervals": int(intervals), "success": bool(success), "status": status,
             "excess": float(excess) if np.isfinite(excess) else None, "limit": limit,
             "iterations": int(iterations), "solve_time_s": float(solve_time)}
-
-
-def _excess(profile: OptimalProfile, dynamics: PathDynamics) -> tuple[np.ndarray, list[str]]:
-    """Worst relative excess per interval of every limit the profile has, and on which."""
-    excess, where = interval_excess(profile, dict(profile.limits) | {"gamma": profile.gamma}, dynamics)
-    return excess, [w[0] for w in where]
 
 
 def refine_case(dynamics: PathDynamics, objective: str, limits: tuple[str, ...], values: dict,
@@ -80,36 +75,18 @@ def refine_case(dynamics: PathDynamics, objective: str, limits: tuple[str, ...],
     """
     solver = solver_for(dynamics, objective, limits, scheme)
     first = intervals or (200 if solver == "conic" else 100)
-    max_intervals = max(MAX_REFINED_INTERVALS, first)
-    nodes, previous, rounds = None, None, []
-    for k in range(MAX_REFINE_ROUNDS + 1):
-        grid = {"intervals": first} if nodes is None else {"nodes": nodes}
-        if solver == "conic":
-            from ..ocp.conic_min_time import ConicMinTime
-
-            problem = ConicMinTime(dynamics, limits=limits, **grid)
-        else:
-            problem = VelocityProfileProblem(dynamics, objective, scheme=auto_scheme(objective, scheme),
-                                             limits=limits, **grid)
-        progress(f"{label}solve {k + 1}, N = {problem.intervals} built in {problem.build_time:.2f} s")
-        guess = {} if solver == "conic" or previous is None else {"guess": previous}
-        result = problem.solve(**values, **guess)
-        if not result.success:
-            rounds.append(solve_record(result.intervals, False, result.status, iterations=result.iterations,
-                                       solve_time=result.solve_time))
-            return (result if previous is None else previous), rounds
-        excess, names = _excess(result, dynamics)
-        worst = int(np.argmax(excess))
-        rounds.append(solve_record(result.intervals, True, result.status, excess[worst], names[worst],
-                                   result.iterations, result.solve_time))
-        if not np.any(excess > tolerance):
-            note = (f"; limits hold between the nodes within {tolerance:.2%} after {k + 1} solve(s), "
-                    f"N = {result.intervals}")
-            return dataclasses.replace(result, message=result.message + note), rounds
-        refined = refine_nodes(result.p_nodes, excess, tolerance)
-        if k == MAX_REFINE_ROUNDS or refined.size - 1 > max_intervals:
-            note = (f"; {names[worst]} exceeded between the nodes by {excess[worst]:.3%} after {k + 1} "
-                    f"solve(s), N = {result.intervals}: the refinement's budget is spent")
-            return dataclasses.replace(result, message=result.message + note), rounds
-        nodes, previous = refined, result
-    raise AssertionError("unreachable")  # pragma: no cover
+    refined = solve_refined(dynamics, objective, tolerance=tolerance, max_rounds=MAX_REFINE_ROUNDS,
+                            intervals=first, max_intervals=max(MAX_REFINED_INTERVALS, first),
+                            scheme=None if solver == "conic" else auto_scheme(objective, scheme),
+                            limits=limits, solver=solver, progress=lambda line: progress(label + line),
+                            **values)
+    records = [solve_record(r.intervals, r.success, r.status, r.excess if r.success else math.nan, r.limit,
+                            r.iterations, r.solve_time) for r in refined.rounds]
+    if refined.success:
+        return refined, records
+    if refined.solved is None:  # the first grid did not solve
+        return refined, records
+    # A budget spent, or a finer grid that did not solve: the last solved profile, whose
+    # verdict names the limit exceeded between the nodes.
+    solved = refined.solved
+    return dataclasses.replace(solved, message=f"{solved.message}; {refined.message}"), records
