@@ -231,9 +231,9 @@ class ConicMinTime:
         if final["status"] not in _SOLVED:
             return self._failed(final, values)
         iterations, solve_time = spent["iterations"], spent["time"]
-        profile = profile_of(self.nlp, self.dynamics, final["x_nlp"], final["pvec"], values, final["status"],
-                             iterations, solve_time, "cold")
-        T_star, effort_star = (final["T"], final["effort"]) if smoothing == 0 else (np.nan, np.nan)
+        profile = profile_of(self.nlp, self.dynamics, final["x_nlp"], self._pvec(V, values), values,
+                             final["status"], iterations, solve_time, "cold")
+        T_star, effort_star = (final["T"], profile.effort) if smoothing == 0 else (np.nan, np.nan)
         what = f"smoothing {smoothing:g}" if smoothing > 0 else "the least time"
         message = (f"min-time (conic): T = {profile.duration:.6g} s ({what}), {iterations} iterations, "
                    f"{solve_time * 1e3:.0f} ms")
@@ -327,12 +327,10 @@ class ConicMinTime:
         b[[0, -1]] = 0.0
         dp = np.sqrt(b)
         h = 2 * self.widths / (dp[:-1] + dp[1:])
-        x_nlp = np.empty(self.nlp.opti.nx)
+        x_nlp = np.empty(self._index["n"])
         x_nlp[self._index["p"]], x_nlp[self._index["dp"]] = self.p_nodes, dp
         x_nlp[self._index["u"]], x_nlp[self._index["h"]] = u, h
-        pvec = self._pvec(V, values)
-        effort = float(self.nlp.unpack(x_nlp, pvec)["effort"].item())
-        return {"x_nlp": x_nlp, "pvec": pvec, "T": float(h.sum()), "effort": effort, "u": u, "b": b}
+        return {"x_nlp": x_nlp, "T": float(h.sum()), "u": u, "b": b}
 
     def _failed(self, stage: dict, values: dict) -> MinTimeProfile:
         what = {"PrimalInfeasible": "no motion meets the limits (the cone program is infeasible)",
@@ -391,7 +389,7 @@ class ConicMinTime:
                                             ca.vec(self.nlp.h)])
         out = f(np.arange(opti.nx, dtype=float))
         return {k: np.asarray(v, dtype=float).ravel().astype(int)
-                for k, v in zip(("p", "dp", "u", "h"), out, strict=True)}
+                for k, v in zip(("p", "dp", "u", "h"), out, strict=True)} | {"n": opti.nx}
 
 
 def _as_min_time(profile: OptimalProfile, **extra) -> MinTimeProfile:

@@ -114,16 +114,15 @@ def profile_of(tr: Transcription, dynamics: PathDynamics, x, pvec, values: dict,
     # grade of its interval (a point at a joint where the grade changes belongs to
     # the interval it closes); and densely between the nodes, DENSE_PER_INTERVAL
     # samples an interval (its ends included), for the limits where the NLP did not look.
-    xs, us = col.dense(states, points - wait_start, h)
+    fine_t = dense_times(node_times)
+    n = points.size
+    xs, us = col.dense(states, np.r_[points, fine_t] - wait_start, h)  # all within the motion
+    fine_p, fine_dp, fine_ddp = xs[0, n:], xs[1, n:], us[0, n:]
     cond = tr.conditions
     own = cond.grades[tr.interval_segment[col.interval]]
     point_grade = np.where(np.isnan(own), gamma, own)
-    fine_t = dense_times(node_times)
-    fine_p, fine_dp, fine_ddp = motion(fine_t)
     fine_grade = cond.grade(fine_p, gamma) if cond.has_grades else np.full(fine_p.size, float(gamma))
-    n = points.size
-    both = dynamics.evaluate(np.r_[xs[0], fine_p], np.r_[xs[1], fine_dp], np.r_[us[0], fine_ddp],
-                             np.r_[point_grade, fine_grade], params, route_grades=False)
+    both = dynamics.evaluate(xs[0], xs[1], us[0], np.r_[point_grade, fine_grade], params, route_grades=False)
     model_error = float(max(np.max(np.abs(parts[k].ravel() - both[k][:n])) for k in ("M1", "M2")))
     fine = {k: v[n:] for k, v in both.items()} | {"t": fine_t, "p": fine_p, "dp": fine_dp, "ddp": fine_ddp}
     friction = lift_off = 0.0
