@@ -101,3 +101,24 @@ def test_results_report_what_the_model_missed(scheme, bound):
 def test_unknown_output_is_refused(paper_dynamics):
     with pytest.raises(ValueError, match="unknown path-model outputs"):
         PathModel(paper_dynamics, [0.0, 1.0], ("M1", "torque3"))
+
+
+@pytest.mark.parametrize("scheme, objective, limits", [("trapezoidal", "min-torque", None),
+                                                       ("radau-3", "min-time", None),
+                                                       ("hermite-simpson", "min-energy", ["drive"])])
+def test_parameter_vector_and_unpack_are_the_casadi_functions(scheme, objective, limits):
+    """The numpy placement of the NLP's parameters equals CasADi's ``pack``; ``unpack`` and
+    ``bound_values`` (through the buffer interface) the functions' outputs; bit for bit."""
+    dynamics = PathDynamics(PathTracking(paper_path(), RobotParams.paper(), Layout.DRAGGING))
+    nlp = VelocityProfileProblem(dynamics, objective, scheme=scheme, intervals=20, limits=limits).nlp
+    rng = np.random.default_rng(1)
+    numbers = {k: rng.normal(size=nlp.pack.size_in(i)) for i, k in enumerate(nlp.parameter_names)}
+    packed = np.asarray(nlp.pack(*[numbers[k] for k in nlp.parameter_names]), dtype=float).ravel()
+    np.testing.assert_array_equal(nlp.parameter_vector(numbers), packed)
+    x = rng.normal(size=nlp.nlp["x"].numel())
+    parts = nlp.unpack(x, packed)
+    for name, value in zip(nlp.extract_names, nlp.extract(x, packed), strict=True):
+        np.testing.assert_array_equal(parts[name], np.asarray(value), err_msg=name)
+    lbg, ubg = (np.asarray(b).ravel() for b in nlp.bounds(packed))
+    for mine, theirs in zip(nlp.bound_values(packed), (lbg, ubg), strict=True):
+        np.testing.assert_array_equal(mine, theirs)

@@ -39,7 +39,6 @@ FLAGS = ("-O3", "-fno-math-errno", "-ffp-contract=off", "-fPIC", "-shared")
 _SYMBOL = "twr_native_f"
 _LOCK = threading.Lock()
 _LOADED: dict[str, NativeLoop] = {}
-_DOUBLE_P = ctypes.POINTER(ctypes.c_double)
 
 
 class NativeUnavailable(RuntimeError):
@@ -73,8 +72,8 @@ class NativeLoop:
         self._lib = ctypes.CDLL(str(library))
         fn = getattr(self._lib, f"{_SYMBOL}_loop")
         fn.restype = ctypes.c_int
-        fn.argtypes = [ctypes.c_longlong, ctypes.POINTER(_DOUBLE_P), ctypes.POINTER(ctypes.c_longlong),
-                       ctypes.POINTER(_DOUBLE_P)]
+        # The pointer tables go in as the addresses of numpy arrays of addresses (cheaper than ctypes').
+        fn.argtypes = [ctypes.c_longlong, ctypes.c_void_p, ctypes.c_void_p, ctypes.c_void_p]
         self._fn = fn
 
     def __call__(self, arrays: list[np.ndarray], n: int) -> list[np.ndarray]:
@@ -87,10 +86,10 @@ class NativeLoop:
         strides = [1 if a.ndim else 0 for a in arrays]
         inputs = [np.ascontiguousarray(a.reshape(-1)) for a in arrays]  # keeps buffers alive
         outputs = [np.empty(n) for _ in range(self.n_out)]
-        arg = (_DOUBLE_P * self.n_in)(*[a.ctypes.data_as(_DOUBLE_P) for a in inputs])
-        stride = (ctypes.c_longlong * self.n_in)(*strides)
-        res = (_DOUBLE_P * self.n_out)(*[o.ctypes.data_as(_DOUBLE_P) for o in outputs])
-        if self._fn(n, arg, stride, res) != 0:
+        arg = np.array([a.ctypes.data for a in inputs], dtype=np.uintp)
+        stride = np.array(strides, dtype=np.longlong)
+        res = np.array([o.ctypes.data for o in outputs], dtype=np.uintp)
+        if self._fn(n, arg.ctypes.data, stride.ctypes.data, res.ctypes.data) != 0:
             raise RuntimeError(f"native evaluation failed ({self.library.name})")
         return outputs
 

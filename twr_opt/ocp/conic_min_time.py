@@ -380,7 +380,7 @@ class ConicMinTime:
     def _pvec(self, V: np.ndarray, values: dict) -> np.ndarray:
         # (a limit left out, as for the shares' first solve, enters no figure read here)
         numbers = {k: 1.0 for k in self.nlp.parameter_names} | values | {"node_model": V}
-        return np.asarray(self.nlp.pack(*[numbers[k] for k in self.nlp.parameter_names]), dtype=float).ravel()
+        return self.nlp.parameter_vector(numbers)
 
     def _nlp_index(self) -> dict[str, np.ndarray]:
         """Positions of the nodes' p, dp, the controls and the durations in the NLP's primal vector."""

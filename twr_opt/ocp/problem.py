@@ -193,8 +193,8 @@ class VelocityProfileProblem:
                     guess: OptimalProfile | None = None) -> OptimalProfile:
         nlp = self.nlp
         numbers = values | self._design_model(values["params"])
-        pvec = np.asarray(nlp.pack(*[numbers[k] for k in nlp.parameter_names]), dtype=float).ravel()
-        lbg, ubg = (np.asarray(b).ravel() for b in nlp.bounds(pvec))
+        pvec = nlp.parameter_vector(numbers)
+        lbg, ubg = nlp.bound_values(pvec)
         args = {"p": pvec, "lbg": lbg, "ubg": ubg, "lbx": nlp.lbx, "ubx": nlp.ubx}
         if start == "warm":
             solver = self._solver(options | _WARM[1e-3 if self.spec.fixed_duration else 1e-9])

@@ -78,7 +78,8 @@ class Transcription:
     lbx, ubx : ndarray (nx,)
         Simple bounds (the nodes' p fixed, durations >= ``H_MIN``, waits >= 0).
     pack : casadi.Function
-        The named parameters (``parameter_names``) -> ``p``.
+        The named parameters (``parameter_names``) -> ``p`` (``parameter_vector``
+        does the same with numpy).
     extract : casadi.Function
         ``(x, p) ->`` the arrays of ``extract_names``.
     collocation : Collocation
@@ -184,6 +185,11 @@ class Transcription:
         used = {k: v for k, v in par.items() if ca.depends_on(opti.p, v)}
         self.parameter_names = list(used)
         self.pack = ca.Function("pack", list(used.values()), [opti.p])
+        # Where each parameter's entries sit in p (column-major), for ``parameter_vector``.
+        where = ca.Function("where", [opti.p], [ca.vec(v) for v in used.values()])(np.arange(opti.np))
+        where = [where] if isinstance(where, ca.DM) else where
+        self._positions = {k: np.asarray(w, dtype=float).ravel().astype(int)
+                           for k, w in zip(used, where, strict=True)}
         extract = {"h": h, "T": T, "effort": effort, "f": opti.f,
                    "battery": battery if battery is not None else ca.DM.nan(),
                    "dwell": dwell if dwell is not None else ca.DM.zeros(2),
@@ -296,13 +302,44 @@ class Transcription:
         opti.set_initial(self.h, np.asarray(h_values, dtype=float)[None, :])
         return np.asarray(opti.value(self.nlp["x"], opti.initial())).ravel()
 
+    def parameter_vector(self, numbers: dict) -> np.ndarray:
+        """``p`` from the named parameters' numbers (``parameter_names``): what ``pack``
+        gives, placed by numpy (a tenth of its time)."""
+        pvec = np.empty(self.opti.np)
+        for name, positions in self._positions.items():
+            pvec[positions] = np.ravel(np.asarray(numbers[name], dtype=float), order="F")
+        return pvec
+
     def unpack(self, x, pvec) -> dict[str, np.ndarray]:
         """The arrays of ``extract_names`` at the primal vector ``x``."""
-        return {k: np.asarray(v) for k, v in zip(self.extract_names, self.extract(x, pvec), strict=True)}
+        outputs = _call(self.extract, x, pvec)
+        return dict(zip(self.extract_names, outputs, strict=True))
+
+    def bound_values(self, pvec) -> tuple[np.ndarray, np.ndarray]:
+        """``(lbg, ubg)`` at the parameter vector, 1-D: ``bounds`` evaluated."""
+        lbg, ubg = _call(self.bounds, pvec)
+        return lbg.ravel(order="F"), ubg.ravel(order="F")
 
     def states(self, parts: dict) -> dict[str, np.ndarray]:
         """The collocation variables among unpacked ``parts`` (for ``Collocation.dense``)."""
         return {k: parts[k] for k in self.collocation.variables()}
+
+
+def _call(f: ca.Function, *inputs) -> list[np.ndarray]:
+    """``f`` at numeric inputs, its dense outputs as fresh arrays of their shapes, written in
+    place through CasADi's buffer interface (the DM conversions cost more than the call)."""
+    shapes = [f.sparsity_out(i).shape for i in range(f.n_out())]
+    if not all(f.sparsity_out(i).is_dense() for i in range(f.n_out())):  # the buffer holds nonzeros only
+        return [np.asarray(v, dtype=float) for v in f.call(list(inputs))]
+    buffer, evaluate = f.buffer()
+    arrays = [np.ascontiguousarray(a, dtype=float).ravel() for a in inputs]
+    outputs = [np.empty(rows * cols) for rows, cols in shapes]
+    for i, a in enumerate(arrays):
+        buffer.set_arg(i, memoryview(a))
+    for i, o in enumerate(outputs):
+        buffer.set_res(i, memoryview(o))
+    evaluate()
+    return [o.reshape(shape, order="F") for o, shape in zip(outputs, shapes, strict=True)]
 
 
 def _envelope(drive, out: dict) -> dict:
