@@ -186,7 +186,8 @@ class Transcription:
         self.parameter_names = list(used)
         self.pack = ca.Function("pack", list(used.values()), [opti.p])
         # Where each parameter's entries sit in p (column-major), for ``parameter_vector``.
-        where = ca.Function("where", [opti.p], [ca.vec(v) for v in used.values()])(np.arange(opti.np))
+        self._np = opti.np  # (Opti recounts it at every call)
+        where = ca.Function("where", [opti.p], [ca.vec(v) for v in used.values()])(np.arange(self._np))
         where = [where] if isinstance(where, ca.DM) else where
         self._positions = {k: np.asarray(w, dtype=float).ravel().astype(int)
                            for k, w in zip(used, where, strict=True)}
@@ -305,7 +306,7 @@ class Transcription:
     def parameter_vector(self, numbers: dict) -> np.ndarray:
         """``p`` from the named parameters' numbers (``parameter_names``): what ``pack``
         gives, placed by numpy (a tenth of its time)."""
-        pvec = np.empty(self.opti.np)
+        pvec = np.empty(self._np)
         for name, positions in self._positions.items():
             pvec[positions] = np.ravel(np.asarray(numbers[name], dtype=float), order="F")
         return pvec
