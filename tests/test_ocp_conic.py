@@ -196,3 +196,29 @@ def test_route_conditions_are_refused_until_modelled():
     bend = PathDynamics(PathTracking(Route.from_toml(routes / "s_bend.toml"), PARAMS, "dragging"))
     r = ConicMinTime(bend, intervals=60).solve(gamma=0.0, **LIMITS)
     assert r.success, r.message
+
+
+def test_constraint_matrix_is_independent_of_gamma_and_the_limit_values():
+    """A re-solve of gamma or the limits reuses the solver's matrix and assembles only
+    the right-hand side: the matrix must not change with them, and the right-hand side
+    alone must be the full assembly's; a re-solve gives a fresh problem's answer."""
+    from twr_opt.ocp.conic_program import constraints
+
+    limits = ("torque_limit", "wheel_speed_limit", "friction", "lift_off")
+    problem = ConicMinTime(dynamics("dragging"), intervals=60, limits=limits)
+    V = problem._node_values(RobotParams.paper().vector())
+    shares = np.full((2, 61), 0.5)
+    base = {"gamma": 0.0, "torque_limit": 2.0, "wheel_speed_limit": 15.0, "friction": 0.8, "lift_off": 1.0}
+    A0 = constraints(V, problem.model.columns, problem.widths, base, shares)[0]
+    for change in ({"gamma": math.pi / 24}, {"gamma": -0.2, "torque_limit": 3.0, "wheel_speed_limit": 9.0},
+                   {"lift_off": 0.2}):
+        A, b, cones, groups = constraints(V, problem.model.columns, problem.widths, base | change, shares)
+        assert (A != A0).nnz == 0
+        none, b_only, cones_only, groups_only = constraints(V, problem.model.columns, problem.widths,
+                                                            base | change, shares, matrix=False)
+        assert none is None and np.array_equal(b_only, b) and (cones_only, groups_only) == (cones, groups)
+    problem.solve(gamma=0.0, **LIMITS, friction=0.8, lift_off=1.0)
+    again = problem.solve(gamma=math.pi / 24, **LIMITS, friction=0.8, lift_off=1.0)
+    fresh = ConicMinTime(dynamics("dragging"), intervals=60, limits=limits).solve(
+        gamma=math.pi / 24, **LIMITS, friction=0.8, lift_off=1.0)
+    assert again.success and again.duration == pytest.approx(fresh.duration, rel=1e-9)

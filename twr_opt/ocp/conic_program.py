@@ -62,11 +62,13 @@ def objective(V: np.ndarray, columns: dict, N: int, gamma: float, weights: np.nd
 
 
 def constraints(V: np.ndarray, columns: dict, widths: np.ndarray, values: dict,
-                shares: np.ndarray | None = None):
+                shares: np.ndarray | None = None, matrix: bool = True):
     """``(A, b, cones, groups)``: the defects and rest at both ends, the limits of
     ``values`` (``torque_limit``, ``wheel_speed_limit``, ``friction`` with the load
     ``shares`` (2, N+1), ``lift_off``) and the time cones; ``groups`` maps each
-    limit's name to its rows ``(start, stop)``."""
+    limit's name to its rows ``(start, stop)``. ``A`` does not depend on ``gamma``
+    or the limit values other than ``friction``; without ``matrix`` it is None
+    (a re-solve that changes only those needs ``b``)."""
     N, w = widths.size, widths
     ix = variables(N)
     iu, ib, is_, it = ix["u"], ix["b"], ix["s"], ix["t"]
@@ -80,7 +82,7 @@ def constraints(V: np.ndarray, columns: dict, widths: np.ndarray, values: dict,
     def block(J, d, entries, b):
         """``J`` repeats of ``d`` rows; ``entries``: (row in the repeat, columns (J,),
         values (J,)); ``b``: (J, d) or broadcastable."""
-        for r, c, v in entries:
+        for r, c, v in entries if matrix else ():
             rows.append(count[0] + d * np.arange(J) + r)
             cols.append(np.broadcast_to(np.asarray(c), (J,)))
             vals.append(np.broadcast_to(np.asarray(v, dtype=float), (J,)))
@@ -135,7 +137,7 @@ def constraints(V: np.ndarray, columns: dict, widths: np.ndarray, values: dict,
                  (2, it, -1.0), (2, is_[:-1], 1.0), (2, is_[1:], 1.0)],
           np.column_stack([0 * w, 2 * np.sqrt(2 * w), 0 * w]))
     cones.append(("soc", 3, N))
-    A = _csc(*(np.concatenate(x) for x in (rows, cols, vals)), (count[0], ix["n"]))
+    A = _csc(*(np.concatenate(x) for x in (rows, cols, vals)), (count[0], ix["n"])) if matrix else None
     return A, np.concatenate(rhs), cones, groups
 
 
