@@ -54,6 +54,7 @@ from __future__ import annotations
 import time
 from collections.abc import Iterable
 from dataclasses import dataclass, fields
+from functools import cache
 
 import casadi as ca
 import numpy as np
@@ -287,13 +288,8 @@ class ConicMinTime:
         P, q = cp.objective(V, cols, self.intervals, values["gamma"], weights)
         design = tuple(None if x is None else np.asarray(x).tobytes()
                        for x in (V, values.get("friction"), weights, shares))
-        matrix = []  # A, assembled only where a solver lacks it (a re-solve of gamma or limits does not)
-
-        def constraint_matrix():
-            if not matrix:
-                matrix.append(cp.constraints(V, cols, self.widths, values, shares)[0])
-            return matrix[0]
-
+        # A, assembled only where a solver lacks it (a re-solve of gamma or limits does not)
+        matrix = cache(lambda: cp.constraints(V, cols, self.widths, values, shares)[0])
         spent, iterations = 0.0, 0
         for mode in _MODES:
             clock = time.perf_counter()
@@ -303,12 +299,12 @@ class ConicMinTime:
                 settings = clarabel.DefaultSettings()
                 for name, value in _MODES[mode].items():
                     setattr(settings, name, value)
-                solver = clarabel.DefaultSolver(P, q, constraint_matrix(), b, cp.cone_list(cones, clarabel),
+                solver = clarabel.DefaultSolver(P, q, matrix(), b, cp.cone_list(cones, clarabel),
                                                 settings)
                 solver.set_termination_callback(lambda info: self._stop.stop)
                 entry = self._solvers[(stage, mode)] = [solver, design]
             elif entry[1] != design:  # new matrix values, the same pattern
-                entry[0].update(P=P.data, q=q, A=constraint_matrix().data, b=b)
+                entry[0].update(P=P.data, q=q, A=matrix().data, b=b)
                 entry[1] = design
             else:
                 entry[0].update(q=q, b=b)
