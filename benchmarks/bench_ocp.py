@@ -179,14 +179,19 @@ def min_time_vs_toppra(params: RobotParams, intervals: int, repeats: int, scheme
           f"T fine topp: TOPP-RA on {8 * grid} points")
 
 
-def _timed(call, repeats: int) -> tuple[list, list]:
-    """``repeats`` results of ``call()`` and the wall time of each (s)."""
-    results, walls = [], []
+def _timed(call, repeats: int, histories: bool = False) -> tuple[list, ...]:
+    """``repeats`` results of ``call()`` and the wall time of each (s); with ``histories``
+    also the time of ``call()`` followed by the first read of the result's histories
+    (computed at first use: what writing the CSV adds)."""
+    results, walls, with_histories = [], [], []
     for _ in range(repeats):
         clock = time.perf_counter()
         results.append(call())
         walls.append(time.perf_counter() - clock)
-    return results, walls
+        if histories:
+            _ = results[-1].histories["M1"]
+            with_histories.append(time.perf_counter() - clock)
+    return (results, walls, with_histories) if histories else (results, walls)
 
 
 def min_time_solvers(params: RobotParams, repeats: int) -> None:
@@ -223,20 +228,6 @@ def min_time_solvers(params: RobotParams, repeats: int) -> None:
           "at N = 200, <= 4 at N = 400")
 
 
-def _timed_with_histories(call, repeats: int) -> tuple[list, list, list]:
-    """As ``_timed``, and the wall time of ``call()`` followed by the first read of
-    its histories (computed at first use: what writing the CSV adds)."""
-    results, walls, with_histories = [], [], []
-    for _ in range(repeats):
-        clock = time.perf_counter()
-        result = call()
-        walls.append(time.perf_counter() - clock)
-        _ = result.histories["M1"]
-        with_histories.append(time.perf_counter() - clock)
-        results.append(result)
-    return results, walls, with_histories
-
-
 def _alternating_warm(problem: VelocityProfileProblem, repeats: int):
     """A warm re-solve after a change of gamma by 0.01 rad, back and forth."""
     flip = iter(range(10 * repeats))
@@ -271,7 +262,7 @@ def ratios(params: RobotParams, intervals: int, repeats: int) -> None:
              ("NLP min-time, cold", lambda: nlp_time.solve(**limits)),
              ("conic min-time", lambda: conic.solve(**limits)))
     for name, call in cases:
-        results, walls, with_histories = _timed_with_histories(call, repeats)
+        results, walls, with_histories = _timed(call, repeats, histories=True)
         solver, wall, full = (median(v) * 1e3 for v in ([r.solve_time for r in results], walls,
                                                         with_histories))
         print(f"   {name:<22} solver {solver:>7.1f} ms, solve() {wall:>7.1f} ms: ratio {wall / solver:.2f}; "

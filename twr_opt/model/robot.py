@@ -23,7 +23,7 @@ from .loads import parse_load_model
 from .params import RobotParams
 
 __all__ = ["Robot", "InverseDynamics", "ForwardDynamics", "model_functions", "bind_params",
-           "MappedEvaluator"]
+           "MappedEvaluator", "call_in_place"]
 
 
 def model_functions(layout: Layout | str, wheel_loads: str = "paper") -> dict[str, ca.Function]:
@@ -118,15 +118,26 @@ class MappedEvaluator:
             fmap = self._maps[n] = self.function.map(n)
             if len(self._maps) > 16:  # keep the cache small in long sessions
                 self._maps.pop(next(iter(self._maps)))
-        buffer, evaluate = fmap.buffer()
-        inputs = [np.ascontiguousarray(np.broadcast_to(a, (n,)), dtype=float) for a in arrays]
-        outputs = [np.empty(n) for _ in range(fmap.n_out())]
-        for i, a in enumerate(inputs):
-            buffer.set_arg(i, memoryview(a))
-        for i, o in enumerate(outputs):
-            buffer.set_res(i, memoryview(o))
-        evaluate()
+        outputs = [o.ravel() for o in call_in_place(fmap, *(np.broadcast_to(a, (n,)) for a in arrays))]
         return [float(o[0]) for o in outputs] if scalar else outputs
+
+
+def call_in_place(f: ca.Function, *inputs) -> list[np.ndarray]:
+    """``f`` at numeric inputs, its outputs as fresh arrays of their shapes, written in
+    place through CasADi's buffer interface (the DM conversions cost more than the call
+    itself); a function with a sparse output is called the usual way."""
+    shapes = [f.sparsity_out(i).shape for i in range(f.n_out())]
+    if not all(f.sparsity_out(i).is_dense() for i in range(f.n_out())):  # the buffer holds nonzeros only
+        return [np.asarray(v, dtype=float) for v in f.call(list(inputs))]
+    buffer, evaluate = f.buffer()
+    arrays = [np.ascontiguousarray(a, dtype=float).ravel() for a in inputs]
+    outputs = [np.empty(rows * cols) for rows, cols in shapes]
+    for i, a in enumerate(arrays):
+        buffer.set_arg(i, memoryview(a))
+    for i, o in enumerate(outputs):
+        buffer.set_res(i, memoryview(o))
+    evaluate()
+    return [o.reshape(shape, order="F") for o, shape in zip(outputs, shapes, strict=True)]
 
 
 def _as_samples(names, values) -> tuple[list[np.ndarray], int, bool]:

@@ -29,6 +29,7 @@ import numpy as np
 
 from ..drive.envelope import envelope_terms
 from ..drive.params import DRIVE_FIELDS
+from ..model.robot import call_in_place
 from .collocation import Scheme, make_collocation
 from .conditions import RouteConditions
 from .path_model import PathModel
@@ -313,34 +314,17 @@ class Transcription:
 
     def unpack(self, x, pvec) -> dict[str, np.ndarray]:
         """The arrays of ``extract_names`` at the primal vector ``x``."""
-        outputs = _call(self.extract, x, pvec)
+        outputs = call_in_place(self.extract, x, pvec)
         return dict(zip(self.extract_names, outputs, strict=True))
 
     def bound_values(self, pvec) -> tuple[np.ndarray, np.ndarray]:
         """``(lbg, ubg)`` at the parameter vector, 1-D: ``bounds`` evaluated."""
-        lbg, ubg = _call(self.bounds, pvec)
+        lbg, ubg = call_in_place(self.bounds, pvec)
         return lbg.ravel(order="F"), ubg.ravel(order="F")
 
     def states(self, parts: dict) -> dict[str, np.ndarray]:
         """The collocation variables among unpacked ``parts`` (for ``Collocation.dense``)."""
         return {k: parts[k] for k in self.collocation.variables()}
-
-
-def _call(f: ca.Function, *inputs) -> list[np.ndarray]:
-    """``f`` at numeric inputs, its dense outputs as fresh arrays of their shapes, written in
-    place through CasADi's buffer interface (the DM conversions cost more than the call)."""
-    shapes = [f.sparsity_out(i).shape for i in range(f.n_out())]
-    if not all(f.sparsity_out(i).is_dense() for i in range(f.n_out())):  # the buffer holds nonzeros only
-        return [np.asarray(v, dtype=float) for v in f.call(list(inputs))]
-    buffer, evaluate = f.buffer()
-    arrays = [np.ascontiguousarray(a, dtype=float).ravel() for a in inputs]
-    outputs = [np.empty(rows * cols) for rows, cols in shapes]
-    for i, a in enumerate(arrays):
-        buffer.set_arg(i, memoryview(a))
-    for i, o in enumerate(outputs):
-        buffer.set_res(i, memoryview(o))
-    evaluate()
-    return [o.reshape(shape, order="F") for o, shape in zip(outputs, shapes, strict=True)]
 
 
 def _envelope(drive, out: dict) -> dict:
