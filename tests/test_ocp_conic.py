@@ -198,11 +198,11 @@ def test_route_conditions_are_refused_until_modelled():
     assert r.success, r.message
 
 
-def test_constraint_matrix_is_independent_of_gamma_and_the_limit_values():
+def test_conic_matrices_are_independent_of_gamma_and_the_limit_values():
     """A re-solve of gamma or the limits reuses the solver's matrix and assembles only
     the right-hand side: the matrix must not change with them, and the right-hand side
     alone must be the full assembly's; a re-solve gives a fresh problem's answer."""
-    from twr_opt.ocp.conic_program import constraints
+    from twr_opt.ocp.conic_program import constraints, objective
 
     limits = ("torque_limit", "wheel_speed_limit", "friction", "lift_off")
     problem = ConicMinTime(dynamics("dragging"), intervals=60, limits=limits)
@@ -217,6 +217,13 @@ def test_constraint_matrix_is_independent_of_gamma_and_the_limit_values():
         none, b_only, cones_only, groups_only = constraints(V, problem.model.columns, problem.widths,
                                                             base | change, shares, matrix=False)
         assert none is None and np.array_equal(b_only, b) and (cones_only, groups_only) == (cones, groups)
+    weights = np.linspace(1.0, 2.0, 61)  # the effort's matrix P, likewise
+    P0 = objective(V, problem.model.columns, 60, 0.0, weights)[0]
+    for gamma in (math.pi / 24, -0.2):
+        P, q = objective(V, problem.model.columns, 60, gamma, weights)
+        assert (P != P0).nnz == 0
+        none, q_only = objective(V, problem.model.columns, 60, gamma, weights, matrix=False)
+        assert none is None and np.array_equal(q_only, q)
     problem.solve(gamma=0.0, **LIMITS, friction=0.8, lift_off=1.0)
     again = problem.solve(gamma=math.pi / 24, **LIMITS, friction=0.8, lift_off=1.0)
     fresh = ConicMinTime(dynamics("dragging"), intervals=60, limits=limits).solve(

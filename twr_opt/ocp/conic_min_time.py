@@ -88,8 +88,7 @@ _SOLVED = ("Solved", "AlmostSolved")
 _CONIC_LIMITS = ("torque_limit", "wheel_speed_limit", "friction", "lift_off")
 # The per-wheel friction's load shares: re-solved until they move by less than this.
 _SHARE_ROUNDS, _SHARE_TOLERANCE = 8, 1e-5
-_REQUIRED = ("torque_limit", "wheel_speed_limit")
-_DESIGNS_KEPT = 8
+_REQUIRED, _DESIGNS_KEPT = ("torque_limit", "wheel_speed_limit"), 8
 _HOLD_SAMPLES = 401  # the pre-check's grid of p (with the nodes)
 
 
@@ -283,12 +282,13 @@ class ConicMinTime:
              shares: np.ndarray | None = None) -> dict:
         """One program, "fast" settings then "robust" should they not solve:
         ``"time"`` (min T, ``weights`` None) or ``"smooth"`` (min T + effort with ``weights``)."""
-        cols = self.model.columns
+        cols, gamma = self.model.columns, values["gamma"]
         _, b, cones, groups = cp.constraints(V, cols, self.widths, values, shares, matrix=False)
-        P, q = cp.objective(V, cols, self.intervals, values["gamma"], weights)
+        q = cp.objective(V, cols, self.intervals, gamma, weights, matrix=False)[1]
         design = tuple(None if x is None else np.asarray(x).tobytes()
                        for x in (V, values.get("friction"), weights, shares))
-        # A, assembled only where a solver lacks it (a re-solve of gamma or limits does not)
+        # P and A, assembled only where a solver lacks them (a re-solve of gamma or limits does not)
+        hessian = cache(lambda: cp.objective(V, cols, self.intervals, gamma, weights)[0])
         matrix = cache(lambda: cp.constraints(V, cols, self.widths, values, shares)[0])
         spent, iterations = 0.0, 0
         for mode in _MODES:
@@ -299,12 +299,12 @@ class ConicMinTime:
                 settings = clarabel.DefaultSettings()
                 for name, value in _MODES[mode].items():
                     setattr(settings, name, value)
-                solver = clarabel.DefaultSolver(P, q, matrix(), b, cp.cone_list(cones, clarabel),
+                solver = clarabel.DefaultSolver(hessian(), q, matrix(), b, cp.cone_list(cones, clarabel),
                                                 settings)
                 solver.set_termination_callback(lambda info: self._stop.stop)
                 entry = self._solvers[(stage, mode)] = [solver, design]
             elif entry[1] != design:  # new matrix values, the same pattern
-                entry[0].update(P=P.data, q=q, A=matrix().data, b=b)
+                entry[0].update(P=hessian().data, q=q, A=matrix().data, b=b)
                 entry[1] = design
             else:
                 entry[0].update(q=q, b=b)

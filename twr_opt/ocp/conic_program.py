@@ -44,9 +44,11 @@ def node_output(V: np.ndarray, columns: dict, name: str, gamma: float):
     return Vn[0], Vn[1], Vn[2] * np.cos(gamma) + Vn[3] * np.sin(gamma)
 
 
-def objective(V: np.ndarray, columns: dict, N: int, gamma: float, weights: np.ndarray | None):
+def objective(V: np.ndarray, columns: dict, N: int, gamma: float, weights: np.ndarray | None,
+              matrix: bool = True):
     """``(P, q)``: ``sum t_k``, plus the effort ``sum_k w_k (M1_k^2 + M2_k^2)`` with
-    node weights ``w`` (s / (N m)^2) unless ``weights`` is None; P upper triangular."""
+    node weights ``w`` (s / (N m)^2) unless ``weights`` is None; P upper triangular.
+    ``P`` does not depend on ``gamma``; without ``matrix`` it is None."""
     ix = variables(N)
     q = np.zeros(ix["n"])
     rows, cols = np.r_[ix["u"], ix["u"], ix["b"]], np.r_[ix["u"], ix["b"], ix["b"]]
@@ -55,10 +57,11 @@ def objective(V: np.ndarray, columns: dict, N: int, gamma: float, weights: np.nd
     if weights is not None:
         for name in ("M1", "M2"):  # w (a u + bb b + c)^2 = 1/2 x'Px + q'x + const
             a, bb, c = node_output(V, columns, name, gamma)
-            vals += 2 * np.tile(weights, 3) * np.r_[a * a, a * bb, bb * bb]
+            if matrix:
+                vals += 2 * np.tile(weights, 3) * np.r_[a * a, a * bb, bb * bb]
             q[ix["u"]] += 2 * weights * a * c
             q[ix["b"]] += 2 * weights * bb * c
-    return _csc(rows, cols, vals, (ix["n"], ix["n"])), q
+    return (_csc(rows, cols, vals, (ix["n"], ix["n"])) if matrix else None), q
 
 
 def constraints(V: np.ndarray, columns: dict, widths: np.ndarray, values: dict,

@@ -76,6 +76,8 @@ class PathDynamics:
         # (expandable to SX), equal to them to 1e-13 rad.
         self._splines = {name: make_interp_spline(self.profile.p, getattr(self.profile, name), k=3)
                          for name in _SPLINE_NAMES}
+        # beta and psi as one spline of two columns: one knot search for both (the same numbers).
+        self._beta_psi = make_interp_spline(self.profile.p, np.c_[self.profile.beta, self.profile.psi], k=3)
         self._evaluators: dict[bytes, MappedEvaluator] = {}
         self._native: MappedEvaluator | None = None
 
@@ -186,6 +188,8 @@ class PathDynamics:
         p, dp, ddp = (np.atleast_1d(np.asarray(x, dtype=float)) for x in (p, dp, ddp))
         if route_grades and self.conditions.has_grades and np.ndim(gamma) == 0:
             gamma = self.conditions.grade(p, gamma)
+        if beta is None and psi is None:
+            beta, psi = self._beta_psi(p).T
         beta = self.beta_of(p) if beta is None else np.atleast_1d(np.asarray(beta, dtype=float))
         psi = self.psi_of(p) if psi is None else np.atleast_1d(np.asarray(psi, dtype=float))
         gamma = np.asarray(gamma, dtype=float)

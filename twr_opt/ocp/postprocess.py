@@ -21,6 +21,7 @@ from .transcription import Transcription
 __all__ = ["profile_of", "failure", "diagnose", "dense_times", "DENSE_PER_INTERVAL"]
 
 DENSE_PER_INTERVAL = 21  # samples per interval of the dense check
+_FRACTIONS = np.linspace(0.0, 1.0, DENSE_PER_INTERVAL)
 
 
 def dense_times(node_times) -> np.ndarray:
@@ -28,8 +29,7 @@ def dense_times(node_times) -> np.ndarray:
     spaced, its ends included (each node twice, closing one interval and opening
     the next), in order."""
     node_times = np.asarray(node_times, dtype=float)
-    fractions = np.linspace(0.0, 1.0, DENSE_PER_INTERVAL)
-    t = node_times[:-1, None] + np.diff(node_times)[:, None] * fractions[None, :]
+    t = node_times[:-1, None] + np.diff(node_times)[:, None] * _FRACTIONS[None, :]
     t[:, -1] = node_times[1:]  # exactly: the times never run back at a node
     return t.ravel()
 
@@ -116,7 +116,8 @@ def profile_of(tr: Transcription, dynamics: PathDynamics, x, pvec, values: dict,
     # samples an interval (its ends included), for the limits where the NLP did not look.
     fine_t = dense_times(node_times)
     n = points.size
-    xs, us = col.dense(states, np.r_[points, fine_t] - wait_start, h)  # all within the motion
+    xs, us = (np.hstack(a) for a in zip(col.at_points(states, h), col.at_fractions(states, h, _FRACTIONS),
+                                         strict=True))
     fine_p, fine_dp, fine_ddp = xs[0, n:], xs[1, n:], us[0, n:]
     cond = tr.conditions
     own = cond.grades[tr.interval_segment[col.interval]]

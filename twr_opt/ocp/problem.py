@@ -134,6 +134,7 @@ class VelocityProfileProblem:
         self._solver(IPOPT_DEFAULTS)
         self.build_time = time.perf_counter() - t0
         self._last: dict | None = None
+        self._stretched: dict[float, np.ndarray] = {}  # the paper's profile stretched to a duration
 
     # ------------------------------------------------------------------ solve
     def solve(self, gamma: float | None = None, duration: float | None = None, weight: float | None = None,
@@ -322,6 +323,10 @@ class VelocityProfileProblem:
             return self._guess_from(t, g["p"], g["dp"], g["ddp"], T)
         T0, traj = self.paper_guess
         T = values.get("duration", T0)
-        s = T0 / T  # the paper's profile stretched to the duration asked for
-        return self._guess_from(traj.t / s, traj.p, s * traj.dp, s**2 * traj.ddp, T)
+        if T not in self._stretched:  # a sweep's cold solves at one duration share it
+            if len(self._stretched) >= _DESIGNS_KEPT:
+                self._stretched.pop(next(iter(self._stretched)))
+            s = T0 / T  # the paper's profile stretched to the duration asked for
+            self._stretched[T] = self._guess_from(traj.t / s, traj.p, s * traj.dp, s**2 * traj.ddp, T)
+        return self._stretched[T]
 

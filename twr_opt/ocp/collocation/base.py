@@ -23,6 +23,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
+from ...model.robot import call_in_place
 from .scheme import Scheme
 
 __all__ = ["Collocation", "repeat_rows"]
@@ -66,6 +67,7 @@ class Collocation:
         self.N = int(intervals)
         self.nx, self.nu = ode.size1_in(0), ode.size1_in(1)
         self.ode = ode
+        self._ode_maps: dict[int, ca.Function] = {}
         self.h = durations
         self.X = opti.variable(self.nx, self.N + 1)
         self.U = opti.variable(self.nu, self.N + 1)
@@ -149,8 +151,26 @@ class Collocation:
         k = np.clip(np.searchsorted(t_nodes, tq, side="right") - 1, 0, self.N - 1)
         hk = h_values[k]
         s = (tq - t_nodes[k]) / hk
-        U = values["U"]
-        return self._dense_states(values, k, s, hk), U[:, k] * (1 - s) + U[:, k + 1] * s
+        return self._dense_states(values, k, s, hk), self._controls(values["U"], k, s)
+
+    def at_points(self, values: dict, h_values) -> tuple[np.ndarray, np.ndarray]:
+        """States and controls at the evaluation points (``dense`` at their times)."""
+        h = self._durations(h_values)
+        k, s = self.interval, self.fraction
+        return self._dense_states(values, k, s, h[k]), self._controls(values["U"], k, s)
+
+    def at_fractions(self, values: dict, h_values, fractions) -> tuple[np.ndarray, np.ndarray]:
+        """States and controls at the same ``fractions`` (0..1) of every interval:
+        (nx, N m) and (nu, N m), interval by interval (``dense`` at those times,
+        without a search: each interval's polynomial broadcast over the fractions)."""
+        h = self._durations(h_values)
+        k, s = np.arange(self.N)[:, None], np.asarray(fractions, dtype=float)[None, :]
+        xs, us = self._dense_states(values, k, s, h[:, None]), self._controls(values["U"], k, s)
+        return xs.reshape(self.nx, -1), us.reshape(self.nu, -1)
+
+    @staticmethod
+    def _controls(U: np.ndarray, k: np.ndarray, s: np.ndarray) -> np.ndarray:
+        return U[:, k] * (1 - s) + U[:, k + 1] * s
 
     def values_of(self, value) -> dict[str, np.ndarray]:
         """Numeric values of ``variables()``; ``value`` maps an expression to
@@ -162,4 +182,7 @@ class Collocation:
         return np.broadcast_to(np.asarray(h_values, dtype=float).ravel(), (self.N,))
 
     def _f(self, X, U) -> np.ndarray:
-        return np.asarray(self.ode.map(X.shape[1])(X, U))
+        n = X.shape[1]
+        if n not in self._ode_maps:
+            self._ode_maps[n] = self.ode.map(n)
+        return call_in_place(self._ode_maps[n], X.ravel(order="F"), U.ravel(order="F"))[0]

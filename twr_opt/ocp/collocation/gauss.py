@@ -32,8 +32,8 @@ def collocation_matrices(taus: np.ndarray):
 
 
 def lagrange_basis(points: np.ndarray, s: np.ndarray) -> np.ndarray:
-    """Lagrange basis through ``points`` evaluated at ``s``: (len(points), len(s))."""
-    L = np.ones((len(points), len(s)))
+    """Lagrange basis through ``points`` evaluated at ``s``: (len(points), *s.shape)."""
+    L = np.ones((len(points), *np.shape(s)))
     for j, pj in enumerate(points):
         for r, pr in enumerate(points):
             if r != j:
