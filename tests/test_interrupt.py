@@ -72,3 +72,31 @@ def test_sigint_during_a_solve_exits_130_and_writes_nothing(tmp_path: Path):
     assert took <= EXIT_WITHIN, f"exit took {took:.2f} s"
     assert "interrupted" in stderr
     assert not out.exists(), sorted(p.name for p in out.rglob("*"))
+
+
+@pytest.mark.skipif(sys.platform == "win32", reason="SIGINT to the own process is POSIX")
+def test_sigint_stops_ipopt_at_its_next_iteration():
+    """In-process: a solve that would run for minutes (tolerances IPOPT cannot meet, a
+    huge iteration budget) raises ``KeyboardInterrupt`` soon after SIGINT; the handler
+    that was there is back, and the next solve is a normal one."""
+    from twr_opt import Layout, RobotParams
+    from twr_opt.ocp import PathDynamics, VelocityProfileProblem
+    from twr_opt.path.geometry import paper_path
+    from twr_opt.path.tracking import PathTracking
+
+    dynamics = PathDynamics(PathTracking(paper_path(), RobotParams.paper(), Layout.DRAGGING))
+    problem = VelocityProfileProblem(dynamics, "min-torque", intervals=40)
+    # Tolerances no iterate meets and no test for tiny steps: ~0.5 ms an iteration for 10^6 of them.
+    endless = {"tol": 1e-30, "acceptable_tol": 1e-30, "tiny_step_tol": 0.0, "tiny_step_y_tol": 0.0,
+               "max_iter": 10**6, "max_wall_time": 60.0}  # should the stop fail: a failure, not a hang
+    before = signal.getsignal(signal.SIGINT)
+    timer = threading.Timer(0.5, os.kill, (os.getpid(), signal.SIGINT))
+    clock = time.perf_counter()
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        problem.solve(duration=12.0, ipopt=endless)
+    took = time.perf_counter() - clock
+    timer.join()
+    assert took < 0.5 + EXIT_WITHIN, f"the solve stopped {took:.2f} s after it began"
+    assert signal.getsignal(signal.SIGINT) is before
+    assert problem.solve(duration=12.0).success

@@ -21,12 +21,14 @@ __all__ = ["StopOnInterrupt", "interruptible"]
 
 
 class StopOnInterrupt(ca.Callback):
-    """An IPOPT iteration callback that asks the solver to stop once ``stop`` is set."""
+    """An IPOPT iteration callback that asks the solver to stop once ``stop`` is set.
 
-    def __init__(self, nx: int, ng: int, n_p: int):
+    It reads nothing of the iterate: its inputs are empty, which spares CasADi
+    the conversion of every vector at every iteration (half the callback's cost)."""
+
+    def __init__(self):
         ca.Callback.__init__(self)
         self.stop = False
-        self._sizes = {"x": nx, "lam_x": nx, "g": ng, "lam_g": ng, "f": 1, "lam_p": n_p}
         self.construct("stop_on_interrupt", {})
 
     def get_n_in(self):
@@ -42,7 +44,7 @@ class StopOnInterrupt(ca.Callback):
         return "stop"
 
     def get_sparsity_in(self, i):
-        return ca.Sparsity.dense(self._sizes[ca.nlpsol_out(i)], 1)
+        return ca.Sparsity(0, 0)
 
     def eval(self, arg):
         return [1 if self.stop else 0]

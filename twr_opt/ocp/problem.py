@@ -129,8 +129,7 @@ class VelocityProfileProblem:
         self.model = self._path_model(model_outputs(self.limits))
         self.nlp = Transcription(self.model, self.spec, self.scheme, self.limits)
         self._solvers: dict[tuple, ca.Function] = {}
-        n_p = self.nlp.nlp["p"].numel()
-        self._stop = StopOnInterrupt(self.nlp.nlp["x"].numel(), self.nlp.nlp["g"].numel(), n_p)
+        self._stop = StopOnInterrupt()
         self._solver(IPOPT_DEFAULTS)
         self.build_time = time.perf_counter() - t0
         self._last: dict | None = None
