@@ -45,17 +45,25 @@ __all__ = ["VelocityProfileProblem", "IPOPT_DEFAULTS", "MAX_INTERVALS"]
 # wait then ends a hair below zero, giving the motion time the problem does not have.
 IPOPT_DEFAULTS = {"print_level": 0, "sb": "yes", "tol": 1e-9, "acceptable_tol": 1e-6,
                   "bound_relax_factor": 0.0, "max_iter": 300, "mu_strategy": "adaptive"}
-# Warm starts from the previous optimum: as it is (pushes 1e-9, barrier 1e-7) for
-# the time objectives; a little inside the bounds at a moderate barrier for
-# min-torque, where a small change of gamma moves the wait: 14 iterations the
-# first way, 4-5 the second (the time objectives: 2-3 against 4-6; bench_ocp.py).
-# Min-torque's barrier updates by LOQO's rule: the same 4 iterations as the
-# default quality-function oracle, which spends a solve per trial value, ~10 % faster.
-_WARM = {push: {"warm_start_init_point": "yes", "warm_start_bound_push": push,
-                "warm_start_bound_frac": push, "warm_start_slack_bound_push": push,
-                "warm_start_slack_bound_frac": push, "warm_start_mult_bound_push": push,
-                "mu_init": mu} for push, mu in ((1e-9, 1e-7), (1e-3, 1e-2))}
-_WARM[1e-3]["mu_oracle"] = "loqo"
+
+
+def _warm_start(push: float, mu_oracle: str) -> dict:
+    pushes = ("bound_push", "bound_frac", "slack_bound_push", "slack_bound_frac", "mult_bound_push")
+    return {"warm_start_init_point": "yes", **{f"warm_start_{k}": push for k in pushes},
+            "mu_init": 1e-2, "mu_oracle": mu_oracle}
+
+
+# Warm starts from the previous optimum (primal and dual), a little inside the bounds at a
+# moderate barrier: a small change of gamma or of the design moves the wait and the active
+# limits. On the paper's path at N = 200, gamma changed by 0.01 rad and back (bench_ocp.py):
+# - a fixed duration on the trapezoidal grid (the default min-torque): pushes 1e-3 and LOQO's
+#   barrier rule, 4 iterations (the quality-function oracle: 4-5, ~10 % slower);
+# - everything else: pushes 1e-2 and the quality-function oracle. Min-torque on the Gauss and
+#   Hermite-Simpson grids: 5-8 iterations, 0.09-0.22 of a cold solve (with LOQO: 12-108, up to
+#   1.45 of cold). The time objectives: 0.56-0.78 of a cold solve, where the optimum as it is
+#   (pushes 1e-9, barrier 1e-7) took 17-42 iterations, up to 1.35 of cold.
+_WARM_TRAPEZOIDAL_FIXED = _warm_start(1e-3, "loqo")
+_WARM = _warm_start(1e-2, "quality-function")
 # Degrees tried for the per-interval polynomials of the dynamics, and what they
 # must meet (PathModel.check, relative): degree 5 does at N = 200 on the paper's path.
 MODEL_DEGREES = range(4, 13)
@@ -197,7 +205,8 @@ class VelocityProfileProblem:
         lbg, ubg = nlp.bound_values(pvec)
         args = {"p": pvec, "lbg": lbg, "ubg": ubg, "lbx": nlp.lbx, "ubx": nlp.ubx}
         if start == "warm":
-            solver = self._solver(options | _WARM[1e-3 if self.spec.fixed_duration else 1e-9])
+            trapezoidal_fixed = self.spec.fixed_duration and self.scheme.family == "trapezoidal"
+            solver = self._solver(options | (_WARM_TRAPEZOIDAL_FIXED if trapezoidal_fixed else _WARM))
             args |= {"x0": self._last["x"], "lam_g0": self._last["lam_g"], "lam_x0": self._last["lam_x"]}
         else:
             solver = self._solver(options)

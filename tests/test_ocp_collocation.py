@@ -1,0 +1,51 @@
+"""The dense output at fixed fractions of every interval (the dense check's way, no
+search) equals the dense output at the same times (``Collocation.dense``), every scheme."""
+
+import math
+from functools import cache
+
+import numpy as np
+import pytest
+
+from twr_opt import Layout, RobotParams
+from twr_opt.ocp import PathDynamics, VelocityProfileProblem
+from twr_opt.ocp.postprocess import DENSE_PER_INTERVAL, dense_times
+from twr_opt.path.geometry import paper_path
+from twr_opt.path.tracking import PathTracking
+
+SCHEMES = ("trapezoidal", "hermite-simpson", "radau-3", "legendre-2")
+
+
+@cache
+def solved(scheme: str):
+    dynamics = PathDynamics(PathTracking(paper_path(), RobotParams.paper(), Layout.DRAGGING))
+    problem = VelocityProfileProblem(dynamics, "min-torque", scheme=scheme, intervals=20)
+    result = problem.solve(gamma=math.pi / 24, duration=15.0)
+    assert result.success, result.message
+    tr = problem.nlp
+    values = problem._check_values(math.pi / 24, 15.0, *[None] * 7)
+    pvec = tr.parameter_vector(values | problem._design_model(values["params"]))
+    parts = tr.unpack(problem._last["x"], pvec)
+    return tr.collocation, tr.states(parts), parts["h"].ravel()
+
+
+@pytest.mark.parametrize("scheme", SCHEMES)
+def test_fixed_fractions_equal_the_dense_output_at_their_times(scheme):
+    col, states, h = solved(scheme)
+    fractions = np.linspace(0.0, 1.0, DENSE_PER_INTERVAL)
+    xs, us = col.at_fractions(states, h, fractions)
+    t = dense_times(np.r_[0.0, np.cumsum(h)])
+    assert xs.shape == (col.nx, h.size * fractions.size) and us.shape == (col.nu, t.size)
+    x_ref, u_ref = col.dense(states, t, h)
+    # At an interval's end dense() takes the next interval's start: equal to the solver's tolerance.
+    assert np.allclose(xs, x_ref, rtol=0, atol=1e-8) and np.allclose(us, u_ref, rtol=0, atol=1e-8)
+    inside = np.tile(fractions < 1.0, h.size)
+    assert np.allclose(xs[:, inside], x_ref[:, inside], rtol=1e-12, atol=1e-14)
+
+
+@pytest.mark.parametrize("scheme", SCHEMES)
+def test_the_evaluation_points_equal_the_dense_output_at_their_times(scheme):
+    col, states, h = solved(scheme)
+    xs, us = col.at_points(states, h)
+    x_ref, u_ref = col.dense(states, col.point_times(h), h)
+    assert np.allclose(xs, x_ref, rtol=0, atol=1e-8) and np.allclose(us, u_ref, rtol=0, atol=1e-8)
