@@ -144,7 +144,8 @@ def test_sweep_on_an_existing_scheduler_records_a_failed_point(loopback_cluster,
     code, stdout, stderr = run_cli(["sweep", "--scheduler", loopback_cluster, "--objective", "min-time",
                                     "--layout", "dragging", "--vary", "torque_limit=0.3,2",
                                     "--intervals", "30", "--out", str(out), "--no-figures"])
-    assert code == 0, stderr
+    assert code == 1, stderr  # written, and the command says a point failed
+    assert "1 of 2 point(s) failed or invalid" in stderr.splitlines()[-1]
     assert f"on the Dask scheduler at {loopback_cluster} (1 worker(s))" in stderr
     rows = {r["torque_limit"]: r for r in read_rows(out / "points.csv")}
     assert sorted(rows) == [0.3, 2.0]
@@ -154,7 +155,7 @@ def test_sweep_on_an_existing_scheduler_records_a_failed_point(loopback_cluster,
     assert "below the" in weak["message"] and "needed to hold the robot at rest" in weak["message"]
     assert np.isnan(weak["objective"])
     strong = rows[2.0]
-    assert strong["success"] and strong["status"] == "Solve_Succeeded"
+    assert strong["success"] and strong["valid"] and strong["status"] == "Solved"  # the cone program
     assert strong["T"] == pytest.approx(strong["objective"], rel=1e-12) and strong["T"] > 0
     assert strong["wheel_speed_limit"] == 15.0 and strong["friction"] == 0.8 and strong["lift_off"] == 1.0
     assert max(strong["peak_M1"], strong["peak_M2"]) <= 2.0 + 1e-6
@@ -266,7 +267,7 @@ def test_ctrl_c_leaves_nothing_a_resume_would_trust(tmp_path):
     assert "twr-opt sweep: interrupted" in log_text
     before = {r["id"]: r for r in read_rows(csv_path)}
     assert 2 <= len(before) < 8
-    assert all(r["success"] and r["status"] == "Solve_Succeeded" for r in before.values())
+    assert all(r["success"] and r["valid"] for r in before.values())
     assert all(r["finished_at"] and r["worker"] for r in before.values())  # whole rows
     assert json.loads((out / "sweep.json").read_text())["state"] == "running"
     second = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300,

@@ -6,6 +6,12 @@ on stderr and exit code 2. Dask is the optional ``sweep`` extra; without it
 the command says how to install it (exit 2). Rows are written as points
 finish; an interrupted sweep run again with the same options and ``--out``
 solves only what is missing (``twr_opt.sweep.store``).
+
+By default each point is refined until its limits hold between the nodes, as
+``optimize`` does (on one fixed grid a min-time point breaks them: invalid);
+``--mesh fixed`` re-solves one problem per geometry warm, faster. The exit code
+is 0 when every point is solved and valid, 1 when any failed or is invalid
+(written all the same, with its reasons in points.csv).
 """
 
 from __future__ import annotations
@@ -41,10 +47,12 @@ _HELP = "optimal profiles over a grid of designs and conditions, on Dask"
 _DESCRIPTION = """\
 Solve one objective over the full grid of the --vary specifications, for one or both layouts, on
 Dask distributed: an embedded LocalCluster with one worker process per core, or an existing cluster
-(--scheduler). Each worker builds a problem once per layout and geometry and re-solves it warm.
-Writes points.csv (one row per point, appended as points finish, with its verdict: valid, reasons),
-sweep.json and heat maps (failed and invalid points blank) into --out; run again with the same
-options to resume. Ctrl-C stops it; the points being solved are not recorded, a resume solves them.
+(--scheduler). Each point is refined until its limits hold between the nodes (--mesh fixed: each
+worker builds a problem once per layout and geometry and re-solves it warm). Writes points.csv (one
+row per point, appended as points finish, with its verdict: valid, reasons), sweep.json and heat
+maps (failed and invalid points blank) into --out; run again with the same options to resume.
+Ctrl-C stops it; the points being solved are not recorded, a resume solves them. Exit 0 when every
+point is solved and valid, 1 when any failed or is invalid.
 """
 _EPILOG = """\
 --vary FIELD=START:STOP:COUNT (evenly spaced, ends included) or FIELD=V1,V2,...; FIELD is a robot
@@ -71,9 +79,10 @@ def register(sub) -> None:
     add_wheel_loads_option(parser, "dynamic")
     add_route_option(parser)
     parser.add_argument("--intervals", default="100", metavar="N", help="collocation intervals (default 100)")
-    parser.add_argument("--mesh", default="fixed", metavar="fixed|refined",
-                        help="fixed (default): one grid per geometry, points re-solved warm; refined: each "
-                             "point refined until its limits hold between the nodes (slower, cold)")
+    parser.add_argument("--mesh", default="refined", metavar="refined|fixed",
+                        help="refined (default): each point refined from --intervals until its limits hold "
+                             "between the nodes, cold; fixed: one grid per geometry, points re-solved warm "
+                             "(faster; a point that breaks a limit between the nodes is invalid)")
     parser.add_argument("--scheme", default=DEFAULT_SCHEME, metavar="NAME",
                         help=f"collocation scheme: {', '.join(SCHEME_NAMES)} (default {DEFAULT_SCHEME})")
     common.add_params_option(parser)
@@ -147,5 +156,9 @@ def run(args) -> int:
     report(f"{outcome.solved} point(s) solved in {format_duration(outcome.elapsed)}{rate}; "
            f"wrote {outcome.out_dir}/points.csv" + (f" and {len(outcome.figures)} figure(s)"
                                                      if outcome.figures else ""))
-    print(sweep_summary(outcome.rows))
-    return 0  # failed and invalid points are results of the sweep (points.csv), not errors
+    print(sweep_summary(outcome.rows, definition.mesh))
+    untrusted = sum(not (r["success"] and r.get("valid")) for r in outcome.rows)
+    if untrusted:
+        report(f"{untrusted} of {len(outcome.rows)} point(s) failed or invalid "
+               "(points.csv: success, valid, reasons)")
+    return 1 if untrusted else 0

@@ -67,10 +67,11 @@ class SweepProgress:
             self.report(self.line())
 
 
-def sweep_summary(rows: list[dict]) -> str:
+def sweep_summary(rows: list[dict], mesh: str = "refined") -> str:
     """Per layout of the rows (``store.columns``): points solved, how many of them are
     valid, and the best valid point; then the failures by status and the invalid
-    points' first reason, most frequent first."""
+    points' first reason, most frequent first; on a ``fixed`` mesh, where a limit
+    broke between the nodes, the way to refine."""
     lines = []
     for layout in dict.fromkeys(r["layout"] for r in rows):
         mine = [r for r in rows if r["layout"] == layout]
@@ -90,7 +91,7 @@ def sweep_summary(rows: list[dict]) -> str:
     if invalid:
         lines.append("invalid: " + ", ".join(f"{n} x {s}" for s, n in sorted(invalid.items(),
                                                                            key=lambda x: -x[1])))
-        if "limit between nodes" in invalid:
+        if "limit between nodes" in invalid and mesh == "fixed":
             lines.append("(limits exceeded between the nodes: --mesh refined refines each point "
                          "until they hold)")
     failures: dict[str, int] = {}
