@@ -64,6 +64,14 @@ def _warm_start(push: float, mu_oracle: str) -> dict:
 #   (pushes 1e-9, barrier 1e-7) took 17-42 iterations, up to 1.35 of cold.
 _WARM_TRAPEZOIDAL_FIXED = _warm_start(1e-3, "loqo")
 _WARM = _warm_start(1e-2, "quality-function")
+# IPOPT evaluates the NLP expanded to scalar operations (SX) 1.2-1.7x faster than as the
+# matrix graph (MX), but generating the derivatives of a large SX graph is slow: with the
+# drive or the traction limits on a Gauss or Hermite-Simpson grid (the per-interval
+# polynomials of many outputs: 110-220 operations per variable) a build took 2.1-6.5 s
+# against 0.8-3.1 s as MX, for a solve 1.1-1.5x slower (a refinement round, a sized drive:
+# one build, one solve). Above this many operations per variable the NLP stays MX (plain
+# limits on any grid, and any limits on the trapezoidal grid: 12-55).
+SX_PER_VARIABLE = 100
 # Degrees tried for the per-interval polynomials of the dynamics, and what they
 # must meet (PathModel.check, relative): degree 5 does at N = 200 on the paper's path.
 MODEL_DEGREES = range(4, 13)
@@ -138,6 +146,7 @@ class VelocityProfileProblem:
         self.nlp = Transcription(self.model, self.spec, self.scheme, self.limits)
         self._solvers: dict[tuple, ca.Function] = {}
         self._stop = StopOnInterrupt()
+        self._oracle = _oracle(self.nlp.nlp)
         self._solver(IPOPT_DEFAULTS)
         self.build_time = time.perf_counter() - t0
         self._last: dict | None = None
@@ -229,8 +238,8 @@ class VelocityProfileProblem:
     def _solver(self, options: dict) -> ca.Function:
         key = tuple(sorted((k, str(v)) for k, v in options.items()))
         if key not in self._solvers:
-            self._solvers[key] = ca.nlpsol("velocity_profile", "ipopt", self.nlp.nlp,
-                                           {"expand": True, "print_time": False, "ipopt": options,
+            self._solvers[key] = ca.nlpsol("velocity_profile", "ipopt", self._oracle,
+                                           {"print_time": False, "ipopt": options,
                                             "iteration_callback": self._stop})
         return self._solvers[key]
 
@@ -338,3 +347,11 @@ class VelocityProfileProblem:
             self._stretched[T] = self._guess_from(traj.t / s, traj.p, s * traj.dp, s**2 * traj.ddp, T)
         return self._stretched[T]
 
+
+def _oracle(nlp: dict) -> ca.Function:
+    """The NLP ``(x, p) -> (f, g)`` for IPOPT: expanded to scalar operations (the fastest
+    to evaluate) unless that takes more than ``SX_PER_VARIABLE`` of them per variable,
+    where generating its derivatives would cost more than the solve gains (module notes)."""
+    mx = ca.Function("velocity_profile", [nlp["x"], nlp["p"]], [nlp["f"], nlp["g"]], ["x", "p"], ["f", "g"])
+    sx = mx.expand()
+    return sx if sx.n_instructions() <= SX_PER_VARIABLE * nlp["x"].numel() else mx
