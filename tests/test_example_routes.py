@@ -35,14 +35,14 @@ def test_optimize_and_paper_take_the_route(route, tmp_path):
 
 
 def test_the_readme_corner(tmp_path):
-    """The README's route example: the fastest run round the corridor corner, valid, 4.934 s."""
+    """The README's route example: the fastest run round the corridor corner, valid, 4.963 s."""
     out = tmp_path / "corner"
     corner = ROUTES[0].parent / "corridor_corner.toml"
     code = main(["optimize", "--objective", "min-time", "--route", str(corner), "--layout", "dragging",
                  "--out", str(out), "--no-figures"])
     (case,) = json.loads((out / "summary.json").read_text())["cases"]
     assert code == 0 and case["valid"]
-    assert case["duration"] == pytest.approx(4.934, abs=5e-4)
+    assert case["duration"] == pytest.approx(4.963, abs=5e-4)
 
 
 def test_compare_takes_a_route(tmp_path):

@@ -60,6 +60,23 @@ def test_segment_speed_and_friction_limits_hold():
     assert result.overshoot.speed < 1e-3
 
 
+@pytest.mark.parametrize("scheme", ["radau-3", "legendre-2", "hermite-simpson", "trapezoidal"])
+def test_a_segment_speed_limit_holds_at_the_joints_it_starts_and_ends_at(scheme):
+    """The corner's arc limits H to 0.4 m/s: at every node of the arc, its two joints
+    included, on one fixed grid. The speed is continuous, so the limit of the segment
+    after a joint holds at the joint too; a Radau grid's point at the joint closes the
+    interval before it, so the joint gets the arc's limit on its own."""
+    problem = VelocityProfileProblem(dynamics("corridor_corner"), "min-time", scheme=scheme, intervals=100)
+    result = problem.solve(torque_limit=2.0, wheel_speed_limit=15.0)
+    assert result.success, result.message
+    h = result.sample(result.node_times)
+    start, end = route("corridor_corner").breakpoints[[2, 3]]  # the arc's joints
+    arc = (h["p"] >= start - 1e-12) & (h["p"] <= end + 1e-12)
+    assert np.count_nonzero(np.isclose(h["p"], start) | np.isclose(h["p"], end)) == 2  # the joints are nodes
+    v_H = h["dp"] * np.linalg.norm(route("corridor_corner").sample(h["p"])["dP"], axis=1)
+    assert np.max(v_H[arc]) <= 0.4 * (1 + 1e-7)
+
+
 def test_a_leg_that_starts_and_ends_moving():
     moving = Route(route("corridor_corner").segments, start_speed=0.3, end_speed=0.2)
     dyn = PathDynamics(PathTracking(moving, PARAMS, "dragging"))

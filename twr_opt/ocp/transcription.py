@@ -156,8 +156,10 @@ class Transcription:
                                               self.interval_segment[np.minimum(nodes, N - 1)])
         for k, before in cond.joint_changes():
             j = int(np.argmin(np.abs(p_nodes - cond.breakpoints[k])))
-            out, columns = self._more_columns(out, columns, par, np.array([j]), col.X[1, j], col.U[0, j],
-                                              np.array([before]))
+            boundary = extra is not None and j < extra[0].shape[1]  # among the nodes added above
+            for segment in sorted({before, before + 1} - self._segments_at_node(j, boundary)):
+                out, columns = self._more_columns(out, columns, par, np.array([j]), col.X[1, j], col.U[0, j],
+                                                  np.array([segment]))
         # ---- objective (with a drive, the energy is the battery's)
         energy = battery if battery is not None else effort
         if objective.name == "min-torque":
@@ -225,6 +227,18 @@ class Transcription:
         s = self.node_scale
         inside = np.maximum(s[interval], s[interval + 1])
         return np.where(fraction == 0.0, s[interval], np.where(fraction == 1.0, s[interval + 1], inside))
+
+    def _segments_at_node(self, j: int, with_nodes: bool) -> set[int]:
+        """The segments whose conditions the limits already meet at node ``j``: those of
+        the evaluation points there (an interval's first point opens it, a Radau
+        interval's last closes the one before) and, ``with_nodes``, of the node's own
+        columns (the interval it opens)."""
+        col, N = self.collocation, self.collocation.N
+        at = ((col.interval == j) & (col.fraction == 0.0)) | ((col.interval == j - 1) & (col.fraction == 1.0))
+        covered = {int(s) for s in self.interval_segment[col.interval[at]]}
+        if with_nodes:
+            covered.add(int(self.interval_segment[min(j, N - 1)]))
+        return covered
 
     def _more_columns(self, out, columns, par, nodes, dp, ddp, segments):
         """``out`` and ``columns`` with the outputs at ``nodes`` (speeds ``dp``, accelerations
