@@ -7,7 +7,8 @@ default) solved three ways:
    one problem built per layout;
 2. serially in this process, warm: each point re-solved from the one before;
 3. on the embedded LocalCluster (``--workers``, default 2), warm, as
-   ``twr-opt sweep`` runs it.
+   ``twr-opt sweep --mesh fixed`` runs it (the command's default refines
+   each point, cold).
 
 Printed per way: the wall time and the throughput in points per second,
 the points solved and those whose verdict passed (``valid``),
