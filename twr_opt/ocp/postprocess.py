@@ -116,8 +116,8 @@ def profile_of(tr: Transcription, dynamics: PathDynamics, x, pvec, values: dict,
     # samples an interval (its ends included), for the limits where the NLP did not look.
     fine_t = dense_times(node_times)
     n = points.size
-    xs, us = (np.hstack(a) for a in zip(col.at_points(states, h), col.at_fractions(states, h, _FRACTIONS),
-                                         strict=True))
+    (point_x, point_u), (fine_x, fine_u) = col.at_points(states, h), col.at_fractions(states, h, _FRACTIONS)
+    xs, us = np.hstack([point_x, fine_x]), np.hstack([point_u, fine_u])
     fine_p, fine_dp, fine_ddp = xs[0, n:], xs[1, n:], us[0, n:]
     cond = tr.conditions
     own = cond.grades[tr.interval_segment[col.interval]]
