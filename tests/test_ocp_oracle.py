@@ -37,3 +37,17 @@ def test_both_forms_give_the_same_optimum(monkeypatch):
     a, b = as_mx.solve(**values), as_sx.solve(**values)
     assert a.success and b.success
     assert a.duration == pytest.approx(b.duration, rel=1e-9) and a.iterations == b.iterations
+
+
+def test_a_solver_with_other_options_reuses_the_derivatives_to_the_same_result(monkeypatch):
+    """A second IPOPT solver of one problem (a warm start's options, a user's) takes the
+    first one's derivative functions instead of generating them again: the same
+    iterations and optimum as a solver built afresh with those options."""
+    values = {"gamma": math.pi / 24, "torque_limit": 2.0, "wheel_speed_limit": 15.0}
+    shared = VelocityProfileProblem(dynamics(), "min-time", scheme="radau-3", intervals=40)
+    monotone = {"mu_strategy": "monotone"}
+    monkeypatch.setattr(problem, "IPOPT_DEFAULTS", problem.IPOPT_DEFAULTS | monotone)
+    fresh = VelocityProfileProblem(dynamics(), "min-time", scheme="radau-3", intervals=40)  # built monotone
+    a, b = shared.solve(**values, ipopt=monotone), fresh.solve(**values, ipopt=monotone)
+    assert len(shared._solvers) == 2 and len(fresh._solvers) == 1
+    assert a.success and b.success and a.iterations == b.iterations and a.objective == b.objective

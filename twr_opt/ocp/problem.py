@@ -238,9 +238,11 @@ class VelocityProfileProblem:
     def _solver(self, options: dict) -> ca.Function:
         key = tuple(sorted((k, str(v)) for k, v in options.items()))
         if key not in self._solvers:
-            self._solvers[key] = ca.nlpsol("velocity_profile", "ipopt", self._oracle,
-                                           {"print_time": False, "ipopt": options,
-                                            "iteration_callback": self._stop})
+            settings = {"print_time": False, "ipopt": options, "iteration_callback": self._stop}
+            if self._solvers:  # other IPOPT options, the same NLP: the first solver's derivatives
+                first = next(iter(self._solvers.values()))
+                settings["cache"] = {name: first.get_function(name) for name in first.get_function()}
+            self._solvers[key] = ca.nlpsol("velocity_profile", "ipopt", self._oracle, settings)
         return self._solvers[key]
 
     # ------------------------------------------------------------------ values
