@@ -410,3 +410,13 @@ def test_cli_without_dask_says_how_to_install(tmp_path, monkeypatch):
     assert code == 2 and stdout == ""
     assert stderr.count("\n") == 1 and "pip install 'twr-opt[sweep]'" in stderr
     assert not (tmp_path / "o").exists()
+
+
+def test_the_summary_points_a_fixed_mesh_to_the_refinement():
+    from twr_opt.sweep.progress import sweep_summary
+
+    row = {"layout": "dragging", "success": True, "valid": False, "objective": 5.3, "id": "a", "index": 0,
+           "status": "Solve_Succeeded", "reasons": "friction: drive wheel 1 needs friction 0.82 | limit ..."}
+    fixed, refined = sweep_summary([row], "fixed"), sweep_summary([row], "refined")
+    assert "dragging    1/1 solved, 0 valid" in fixed and "invalid: 1 x friction" in fixed
+    assert "--mesh refined" in fixed and "--mesh refined" not in refined

@@ -91,9 +91,10 @@ def sweep_summary(rows: list[dict], mesh: str = "refined") -> str:
     if invalid:
         lines.append("invalid: " + ", ".join(f"{n} x {s}" for s, n in sorted(invalid.items(),
                                                                            key=lambda x: -x[1])))
-        if "limit between nodes" in invalid and mesh == "fixed":
-            lines.append("(limits exceeded between the nodes: --mesh refined refines each point "
-                         "until they hold)")
+        if mesh == "fixed" and invalid.keys() & {"limit between nodes", "friction", "lift-off"}:
+            # The NLP holds its limits and traction at its points only: between them they may break.
+            lines.append("(on the fixed mesh the limits and the traction hold at the nodes only: "
+                         "--mesh refined, the default, refines each point until they hold between them)")
     failures: dict[str, int] = {}
     for r in rows:
         if not r["success"]:
