@@ -1,7 +1,8 @@
 """Benchmark of sweeps: points per second, distributed against serial.
 
 One grid (both layouts x ``l2`` x ``gamma = 0, pi/24``, min-torque by
-default) solved three ways:
+default) on the fixed mesh (one problem per layout, the design a parameter)
+solved three ways:
 
 1. serially in this process, every point cold (from the paper's profile),
    one problem built per layout;
@@ -62,7 +63,7 @@ def main() -> int:
     args = parser.parse_args()
 
     specs = [parse_vary(f"l2=0.0:0.14:{args.count}"), parse_vary("gamma=0,pi/24")]
-    definition = SweepDefinition.create(args.objective, specs, intervals=args.intervals)
+    definition = SweepDefinition.create(args.objective, specs, intervals=args.intervals, mesh="fixed")
     n = definition.size
     print(f"{args.objective}, {n} points (2 layouts x {args.count} l2 x 2 gamma), {definition.scheme} N = "
           f"{args.intervals}; {os.cpu_count()} cores, load average {os.getloadavg()[0]:.2f}")

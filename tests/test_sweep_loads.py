@@ -27,7 +27,9 @@ DRIVE = "examples/drives/gearmotor_24v_40to1.toml"
 
 
 def solve(objective, *specs, **kwargs):
+    """The sweep solved here, on the fixed mesh (one problem, warm) unless ``mesh`` says otherwise."""
     clear_cache()
+    kwargs.setdefault("mesh", "fixed")
     definition = SweepDefinition.create(objective, [parse_vary(s) for s in specs], intervals=N, **kwargs)
     rows = solve_serial(definition)
     clear_cache()

@@ -47,7 +47,8 @@ def run_cli(argv):
 
 def test_local_cluster_matches_serial(tmp_path):
     definition = SweepDefinition.create("min-torque", [parse_vary("l2=0.02:0.12:3"),
-                                                       parse_vary("gamma=0,pi/24")], intervals=30)
+                                                       parse_vary("gamma=0,pi/24")], intervals=30,
+                                        mesh="fixed")  # one parametric problem per worker, warm
     lines = []
     outcome = run_sweep(definition, tmp_path / "s", workers=2, report=lines.append, every=0.0)
     clear_cache()
@@ -87,7 +88,7 @@ def test_one_problem_per_geometry_and_a_refused_geometry_recorded():
     clear_cache()
     definition = SweepDefinition.create("min-torque", [parse_vary("track_offset=0.27,2.0"),
                                                        parse_vary("gamma=0,0.1")],
-                                        layouts=["dragging"], intervals=30)
+                                        layouts=["dragging"], intervals=30, mesh="fixed")
     rows = {(r["track_offset"], r["gamma"]): r for r in solve_serial(definition)}
     clear_cache()
     good = [rows[0.27, 0.0], rows[0.27, 0.1]]

@@ -152,14 +152,18 @@ def test_one_problem_per_layout_and_geometry():
     def structures(d):
         return {d.structure_key(d.inputs(p)) for p in d.points()}
 
-    # Design, gamma, limits: one problem per layout serves every point.
-    assert len(structures(define("min-time", "l2=0:0.14:5", "gamma=0,0.1", "torque_limit=1,2"))) == 2
-    assert define("min-time", "l2=0:0.14:5").vary_design
-    assert not define("min-time", "gamma=0,0.1").vary_design
+    fixed = {"mesh": "fixed"}
+    # Design, gamma, limits: on the fixed mesh one problem per layout serves every point.
+    assert len(structures(define("min-time", "l2=0:0.14:5", "gamma=0,0.1", "torque_limit=1,2", **fixed))) == 2
+    assert define("min-time", "l2=0:0.14:5", **fixed).vary_design
+    assert not define("min-time", "gamma=0,0.1", **fixed).vary_design
+    assert not define("min-time", "l2=0:0.14:5").vary_design  # refined (the default): each design its own
     # Geometry: one per distinct path or track offset (l5 moves the tracked point).
-    assert len(structures(define("min-torque", "amplitude=0.5,1", "gamma=0,0.1", layouts=["dragging"]))) == 2
-    assert len(structures(define("min-torque", "l5=0.2,0.3", layouts=["dragging"]))) == 2
-    assert len(structures(define("min-torque", "track_offset=0.2,0.3,0.4", layouts=["dragging"]))) == 3
+    assert len(structures(define("min-torque", "amplitude=0.5,1", "gamma=0,0.1", layouts=["dragging"],
+                                 **fixed))) == 2
+    assert len(structures(define("min-torque", "l5=0.2,0.3", layouts=["dragging"], **fixed))) == 2
+    offsets = define("min-torque", "track_offset=0.2,0.3,0.4", layouts=["dragging"], **fixed)
+    assert len(structures(offsets)) == 3
 
 
 def test_submission_order_steps_one_field_at_a_time():

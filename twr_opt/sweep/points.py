@@ -145,10 +145,11 @@ class SweepDefinition:
     drive : DriveParams or None
     rms_current : bool
         The problems also hold the RMS current to the drive's continuous rating.
-    mesh : {"fixed", "refined"}
-        ``fixed``: one problem per geometry on ``intervals``, re-solved warm;
-        ``refined``: each point refined from ``intervals`` until its limits hold
-        between the nodes (``studies.refined_mesh``), cold.
+    mesh : {"refined", "fixed"}
+        ``refined`` (the default): each point refined from ``intervals`` until its
+        limits hold between the nodes (``studies.refined_mesh``), cold; ``fixed``:
+        one problem per geometry on ``intervals``, re-solved warm (faster; on one
+        grid a min-time point breaks its limits between the nodes: invalid).
     """
 
     objective: str
@@ -162,13 +163,13 @@ class SweepDefinition:
     route: Path | None = None
     drive: DriveParams | None = None
     rms_current: bool = False
-    mesh: str = "fixed"
+    mesh: str = "refined"
 
     @classmethod
     def create(cls, objective: str, specs, layouts=tuple(Layout), params: RobotParams | None = None,
                scheme: str = DEFAULT_SCHEME, intervals: int = 100, wheel_loads: str = "dynamic",
                route: Path | None = None, drive: DriveParams | None = None, rms_current: bool = False,
-               no_default: tuple[str, ...] = (), mesh: str = "fixed", **fixed) -> SweepDefinition:
+               no_default: tuple[str, ...] = (), mesh: str = "refined", **fixed) -> SweepDefinition:
         """Check everything and fill in the defaults; ValueError on any fault.
 
         ``fixed`` takes the ``INPUT_FIELDS`` as keywords (None or absent:
