@@ -55,15 +55,18 @@ def _warm_start(push: float, mu_oracle: str) -> dict:
 
 # Warm starts from the previous optimum (primal and dual), a little inside the bounds at a
 # moderate barrier: a small change of gamma or of the design moves the wait and the active
-# limits. On the paper's path at N = 200, gamma changed by 0.01 rad and back (bench_ocp.py):
+# limits. Measured with gamma changed by 0.01 rad and back on the paper's path (bench_ocp.py,
+# and a grid of objectives, schemes, limits and N = 60, 150, 200):
 # - a fixed duration on the trapezoidal grid (the default min-torque): pushes 1e-3 and LOQO's
 #   barrier rule, 4 iterations (the quality-function oracle: 4-5, ~10 % slower);
-# - everything else: pushes 1e-2 and the quality-function oracle. Min-torque on the Gauss and
-#   Hermite-Simpson grids: 5-8 iterations, 0.09-0.22 of a cold solve (with LOQO: 12-108, up to
-#   1.45 of cold). The time objectives: 0.56-0.78 of a cold solve, where the optimum as it is
-#   (pushes 1e-9, barrier 1e-7) took 17-42 iterations, up to 1.35 of cold.
+# - a fixed duration on the Gauss and Hermite-Simpson grids: pushes 1e-2 and the quality
+#   function, 5-9 iterations, 0.09-0.22 of a cold solve (with LOQO: 12-108, up to 1.45 of cold);
+# - the time objectives: pushes 1e-3 and the quality function, 2539 iterations over the grid
+#   against 3169 with pushes 1e-2 (55 against 16 on radau-3 with a drive) and 3962 cold; the
+#   optimum as it is (pushes 1e-9, barrier 1e-7) took up to 1.35 of a cold solve.
 _WARM_TRAPEZOIDAL_FIXED = _warm_start(1e-3, "loqo")
-_WARM = _warm_start(1e-2, "quality-function")
+_WARM_FIXED = _warm_start(1e-2, "quality-function")
+_WARM_TIME = _warm_start(1e-3, "quality-function")
 # IPOPT evaluates the NLP expanded to scalar operations (SX) 1.2-1.7x faster than as the
 # matrix graph (MX), but generating the derivatives of a large SX graph is slow: with the
 # drive or the traction limits on a Gauss or Hermite-Simpson grid (the per-interval
@@ -214,8 +217,7 @@ class VelocityProfileProblem:
         lbg, ubg = nlp.bound_values(pvec)
         args = {"p": pvec, "lbg": lbg, "ubg": ubg, "lbx": nlp.lbx, "ubx": nlp.ubx}
         if start == "warm":
-            trapezoidal_fixed = self.spec.fixed_duration and self.scheme.family == "trapezoidal"
-            solver = self._solver(options | (_WARM_TRAPEZOIDAL_FIXED if trapezoidal_fixed else _WARM))
+            solver = self._solver(options | self._warm_options())
             args |= {"x0": self._last["x"], "lam_g0": self._last["lam_g"], "lam_x0": self._last["lam_x"]}
         else:
             solver = self._solver(options)
@@ -234,6 +236,11 @@ class VelocityProfileProblem:
         self._last = {"x": x, "lam_g": np.asarray(sol["lam_g"]).ravel(),
                       "lam_x": np.asarray(sol["lam_x"]).ravel()}
         return profile_of(nlp, self.dynamics, x, pvec, values, status, iterations, solve_time, start)
+
+    def _warm_options(self) -> dict:
+        if not self.spec.fixed_duration:
+            return _WARM_TIME
+        return _WARM_TRAPEZOIDAL_FIXED if self.scheme.family == "trapezoidal" else _WARM_FIXED
 
     def _solver(self, options: dict) -> ca.Function:
         key = tuple(sorted((k, str(v)) for k, v in options.items()))
