@@ -47,8 +47,6 @@ SIGN_WIDTH = 0.01
 # model, compiled once (~0.25 s) and kept on disk (``model.native``).
 NATIVE_SAMPLES = 1000
 _SPLINE_NAMES = ("beta", "psi", "alpha1", "alpha2", "alpha3")
-
-
 _INPUTS = ("p", "dp", "ddp", "beta", "psi", "gamma")
 
 

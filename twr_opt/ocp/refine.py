@@ -99,8 +99,7 @@ def interval_excess(profile: OptimalProfile, values: dict,
     ``dynamics``, a route's speed limits of H on its segments are.
     """
     t_nodes = np.asarray(profile.node_times, dtype=float)
-    N = t_nodes.size - 1
-    s = np.linspace(0.0, 1.0, DENSE_PER_INTERVAL)
+    N, m = t_nodes.size - 1, DENSE_PER_INTERVAL
     t = dense_times(t_nodes)
     # The result's own dense check sampled these times: read it rather than sample again.
     h = profile.dense if np.array_equal(profile.dense.get("t"), t) else profile.sample(t)
@@ -132,12 +131,12 @@ def interval_excess(profile: OptimalProfile, values: dict,
     if not ratios:
         return np.full(N, -np.inf), [("", math.nan, math.nan)] * N
     names = list(ratios)
-    stack = np.stack([ratios[n].reshape(N, s.size) for n in names])  # [limit, interval, sample]
+    stack = np.stack([ratios[n].reshape(N, m) for n in names])  # [limit, interval, sample]
     flat = stack.transpose(1, 0, 2).reshape(N, -1)
     worst = np.argmax(flat, axis=1)
     excess = flat[np.arange(N), worst]
-    which, sample = np.divmod(worst, s.size)
-    tt, pp = t.reshape(N, s.size), h["p"].reshape(N, s.size)
+    which, sample = np.divmod(worst, m)
+    tt, pp = t.reshape(N, m), h["p"].reshape(N, m)
     where = [(names[w], float(tt[k, j]), float(pp[k, j])) for k, (w, j) in enumerate(zip(which, sample,
                                                                                          strict=True))]
     return excess, where

@@ -82,9 +82,7 @@ def refine_case(dynamics: PathDynamics, objective: str, limits: tuple[str, ...],
                             **values)
     records = [solve_record(r.intervals, r.success, r.status, r.excess if r.success else math.nan, r.limit,
                             r.iterations, r.solve_time) for r in refined.rounds]
-    if refined.success:
-        return refined, records
-    if refined.solved is None:  # the first grid did not solve
+    if refined.success or refined.solved is None:  # solved and refined, or the first grid failed
         return refined, records
     # A budget spent, or a finer grid that did not solve: the last solved profile, whose
     # verdict names the limit exceeded between the nodes.
