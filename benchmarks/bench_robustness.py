@@ -21,7 +21,11 @@ routes (examples/routes; a route with grades of its own at gamma = 0); per robot
 - min-torque on pi/24 at T = 1.05, 1.5 and 4 times the least time (with the
   torque and wheel-speed limits);
 - infeasible: the slope 1.05 times the steepest (torque), friction 0.9 times
-  what holding needs, min-torque at 0.95 times the least time.
+  what holding needs, min-torque at 0.95 times the least time;
+- with the 12 V 60:1 gearmotor of examples/drives (its envelope, friction 0.8,
+  no lift-off within 1 N), on the paper's path and its variants with d = l5:
+  time-energy at w = 0.01 and 0.1 per J on level ground (where IPOPT's
+  default barrier rule cycled at its iteration limit) and min-time on pi/24.
 
 Prints the success rate, iterations and times (median, 90 %, max) and every
 miss. Run: ``python benchmarks/bench_robustness.py [--quick]``.
@@ -39,6 +43,7 @@ from pathlib import Path
 import numpy as np
 
 from twr_opt import Layout, RobotParams
+from twr_opt.drive.params import DriveParams
 from twr_opt.ocp import PathDynamics
 from twr_opt.ocp.conic_program import route_conditions
 from twr_opt.ocp.refine import solve_refined
@@ -47,6 +52,8 @@ from twr_opt.path.route import Route
 from twr_opt.path.tracking import PathTracking
 
 ROUTES = Path(__file__).resolve().parent.parent / "examples" / "routes"
+DRIVE = Path(__file__).resolve().parent.parent / "examples" / "drives" / "gearmotor_12v_60to1.toml"
+WITH_DRIVE = ("friction", "lift_off", "drive")
 TORQUE, WHEEL_SPEED = 2.0, 15.0
 BOX = {"torque_limit": TORQUE, "wheel_speed_limit": WHEEL_SPEED}
 WITH_FRICTION = ("torque_limit", "wheel_speed_limit", "friction")
@@ -141,12 +148,19 @@ def instances(dyn: PathDynamics, robot: str, quick: bool = False) -> list[Instan
         Instance("infeasible: min-torque T=0.95 T*", robot, "min-torque",
                  {"gamma": slope, "duration": 0.95 * T} | BOX, tuple(BOX), expect="torque|wheel speed"),
     ]
+    if "d=l5" in robot and "corner" not in robot and "bend" not in robot:  # the paper's path and its variants
+        traction = {"drive": DriveParams.from_toml(DRIVE), "friction": 0.8, "lift_off": 1.0}
+        out += [Instance(f"time-energy drive 60:1 w={w:g} gamma=0", robot, "time-energy",
+                         {"gamma": 0.0, "weight": w} | traction, WITH_DRIVE) for w in (0.01, 0.1)]
+        out.append(Instance("min-time drive 60:1 gamma=pi/24", robot, "min-time",
+                            {"gamma": slope} | traction, WITH_DRIVE))
     if hold_mu < 0.05:  # level ground: holding needs no friction, and none is no instance
         out = [i for i in out if "x holding" not in i.name]
     if own_grades:  # no slopes of ours
         out = [i for i in out if "max" not in i.name and "gamma=" not in i.name]
     if quick:
-        keep = ("min-time gamma=pi/24", "min-time friction 0.5", "min-torque T=1.05", "infeasible: slope")
+        keep = ("min-time gamma=pi/24", "min-time friction 0.5", "min-torque T=1.05", "infeasible: slope",
+                "time-energy drive 60:1 w=0.1")
         return [i for i in out if i.name.startswith(keep)]
     return out
 
@@ -170,7 +184,8 @@ def run(instance: Instance, dyn: PathDynamics) -> dict:
         ok = not r.success and any(word in r.message for word in instance.expect.split("|"))
     return {"ok": ok, "success": bool(r.success), "status": r.status, "message": r.message,
             "iterations": r.iterations, "solve_time": r.solve_time, "wall": wall,
-            "rounds": len(r.rounds), "intervals": r.rounds[-1].intervals}
+            "rounds": len(r.rounds), "intervals": r.rounds[-1].intervals,
+            "starts": [round_.start for round_ in r.rounds]}
 
 
 def distribution(values, unit: str = "", scale: float = 1.0, fmt: str = ".0f") -> str:
@@ -200,12 +215,16 @@ def main(argv=None) -> int:
     print(f"   feasible solved: {sum(r['ok'] for r in feasible)} of {len(feasible)} "
           f"({100 * sum(r['ok'] for r in feasible) / max(len(feasible), 1):.1f} %)")
     print(f"   infeasible refused naming the limit: {sum(r['ok'] for r in infeasible)} of {len(infeasible)}")
-    for objective in ("min-time", "min-torque"):
-        solved = [r for r in feasible if r["ok"] and r["instance"].objective == objective]
+    for objective, drive in (("min-time", False), ("min-torque", False), ("min-time", True),
+                             ("time-energy", True)):
+        solved = [r for r in feasible if r["ok"] and r["instance"].objective == objective
+                  and ("drive" in r["instance"].values) == drive]
         if not solved:
             continue
         iterations = distribution([r["iterations"] for r in solved])
-        print(f"   {objective} ({len(solved)} solved): iterations {iterations}")
+        retried = sum(any(s.endswith(("loqo", "probing", "monotone")) for s in r["starts"]) for r in solved)
+        print(f"   {objective}{' with the drive' if drive else ''} ({len(solved)} solved, {retried} after "
+              f"another barrier rule): iterations {iterations}")
         print(f"      solver time {distribution([r['solve_time'] for r in solved], ' ms', 1e3)}; "
               f"wall (builds, refinement) {distribution([r['wall'] for r in solved], ' ms', 1e3)}")
         print(f"      solves per instance {distribution([r['rounds'] for r in solved])}; "

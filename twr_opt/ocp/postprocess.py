@@ -20,6 +20,8 @@ from .transcription import Transcription
 
 __all__ = ["profile_of", "failure", "diagnose", "dense_times", "DENSE_PER_INTERVAL"]
 
+BINDING = 0.999  # a limit the last iterate of a failed solve uses this much of (or more) is named
+
 DENSE_PER_INTERVAL = 21  # samples per interval of the dense check
 _FRACTIONS = np.linspace(0.0, 1.0, DENSE_PER_INTERVAL)
 
@@ -53,8 +55,8 @@ def failure(tr: Transcription, status: str, message: str, values: dict, iteratio
                           duration=float("nan"), **_header(tr, values, iterations, solve_time, start))
 
 
-def diagnose(tr: Transcription, dynamics: PathDynamics, x, pvec, values: dict) -> str:
-    """Which limit binds where, at the last iterate of a failed solve."""
+def diagnose(tr: Transcription, dynamics: PathDynamics, x, pvec, values: dict, status: str = "") -> str:
+    """Which limit binds where, at the last iterate of a failed solve (``status`` IPOPT's)."""
     parts = tr.unpack(x, pvec)
     h = parts["h"].ravel()
     if not np.all(np.isfinite(h)) or np.any(h <= 0):
@@ -64,18 +66,41 @@ def diagnose(tr: Transcription, dynamics: PathDynamics, x, pvec, values: dict) -
     xs, us = col.dense(tr.states(parts), motion_t, h)
     t = motion_t + max(float(np.ravel(parts["dwell"])[0]), 0.0)  # after the wait at the start
     out = dynamics.evaluate(xs[0], xs[1], us[0], values["gamma"], values["params"])
-    worst = []
-    for name, keys, unit, what in (("torque_limit", ("M1", "M2"), "N m", "torque"),
-                                   ("wheel_speed_limit", ("dalpha1", "dalpha2"), "rad/s", "wheel speed")):
-        if name in values:
-            m = np.maximum(np.abs(out[keys[0]]), np.abs(out[keys[1]]))
-            k = int(np.argmax(m))
-            worst.append((m[k] / values[name], f"{what} {m[k]:.4g} {unit} (limit {values[name]:g}) "
-                          f"at t = {t[k]:.4g} s, p = {xs[0, k]:.4g}"))
+    worst = [(ratio, f"{text} at t = {t[k]:.4g} s, p = {xs[0, k]:.4g}")
+             for ratio, text, k in _iterate_limits(out, values, t)]
+    found = ("IPOPT found no motion within the limits (locally infeasible)"
+             if status == "Infeasible_Problem_Detected" else "the solver did not converge")
+    found += f" (T = {h.sum():.4g} s" + (", fixed: it may be below the least time; min-time finds that)"
+                                          if tr.objective.fixed_duration else ")")
     if not worst:
-        return f"the solver did not converge (T = {h.sum():.4g} s)"
-    worst.sort(reverse=True)
-    return "at the last iterate: " + "; ".join(w for _, w in worst)
+        return found
+    worst.sort(key=lambda w: -w[0])
+    binding = [w for ratio, w in worst if ratio >= BINDING] or [worst[0][1]]
+    return f"{found}; at the last iterate: " + "; ".join(binding)
+
+
+def _iterate_limits(out: dict, values: dict, t) -> list[tuple[float, str, int]]:
+    """Each limit of ``values`` at the samples of ``out``: (its worst use relative to the
+    limit, what and how much, the sample), the drive's current and voltage with a drive."""
+    found = []
+
+    def use(what, unit, value, limit):
+        k = int(np.argmax(value))
+        found.append((value[k] / limit, f"{what} {value[k]:.4g}{unit} (limit {limit:g}{unit})", k))
+
+    for name, keys, unit, what in (("torque_limit", ("M1", "M2"), " N m", "torque"),
+                                   ("wheel_speed_limit", ("dalpha1", "dalpha2"), " rad/s", "wheel speed")):
+        if name in values:
+            use(what, unit, np.maximum(np.abs(out[keys[0]]), np.abs(out[keys[1]])), values[name])
+    if "friction" in values and "mu1" in out:
+        use("friction needed", "", np.maximum(out["mu1"], out["mu2"]), values["friction"])
+    drive = values.get("drive_params")
+    if drive is not None:
+        e = electrical(drive, t, out["dalpha1"], out["dalpha2"], out["ddalpha1"], out["ddalpha2"],
+                       out["M1"], out["M2"])
+        use("motor current", " A", np.maximum(np.abs(e["I1"]), np.abs(e["I2"])), drive.current_peak)
+        use("motor voltage", " V", np.maximum(np.abs(e["V1"]), np.abs(e["V2"])), drive.voltage)
+    return found
 
 
 def profile_of(tr: Transcription, dynamics: PathDynamics, x, pvec, values: dict, status: str,

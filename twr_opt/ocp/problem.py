@@ -12,8 +12,10 @@ each result reports what that missed (``model_error``).
 The structure (objective, scheme, grid, which limits exist) is fixed when the
 problem is built; the numbers sweeps change (``gamma``, ``T``, limit values,
 weight, robot parameters) are parameters, so one problem is solved again and
-again, warm. A warm start that fails is repeated cold, here and nowhere else
-(``OptimalProfile.start`` says which).
+again, warm. A warm start that fails is repeated cold, and a cold solve that
+does not converge is repeated with IPOPT's other rules for the barrier
+parameter (LOQO's, then the monotone rule), here and nowhere else
+(``OptimalProfile.start`` says which; its iterations and time are all the attempts').
 """
 
 from __future__ import annotations
@@ -75,6 +77,17 @@ _WARM_TIME = _warm_start(1e-3, "quality-function")
 # one build, one solve). Above this many operations per variable the NLP stays MX (plain
 # limits on any grid, and any limits on the trapezoidal grid: 12-55).
 SX_PER_VARIABLE = 100
+# A cold solve that does not converge is repeated with another rule for the barrier
+# parameter, then another: no one rule converges everywhere. Time-energy with a drive on
+# the paper's path (4 drives, w = 0.001..1, both layouts, gamma = 0 and pi/24, radau-3,
+# N = 100): IPOPT's adaptive quality-function rule cycled at 300 iterations on 2 of 64
+# cases, LOQO's on 1 (another), probing on 2; the monotone (Fiacco-McCormick) rule, slower,
+# solved the first in 43 iterations. An infeasible problem pays every attempt.
+_FALLBACKS = (("loqo", {"mu_oracle": "loqo"}), ("monotone", {"mu_strategy": "monotone"}))
+# Failures another barrier rule may not repeat (an infeasibility IPOPT proves locally is
+# left as it is: the pre-check and its diagnosis name the limit).
+_RETRIED = frozenset({"Maximum_Iterations_Exceeded", "Restoration_Failed", "Error_In_Step_Computation",
+                      "Invalid_Number_Detected"})
 # Degrees tried for the per-interval polynomials of the dynamics, and what they
 # must meet (PathModel.check, relative): degree 5 does at N = 200 on the paper's path.
 MODEL_DEGREES = range(4, 13)
@@ -190,11 +203,14 @@ class VelocityProfileProblem:
         warm : bool
             Start from the last successful solution (primal and dual); should
             that fail, the problem is solved again cold (``result.start``
-            ``"warm then cold"``).
+            ``"warm then cold"``). A cold solve that does not converge
+            (iteration limit, failed restoration) is repeated with another
+            barrier rule (``"cold then loqo"``, then ``"... then monotone"``).
         guess : OptimalProfile, optional
             Start a cold solve from this solution (another grid or scheme), sampled densely.
         ipopt : dict, optional
-            IPOPT options on top of the defaults (a new combination builds a new solver).
+            IPOPT options on top of the defaults (a new combination builds a new solver);
+            a ``mu_oracle`` or ``mu_strategy`` of its own keeps that rule (no repeat with another).
         """
         values = self._check_values(gamma, duration, weight, torque_limit, wheel_speed_limit,
                                     friction, lift_off, drive, params)
@@ -202,15 +218,23 @@ class VelocityProfileProblem:
         if refused is not None:
             return refused
         options = dict(IPOPT_DEFAULTS) | (ipopt or {})
+        start, spent = "cold", (0, 0.0)
         if warm and self._last is not None:
             result = self._solve_once(values, options, "warm")
             if result.success:
                 return result
-            return self._solve_once(values, options, "warm then cold", guess)
-        return self._solve_once(values, options, "cold", guess)
+            start, spent = "warm then cold", (result.iterations, result.solve_time)
+        result = self._solve_once(values, options, start, guess, spent)
+        chosen = {"mu_oracle", "mu_strategy"} & set(ipopt or {})  # the caller's barrier rule: kept
+        for name, fallback in () if chosen else _FALLBACKS:
+            if result.success or result.status not in _RETRIED:
+                break
+            start, spent = f"{start} then {name}", (result.iterations, result.solve_time)
+            result = self._solve_once(values, options | fallback, start, guess, spent)
+        return result
 
-    def _solve_once(self, values: dict, options: dict, start: str,
-                    guess: OptimalProfile | None = None) -> OptimalProfile:
+    def _solve_once(self, values: dict, options: dict, start: str, guess: OptimalProfile | None = None,
+                    spent: tuple[int, float] = (0, 0.0)) -> OptimalProfile:
         nlp = self.nlp
         numbers = values | self._design_model(values["params"])
         pvec = nlp.parameter_vector(numbers)
@@ -225,13 +249,13 @@ class VelocityProfileProblem:
         t0 = time.perf_counter()
         with interruptible(self._stop):
             sol = solver(**args)
-        solve_time = time.perf_counter() - t0
+        solve_time = time.perf_counter() - t0 + spent[1]  # with the attempts before this one
         stats = solver.stats()
         status = stats.get("return_status", "unknown")
-        iterations = int(stats.get("iter_count", -1))
+        iterations = int(stats.get("iter_count", -1)) + spent[0]
         x = np.asarray(sol["x"]).ravel()
         if not stats.get("success", False):
-            return failure(nlp, status, diagnose(nlp, self.dynamics, x, pvec, values), values,
+            return failure(nlp, status, diagnose(nlp, self.dynamics, x, pvec, values, status), values,
                            iterations, solve_time, start)
         self._last = {"x": x, "lam_g": np.asarray(sol["lam_g"]).ravel(),
                       "lam_x": np.asarray(sol["lam_x"]).ravel()}

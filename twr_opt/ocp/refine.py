@@ -54,7 +54,8 @@ class RefinementRound:
 
     ``excess`` is the worst relative excess between the nodes (``(value - limit) / limit``,
     <= 0 where every limit holds), on ``limit`` at time ``t`` (s) and path
-    parameter ``p``; ``split`` the intervals split after it.
+    parameter ``p``; ``split`` the intervals split after it; ``start`` how the solve
+    started (``OptimalProfile.start``).
     """
 
     intervals: int
@@ -69,6 +70,7 @@ class RefinementRound:
     iterations: int
     solve_time: float
     split: int
+    start: str = "cold"
 
 
 @dataclass(frozen=True)
@@ -273,7 +275,7 @@ def _round(result: OptimalProfile, excess: float, where, split: int) -> Refineme
     return RefinementRound(intervals=result.intervals, success=result.success, status=result.status,
                            duration=result.duration, objective=result.objective, excess=excess,
                            limit=where[0], t=where[1], p=where[2], iterations=result.iterations,
-                           solve_time=result.solve_time, split=split)
+                           solve_time=result.solve_time, split=split, start=result.start)
 
 
 def _ok(result: OptimalProfile, rounds, tolerance: float) -> str:

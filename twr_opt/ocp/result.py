@@ -129,7 +129,10 @@ class OptimalProfile:
         ``t, p, dp, ddp``); empty on failure.
     start : str
         How the solve started: ``"cold"``, ``"warm"`` or ``"warm then cold"``
-        (a warm start that failed, repeated cold).
+        (a warm start that failed, repeated cold), followed by ``" then loqo"``
+        and ``" then monotone"`` where a cold solve that did not
+        converge was repeated with that barrier rule (``iterations`` and
+        ``solve_time`` count every attempt).
     """
 
     success: bool

@@ -17,8 +17,9 @@ An output directory holds
   ``battery_energy`` (J, with a drive), ``intervals_final`` (the grid of
   the solution: the sweep's, or a refined mesh's),
   iterations, times (IPOPT's, the build's, the point's wall and CPU time,
-  s), how it was started (``cold``, ``warm``, ``warm then cold``,
-  ``refused`` by the pre-check), the attempt
+  s), how it was started (``cold``, ``warm``, ``warm then cold``, either
+  followed by `` then loqo`` and the like where the solve was repeated with
+  another barrier rule, ``refused`` by the pre-check), the attempt
   number, the worker, when it finished (UTC) and a message. Rows are
   appended and flushed one by one as points finish; when the sweep completes
   the file is rewritten in grid order, one row per id (atomically);

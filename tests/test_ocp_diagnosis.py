@@ -1,0 +1,44 @@
+"""A failed solve says what stopped it: IPOPT's finding (no motion within the limits, or
+no convergence) and the limits the last iterate uses up, the drive's current and voltage
+among them, with a hint where a fixed duration may be below the least time."""
+
+import math
+from functools import cache
+from pathlib import Path
+
+from twr_opt import Layout, RobotParams
+from twr_opt.drive.params import DriveParams
+from twr_opt.ocp import PathDynamics, VelocityProfileProblem
+from twr_opt.path.geometry import paper_path
+from twr_opt.path.tracking import PathTracking
+
+DRIVES = Path(__file__).resolve().parent.parent / "examples" / "drives"
+
+
+@cache
+def dynamics() -> PathDynamics:
+    return PathDynamics(PathTracking(paper_path(), RobotParams.paper(), Layout.DRAGGING))
+
+
+def test_a_duration_below_the_least_time_names_the_box_limits():
+    problem = VelocityProfileProblem(dynamics(), "min-torque", intervals=40,
+                                     limits=("torque_limit", "wheel_speed_limit"))
+    least = VelocityProfileProblem(dynamics(), "min-time", scheme="trapezoidal", intervals=40).solve(
+        gamma=math.pi / 24, torque_limit=2.0, wheel_speed_limit=15.0)
+    assert least.success
+    result = problem.solve(gamma=math.pi / 24, duration=0.8 * least.duration, torque_limit=2.0,
+                           wheel_speed_limit=15.0)
+    assert not result.success
+    assert "min-time finds that" in result.message
+    assert "(limit 2 N m)" in result.message or "(limit 15 rad/s)" in result.message, result.message
+
+
+def test_a_drive_too_slow_for_the_duration_names_its_voltage():
+    drive = DriveParams.from_toml(DRIVES / "gearmotor_12v_120to1.toml")  # its least time: ~10 s
+    problem = VelocityProfileProblem(dynamics(), "min-energy", intervals=40, limits=("drive",))
+    result = problem.solve(gamma=0.0, duration=8.0, drive=drive)
+    assert not result.success
+    assert result.status == "Infeasible_Problem_Detected", result.status
+    assert result.message.startswith("IPOPT found no motion within the limits")
+    assert "motor voltage" in result.message, result.message
+    assert f"(limit {drive.voltage:g} V)" in result.message, result.message

@@ -1,0 +1,48 @@
+"""A cold solve that does not converge is repeated with IPOPT's other barrier rules
+(``problem._FALLBACKS``), and the result counts every attempt's iterations and time.
+
+The case that needed it, time-energy with the 12 V 60:1 gearmotor on level ground
+(the adaptive quality-function rule cycles there until its iteration limit), is in
+the robustness suite (tests/test_robustness.py); here the mechanism, forced by an
+iteration limit no rule meets."""
+
+import math
+from functools import cache
+
+from twr_opt import Layout, RobotParams
+from twr_opt.ocp import PathDynamics, VelocityProfileProblem
+from twr_opt.path.geometry import paper_path
+from twr_opt.path.tracking import PathTracking
+
+LIMITS = {"torque_limit": 2.0, "wheel_speed_limit": 15.0}
+
+
+@cache
+def problem() -> VelocityProfileProblem:
+    dyn = PathDynamics(PathTracking(paper_path(), RobotParams.paper(), Layout.DRAGGING))
+    return VelocityProfileProblem(dyn, "min-time", scheme="trapezoidal", intervals=40)
+
+
+def test_every_barrier_rule_is_tried_and_counted_before_a_failure():
+    one = problem().solve(gamma=math.pi / 24, **LIMITS, ipopt={"max_iter": 2, "mu_oracle": "loqo"})
+    assert one.start == "cold" and one.status == "Maximum_Iterations_Exceeded"
+    assert one.iterations == 2
+    result = problem().solve(gamma=math.pi / 24, **LIMITS, ipopt={"max_iter": 2})
+    assert not result.success and result.status == "Maximum_Iterations_Exceeded"
+    assert result.start == "cold then loqo then monotone"
+    assert result.iterations == 3 * 2  # all three attempts
+    assert result.solve_time > one.solve_time
+
+
+def test_a_rule_of_the_callers_own_is_kept():
+    for rule in ({"mu_strategy": "monotone"}, {"mu_oracle": "probing"}):
+        result = problem().solve(gamma=0.0, **LIMITS, ipopt={"max_iter": 2} | rule)
+        assert result.start == "cold" and result.iterations == 2
+
+
+def test_a_solve_that_converges_is_not_repeated_and_a_failed_warm_start_goes_on_cold():
+    solved = problem().solve(gamma=0.0, **LIMITS)
+    assert solved.success and solved.start == "cold"
+    warm = problem().solve(gamma=0.01, **LIMITS, warm=True, ipopt={"max_iter": 2})
+    assert warm.start == "warm then cold then loqo then monotone"
+    assert warm.iterations == 4 * 2
