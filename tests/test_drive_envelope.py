@@ -37,28 +37,31 @@ def test_function_is_built_once_and_named():
     assert f is envelope_function()
     assert f.name() == "drive_envelope"
     assert f.name_in() == ["dalpha", "ddalpha", "M", "drive", "eps"]
-    assert f.name_out() == ["w", "tau", "I", "V", "P", "P_battery", "I_brake", "V_brake"]
+    assert f.name_out() == ["w", "tau", "I", "V", "P", "P_battery", "V_brake"]
 
 
 @pytest.mark.parametrize("eps", [2e-1, 1e-2])
-def test_the_limits_with_the_braking_terms_hold_the_exact_model(eps):
-    """Where the smoothed terms and the braking ones are within a limit, so is the exact
-    model, to the switch bound: in the braking band the exact current and voltage are the
-    braking terms themselves (the smoothed voltage alone misses it, braking at speed)."""
+def test_the_voltage_limit_with_the_braking_term_holds_the_exact_model(eps):
+    """Where the smoothed voltage and the braking one are within the limit, so is the exact
+    model, to the switch bound: in the braking band the exact voltage is the braking term
+    itself (the smoothed voltage alone misses it, braking at speed)."""
     dalpha, ddalpha, M = _samples()
     smooth = _numbers(wheel_terms(DRIVE, dalpha, ddalpha, M, eps))
     exact = wheel_electrical(DRIVE, dalpha, ddalpha, M)
     s = M * dalpha
     band = (s < 0) & (s > -2 * BIAS * eps) & (np.abs(dalpha) > 1e-9)
     assert band.any()
-    np.testing.assert_allclose(smooth["I_brake"][band], exact["I"][band], rtol=1e-13, atol=1e-15)
     np.testing.assert_allclose(smooth["V_brake"][band], exact["V"][band], rtol=1e-13, atol=1e-15)
-    bound = switch_error_bound(DRIVE, M, 2 * BIAS * eps, eps)
-    for q, scale in (("I", 1.0), ("V", DRIVE.resistance)):
-        held = np.maximum(np.abs(smooth[q]), np.abs(smooth[f"{q}_brake"]))
-        assert np.all(np.abs(exact[q]) <= held + scale * bound * (1 + 1e-9) + 1e-12)
+    bound = DRIVE.resistance * switch_error_bound(DRIVE, M, 2 * BIAS * eps, eps)
+    held = np.maximum(np.abs(smooth["V"]), np.abs(smooth["V_brake"]))
+    assert np.all(np.abs(exact["V"]) <= held + bound * (1 + 1e-9) + 1e-12)
     # the smoothed voltage alone is below the exact one somewhere in the band, braking at speed
     assert np.any((np.abs(exact["V"]) - np.abs(smooth["V"]))[band] > 1e-6)
+    # the limits' rows: both wheels' smoothed voltages, then their braking ones
+    rows = np.asarray(envelope_terms(DRIVE, dalpha, -dalpha, ddalpha, ddalpha, M, M, eps)["voltage"])
+    other = _numbers(wheel_terms(DRIVE, -dalpha, ddalpha, M, eps))
+    np.testing.assert_allclose(rows, np.vstack([smooth["V"], other["V"], smooth["V_brake"],
+                                                other["V_brake"]]) / DRIVE.voltage, rtol=1e-13)
 
 
 @pytest.mark.parametrize("eps", [1e-1, 1e-2, 1e-3])

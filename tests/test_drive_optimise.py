@@ -53,7 +53,8 @@ def test_exact_limits_hold_to_the_stated_bound(solution):
     t, x, u, M, cols = solution
     s = M * x[1]
     delta = 2 * BIAS * EPS
-    assert not np.any((s < 0) & (s > -delta))           # no node in the braking band here
+    moving = np.abs(x[1]) > 1e-9                         # at rest the motor holds (electrical.REST_RATE)
+    assert not np.any((s < 0) & (s > -delta) & moving)  # no node in the braking band here
     bound = switch_error_bound(DRIVE, M, delta, EPS)
     assert np.all(np.abs(cols["I1"]) <= DRIVE.current_peak + bound + 1e-7)
     assert np.all(np.abs(cols["V1"]) <= DRIVE.voltage + DRIVE.resistance * bound + 1e-7)

@@ -20,17 +20,26 @@ def dynamics() -> PathDynamics:
     return PathDynamics(PathTracking(paper_path(), RobotParams.paper(), Layout.DRAGGING))
 
 
-def test_a_duration_below_the_least_time_names_the_box_limits():
-    problem = VelocityProfileProblem(dynamics(), "min-torque", intervals=40,
-                                     limits=("torque_limit", "wheel_speed_limit"))
+def test_a_duration_below_the_least_time_says_so_and_is_not_repeated():
     least = VelocityProfileProblem(dynamics(), "min-time", scheme="trapezoidal", intervals=40).solve(
         gamma=math.pi / 24, torque_limit=2.0, wheel_speed_limit=15.0)
     assert least.success
-    result = problem.solve(gamma=math.pi / 24, duration=0.8 * least.duration, torque_limit=2.0,
-                           wheel_speed_limit=15.0)
-    assert not result.success
-    assert "min-time finds that" in result.message
-    assert "(limit 2 N m)" in result.message or "(limit 15 rad/s)" in result.message, result.message
+    for scheme, note in (("trapezoidal", True), ("radau-3", False)):
+        problem = VelocityProfileProblem(dynamics(), "min-torque", scheme=scheme, intervals=40,
+                                         limits=("torque_limit", "wheel_speed_limit"))
+        result = problem.solve(gamma=math.pi / 24, duration=0.8 * least.duration, torque_limit=2.0,
+                               wheel_speed_limit=15.0)
+        assert not result.success
+        expected = f"is below the least time these limits allow on this grid, {least.duration:.4g} s"
+        assert (expected in result.message) == note, result.message
+        if note:  # no other barrier rule tried: none would meet it
+            assert result.start == "cold"
+        assert "min-time finds that" in result.message
+        assert "(limit 2 N m)" in result.message or "(limit 15 rad/s)" in result.message, result.message
+    # a duration above it gets no such note (it solves)
+    fine = problem.solve(gamma=math.pi / 24, duration=1.5 * least.duration, torque_limit=2.0,
+                         wheel_speed_limit=15.0)
+    assert fine.success
 
 
 def test_a_drive_too_slow_for_the_duration_names_its_voltage():

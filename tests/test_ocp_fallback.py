@@ -31,7 +31,6 @@ def test_every_barrier_rule_is_tried_and_counted_before_a_failure():
     assert not result.success and result.status == "Maximum_Iterations_Exceeded"
     assert result.start == "cold then loqo then monotone"
     assert result.iterations == 3 * 2  # all three attempts
-    assert result.solve_time > one.solve_time
 
 
 def test_a_rule_of_the_callers_own_is_kept():

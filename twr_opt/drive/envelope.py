@@ -25,11 +25,14 @@ That is not conservative for the voltage: braking at speed (``M < 0 < dalpha``),
 a larger braking torque lowers the current and with it ``V = R I + k_t w``,
 so the smoothed voltage could hold its limit where the exact one (the braking
 factor) did not: 12.05 V on a 12 V drive at 0.6 W of braking power with
-``eps = 0.2`` W, on every grid. Hence the braking terms ``I_brake, V_brake``
-(the factor ``eta/n`` everywhere, no blend): bound too, they make the limits
-hold the exact model in the band, and elsewhere they are slack (driving, the
-braking factor gives the smaller ``|I|`` and ``|V|``, unless the rotor's
-inertia torque outweighs the wheel's; there they are conservative). Outside
+``eps = 0.2`` W, on every grid. Hence the braking voltage ``V_brake`` (the
+factor ``eta/n`` everywhere, no blend) is bound too: exact in the band, and
+elsewhere slack (driving forward, ``V_brake < V``; reversing, ``|V_brake| <
+|V|``) or equal to ``V`` (braking hard: the two constraints coincide, which
+IPOPT tolerates; braking at the voltage limit is rare, at the current limit
+common, so the current has no braking term: in the band the smoothed current
+is the larger in magnitude unless the rotor's inertia torque outweighs the
+wheel's, and the exact model's dense check catches that). Outside
 the band the smoothed ``|I|, |V|`` limits hold the exact ones to that bound,
 which the caller can take off the limits.
 
@@ -72,13 +75,13 @@ def _blend(x):
 
 @lru_cache(maxsize=1)
 def envelope_function() -> ca.Function:
-    """``drive_envelope(dalpha, ddalpha, M, drive, eps) -> (w, tau, I, V, P, P_battery, I_brake,
-    V_brake)``, one wheel.
+    """``drive_envelope(dalpha, ddalpha, M, drive, eps) -> (w, tau, I, V, P, P_battery, V_brake)``,
+    one wheel.
 
     Scalars in (rad/s, rad/s^2, N m, W; ``drive`` the 9 numbers of
-    ``DRIVE_FIELDS``), scalars out (rad/s, N m, A, V, W, W, A, V): the module
-    docstring's smoothed model; ``P_battery`` is this wheel's share; ``I_brake,
-    V_brake`` the current and voltage with the braking factor. Built
+    ``DRIVE_FIELDS``), scalars out (rad/s, N m, A, V, W, W, V): the module
+    docstring's smoothed model; ``P_battery`` is this wheel's share; ``V_brake``
+    the voltage with the braking factor. Built
     once; ``.map(n)`` broadcasts ``drive`` and ``eps``.
     """
     dalpha, ddalpha, M, eps = (ca.SX.sym(k) for k in ("dalpha", "ddalpha", "M", "eps"))
@@ -93,12 +96,11 @@ def envelope_function() -> ca.Function:
     voltage = R * current + kt * w
     P = voltage * current
     P_battery = r * P + (1 - r) * 0.5 * (P + ca.sqrt(P**2 + eps**2))
-    current_brake = (J * n * ddalpha + M * lo) / kt  # the exact model's while braking
-    voltage_brake = R * current_brake + kt * w
+    voltage_brake = R * (J * n * ddalpha + M * lo) / kt + kt * w  # the exact model's while braking
     return ca.Function("drive_envelope", [dalpha, ddalpha, M, drive, eps],
-                       [w, tau, current, voltage, P, P_battery, current_brake, voltage_brake],
+                       [w, tau, current, voltage, P, P_battery, voltage_brake],
                        ["dalpha", "ddalpha", "M", "drive", "eps"],
-                       ["w", "tau", "I", "V", "P", "P_battery", "I_brake", "V_brake"])
+                       ["w", "tau", "I", "V", "P", "P_battery", "V_brake"])
 
 
 def _drive_vector(drive):
@@ -148,10 +150,10 @@ def envelope_terms(drive, dalpha1, dalpha2, ddalpha1, ddalpha2, M1, M2, eps=DEFA
     Returns
     -------
     dict
-        ``w1, tau1, I1, V1, P1, I_brake1, V_brake1`` and the same for wheel 2
-        (shape (1, n)); ``current = [I1, I2, I_brake1, I_brake2]/current_peak``,
-        ``voltage = [V1, V2, V_brake1, V_brake2]/voltage`` (shape (4, n): the
-        smoothed terms and the braking ones, module docstring),
+        ``w1, tau1, I1, V1, P1, V_brake1`` and the same for wheel 2
+        (shape (1, n)); ``current = [I1, I2]/current_peak`` (2, n), ``voltage =
+        [V1, V2, V_brake1, V_brake2]/voltage`` (4, n: the braking terms too,
+        module docstring),
         ``speed = [w1, w2]/(voltage/k_t)`` (shape (2, n)), all dimensionless;
         ``battery_power``: the smoothed battery power (1, n), W (an upper bound).
         The RMS limit is the caller's: ``int I_i^2 dt <= current_continuous^2 T``.
@@ -164,7 +166,7 @@ def envelope_terms(drive, dalpha1, dalpha2, ddalpha1, ddalpha2, M1, M2, eps=DEFA
         battery = battery + terms.pop("P_battery")
         out.update({f"{q}{k}": v for q, v in terms.items()})
     kt, V, Ipk = d[_INDEX["torque_constant"]], d[_INDEX["voltage"]], d[_INDEX["current_peak"]]
-    out["current"] = ca.vertcat(out["I1"], out["I2"], out["I_brake1"], out["I_brake2"]) / Ipk
+    out["current"] = ca.vertcat(out["I1"], out["I2"]) / Ipk
     out["voltage"] = ca.vertcat(out["V1"], out["V2"], out["V_brake1"], out["V_brake2"]) / V
     out["speed"] = ca.vertcat(out["w1"], out["w2"]) * kt / V
     out["battery_power"] = battery

@@ -186,7 +186,7 @@ class ConicMinTime:
         self.build_time = time.perf_counter() - t0
 
     # ------------------------------------------------------------------ solve
-    def solve(self, gamma: float = 0.0, torque_limit: float | None = None,
+    def solve(self, gamma: float | None = 0.0, torque_limit: float | None = None,
               wheel_speed_limit: float | None = None, friction: float | None = None,
               lift_off: float | None = None, params: RobotParams | None = None,
               smoothing: float = DEFAULT_SMOOTHING) -> MinTimeProfile:
@@ -195,7 +195,7 @@ class ConicMinTime:
         Parameters
         ----------
         gamma : float
-            Inclination (rad), in (-pi/2, pi/2).
+            Inclination (rad), in (-pi/2, pi/2); None is 0 (as for ``VelocityProfileProblem``).
         torque_limit, wheel_speed_limit, friction, lift_off : float
             N m, rad/s, the friction coefficient and the wheel-load margin (N),
             those the problem has.
@@ -349,7 +349,7 @@ class ConicMinTime:
 
     # ------------------------------------------------------------------ checks
     def _check_values(self, gamma, params, limit_values: dict) -> dict:
-        gamma, params = check_case(gamma, params, self.params, self.vary_design)
+        gamma, params = check_case(0.0 if gamma is None else gamma, params, self.params, self.vary_design)
         if "lift_off" not in self.limits and limit_values.get("lift_off") is None:
             limit_values.pop("lift_off", None)  # a limit the committed spec may not know yet
         return {"gamma": gamma, "params": params.vector(),

@@ -20,6 +20,7 @@ parameter (LOQO's, then the monotone rule), here and nowhere else
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from collections.abc import Iterable
 from functools import cached_property
@@ -34,6 +35,7 @@ from ..path.inverse_kinematics import inverse_kinematics
 from ..util.checks import check_integer
 from .collocation import DEFAULT_SCHEME, Scheme
 from .interrupt import StopOnInterrupt, interruptible
+from .least_time import LeastTime
 from .path_dynamics import PathDynamics
 from .path_model import PathModel, check_nodes, path_nodes
 from .postprocess import diagnose, failure, profile_of
@@ -167,6 +169,8 @@ class VelocityProfileProblem:
         self.build_time = time.perf_counter() - t0
         self._last: dict | None = None
         self._stretched: dict[float, np.ndarray] = {}  # the paper's profile stretched to a duration
+        self._least_time = LeastTime(dynamics, self.model.p_nodes, self.limits, self.scheme.name,
+                                     self.vary_design)
 
     # ------------------------------------------------------------------ solve
     def solve(self, gamma: float | None = None, duration: float | None = None, weight: float | None = None,
@@ -225,13 +229,15 @@ class VelocityProfileProblem:
                 return result
             start, spent = "warm then cold", (result.iterations, result.solve_time)
         result = self._solve_once(values, options, start, guess, spent)
+        # A duration below the least time fails whatever the barrier rule: said, not repeated.
+        note = self._least_time.note(values) if self.spec.fixed_duration and not result.success else ""
         chosen = {"mu_oracle", "mu_strategy"} & set(ipopt or {})  # the caller's barrier rule: kept
-        for name, fallback in () if chosen else _FALLBACKS:
+        for name, fallback in () if chosen or note else _FALLBACKS:
             if result.success or result.status not in _RETRIED:
                 break
             start, spent = f"{start} then {name}", (result.iterations, result.solve_time)
             result = self._solve_once(values, options | fallback, start, guess, spent)
-        return result
+        return dataclasses.replace(result, message=f"{note}; {result.message}") if note else result
 
     def _solve_once(self, values: dict, options: dict, start: str, guess: OptimalProfile | None = None,
                     spent: tuple[int, float] = (0, 0.0)) -> OptimalProfile:
