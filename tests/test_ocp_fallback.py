@@ -11,6 +11,7 @@ from functools import cache
 
 from twr_opt import Layout, RobotParams
 from twr_opt.ocp import PathDynamics, VelocityProfileProblem
+from twr_opt.ocp.interrupt import STALL_AFTER, STALL_WINDOW, _cycles
 from twr_opt.path.geometry import paper_path
 from twr_opt.path.tracking import PathTracking
 
@@ -45,3 +46,18 @@ def test_a_solve_that_converges_is_not_repeated_and_a_failed_warm_start_goes_on_
     warm = problem().solve(gamma=0.01, **LIMITS, warm=True, ipopt={"max_iter": 2})
     assert warm.start == "warm then cold then loqo then monotone"
     assert warm.iterations == 4 * 2
+
+
+def test_a_cycle_is_told_from_progress():
+    """The stall rule (interrupt.STALL_AFTER): a two-step cycle of the objective after
+    enough iterations, not a slow descent, not a short run, not a converged one."""
+    n = STALL_AFTER + STALL_WINDOW
+    cycle = [15.26 + 0.013 * (k % 2) for k in range(n)]
+    assert _cycles(cycle)
+    assert not _cycles(cycle[:STALL_AFTER - 1])
+    assert not _cycles([15.3 - 0.01 * math.log1p(k) for k in range(n)])  # slow progress
+    assert not _cycles([15.3] * n)  # converged: no steps
+    zig_zag_descent = [15.3 - 5e-4 * k + 1e-3 * (k % 2) for k in range(n)]  # up and down, net down
+    assert not _cycles(zig_zag_descent)
+    drifting_cycle = [15.26 - 1e-5 * k + 0.013 * (k % 2) for k in range(n)]  # as IPOPT's was
+    assert _cycles(drifting_cycle)

@@ -16,20 +16,37 @@ import threading
 from contextlib import contextmanager
 
 import casadi as ca
+import numpy as np
 
-__all__ = ["StopOnInterrupt", "interruptible"]
+__all__ = ["StopOnInterrupt", "interruptible", "STALL_AFTER", "STALL_WINDOW", "STALL_TURNS", "STALL_NET"]
+
+
+# A solve that cycles: after STALL_AFTER iterations, the objective over the last
+# STALL_WINDOW went up and down in turn at least STALL_TURNS of the time, by more than
+# rounding, and ended within STALL_NET of its total variation of where it began. IPOPT's
+# adaptive barrier rule cycled so on a time-energy problem with a drive (a two-step cycle,
+# full steps accepted, the dual infeasibility stuck at 0.25) until its iteration limit;
+# another rule solves it in 25 iterations.
+STALL_AFTER, STALL_WINDOW, STALL_TURNS, STALL_NET = 60, 30, 0.8, 0.1
 
 
 class StopOnInterrupt(ca.Callback):
-    """An IPOPT iteration callback that asks the solver to stop once ``stop`` is set.
+    """An IPOPT iteration callback that asks the solver to stop once ``stop`` is set,
+    or, while ``watch`` is set, once the solve cycles (``stalled``, ``STALL_AFTER``).
 
-    It reads nothing of the iterate: its inputs are empty, which spares CasADi
-    the conversion of every vector at every iteration (half the callback's cost)."""
+    It reads only the objective of the iterate: its other inputs are empty, which
+    spares CasADi the conversion of every vector at every iteration (half the
+    callback's cost)."""
 
     def __init__(self):
         ca.Callback.__init__(self)
         self.stop = False
+        self.watch(False)
         self.construct("stop_on_interrupt", {})
+
+    def watch(self, enabled: bool) -> None:
+        """Look for a cycle in the next solve (or not); forget the last one's."""
+        self.watching, self.stalled, self.objectives = bool(enabled), False, []
 
     def get_n_in(self):
         return ca.nlpsol_n_out()
@@ -44,10 +61,27 @@ class StopOnInterrupt(ca.Callback):
         return "stop"
 
     def get_sparsity_in(self, i):
-        return ca.Sparsity(0, 0)
+        return ca.Sparsity.dense(1, 1) if ca.nlpsol_out(i) == "f" else ca.Sparsity(0, 0)
 
     def eval(self, arg):
-        return [1 if self.stop else 0]
+        if self.stop:
+            return [1]
+        if self.watching:
+            self.objectives.append(float(arg[ca.nlpsol_out().index("f")]))
+            self.stalled = _cycles(self.objectives)
+        return [1 if self.stalled else 0]
+
+
+def _cycles(objectives: list[float]) -> bool:
+    """Whether the objective history shows a cycle (``STALL_AFTER``)."""
+    if len(objectives) < STALL_AFTER:
+        return False
+    f = np.asarray(objectives[-STALL_WINDOW - 1:])
+    steps = np.diff(f)
+    moving = np.abs(steps) > 1e-9 * max(1.0, float(np.max(np.abs(f))))
+    turns = np.sum((steps[1:] * steps[:-1] < 0) & moving[1:] & moving[:-1])
+    going_nowhere = abs(f[-1] - f[0]) < STALL_NET * np.sum(np.abs(steps))  # a zig-zag descent goes on
+    return bool(turns >= STALL_TURNS * (steps.size - 1) and going_nowhere)
 
 
 @contextmanager

@@ -83,13 +83,12 @@ SX_PER_VARIABLE = 100
 # parameter, then another: no one rule converges everywhere. Time-energy with a drive on
 # the paper's path (4 drives, w = 0.001..1, both layouts, gamma = 0 and pi/24, radau-3,
 # N = 100): IPOPT's adaptive quality-function rule cycled at 300 iterations on 2 of 64
-# cases, LOQO's on 1 (another), probing on 2; the monotone (Fiacco-McCormick) rule, slower,
-# solved the first in 43 iterations. An infeasible problem pays every attempt.
+# cases, LOQO's on 1 (another), probing on 2; the monotone rule solved the first in 43.
 _FALLBACKS = (("loqo", {"mu_oracle": "loqo"}), ("monotone", {"mu_strategy": "monotone"}))
-# Failures another barrier rule may not repeat (an infeasibility IPOPT proves locally is
-# left as it is: the pre-check and its diagnosis name the limit).
+# Failures another rule may not repeat (a local infeasibility is left as it is, diagnosed).
+STALLED = "Stopped_Cycling"  # an attempt stopped where it cycled (interrupt.STALL_AFTER)
 _RETRIED = frozenset({"Maximum_Iterations_Exceeded", "Restoration_Failed", "Error_In_Step_Computation",
-                      "Invalid_Number_Detected"})
+                      "Invalid_Number_Detected", STALLED})
 # Degrees tried for the per-interval polynomials of the dynamics, and what they
 # must meet (PathModel.check, relative): degree 5 does at N = 200 on the paper's path.
 MODEL_DEGREES = range(4, 13)
@@ -228,19 +227,22 @@ class VelocityProfileProblem:
             if result.success:
                 return result
             start, spent = "warm then cold", (result.iterations, result.solve_time)
-        result = self._solve_once(values, options, start, guess, spent)
+        chosen = {"mu_oracle", "mu_strategy"} & set(ipopt or {})  # the caller's barrier rule: kept
+        fallbacks = () if chosen else _FALLBACKS
+        # An attempt with another after it is stopped where it cycles (interrupt.STALL_AFTER).
+        result = self._solve_once(values, options, start, guess, spent, watch=bool(fallbacks))
         # A duration below the least time fails whatever the barrier rule: said, not repeated.
         note = self._least_time.note(values) if self.spec.fixed_duration and not result.success else ""
-        chosen = {"mu_oracle", "mu_strategy"} & set(ipopt or {})  # the caller's barrier rule: kept
-        for name, fallback in () if chosen or note else _FALLBACKS:
+        for k, (name, fallback) in enumerate(() if note else fallbacks):
             if result.success or result.status not in _RETRIED:
                 break
             start, spent = f"{start} then {name}", (result.iterations, result.solve_time)
-            result = self._solve_once(values, options | fallback, start, guess, spent)
+            result = self._solve_once(values, options | fallback, start, guess, spent,
+                                      watch=k + 1 < len(fallbacks))
         return dataclasses.replace(result, message=f"{note}; {result.message}") if note else result
 
     def _solve_once(self, values: dict, options: dict, start: str, guess: OptimalProfile | None = None,
-                    spent: tuple[int, float] = (0, 0.0)) -> OptimalProfile:
+                    spent: tuple[int, float] = (0, 0.0), watch: bool = False) -> OptimalProfile:
         nlp = self.nlp
         numbers = values | self._design_model(values["params"])
         pvec = nlp.parameter_vector(numbers)
@@ -252,12 +254,13 @@ class VelocityProfileProblem:
         else:
             solver = self._solver(options)
             args["x0"] = self._initial_guess(values, guess)
+        self._stop.watch(watch)
         t0 = time.perf_counter()
         with interruptible(self._stop):
             sol = solver(**args)
         solve_time = time.perf_counter() - t0 + spent[1]  # with the attempts before this one
         stats = solver.stats()
-        status = stats.get("return_status", "unknown")
+        status = STALLED if self._stop.stalled else stats.get("return_status", "unknown")
         iterations = int(stats.get("iter_count", -1)) + spent[0]
         x = np.asarray(sol["x"]).ravel()
         if not stats.get("success", False):
