@@ -21,25 +21,24 @@ def dynamics() -> PathDynamics:
 
 
 def test_a_duration_below_the_least_time_says_so_and_is_not_repeated():
-    least = VelocityProfileProblem(dynamics(), "min-time", scheme="trapezoidal", intervals=40).solve(
-        gamma=math.pi / 24, torque_limit=2.0, wheel_speed_limit=15.0)
-    assert least.success
-    for scheme, note in (("trapezoidal", True), ("radau-3", False)):
+    """The least time of the same limits on the same grid: the cone program's on the
+    trapezoidal scheme, the min-time NLP's on another (each its own grid's)."""
+    for scheme in ("trapezoidal", "radau-3"):
+        least = VelocityProfileProblem(dynamics(), "min-time", scheme=scheme, intervals=40).solve(
+            gamma=math.pi / 24, torque_limit=2.0, wheel_speed_limit=15.0)
+        assert least.success
         problem = VelocityProfileProblem(dynamics(), "min-torque", scheme=scheme, intervals=40,
                                          limits=("torque_limit", "wheel_speed_limit"))
         result = problem.solve(gamma=math.pi / 24, duration=0.8 * least.duration, torque_limit=2.0,
                                wheel_speed_limit=15.0)
         assert not result.success
         expected = f"is below the least time these limits allow on this grid, {least.duration:.4g} s"
-        assert (expected in result.message) == note, result.message
-        if note:  # no other barrier rule tried: none would meet it
-            assert result.start == "cold"
-        assert "min-time finds that" in result.message
+        assert expected in result.message, result.message
+        assert result.start == "cold"  # no other barrier rule tried: none would meet it
         assert "(limit 2 N m)" in result.message or "(limit 15 rad/s)" in result.message, result.message
-    # a duration above it gets no such note (it solves)
-    fine = problem.solve(gamma=math.pi / 24, duration=1.5 * least.duration, torque_limit=2.0,
-                         wheel_speed_limit=15.0)
-    assert fine.success
+        # just above it, it solves
+        assert problem.solve(gamma=math.pi / 24, duration=1.01 * least.duration, torque_limit=2.0,
+                             wheel_speed_limit=15.0).success
 
 
 def test_a_drive_too_slow_for_the_duration_names_its_voltage():
@@ -48,6 +47,7 @@ def test_a_drive_too_slow_for_the_duration_names_its_voltage():
     result = problem.solve(gamma=0.0, duration=8.0, drive=drive)
     assert not result.success
     assert result.status == "Infeasible_Problem_Detected", result.status
-    assert result.message.startswith("IPOPT found no motion within the limits")
+    assert "is below the least time these limits allow on this grid" in result.message, result.message
+    assert "IPOPT found no motion within the limits" in result.message
     assert "motor voltage" in result.message, result.message
     assert f"(limit {drive.voltage:g} V)" in result.message, result.message

@@ -168,8 +168,8 @@ class VelocityProfileProblem:
         self.build_time = time.perf_counter() - t0
         self._last: dict | None = None
         self._stretched: dict[float, np.ndarray] = {}  # the paper's profile stretched to a duration
-        self._least_time = LeastTime(dynamics, self.model.p_nodes, self.limits, self.scheme.name,
-                                     self.vary_design)
+        self._least_time = LeastTime(dynamics, self.model.p_nodes, self.limits, self.scheme.name, vary_design,
+                                     VelocityProfileProblem)
 
     # ------------------------------------------------------------------ solve
     def solve(self, gamma: float | None = None, duration: float | None = None, weight: float | None = None,

@@ -82,7 +82,8 @@ class OptimalProfile:
     success : bool
         True only when IPOPT converged to a point that meets every limit.
     status : str
-        IPOPT's return status (or the pre-check that refused the problem).
+        IPOPT's return status (or the pre-check that refused the problem;
+        ``"Stopped_Cycling"``: stopped where it cycled, no other rule tried after).
     message : str
         One line for people: what was found, or which limit binds where.
     objective_name, scheme : str
