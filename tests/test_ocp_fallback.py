@@ -9,6 +9,8 @@ iteration limit no rule meets."""
 import math
 from functools import cache
 
+import pytest
+
 from twr_opt import Layout, RobotParams
 from twr_opt.ocp import PathDynamics, VelocityProfileProblem
 from twr_opt.ocp.interrupt import STALL_AFTER, STALL_WINDOW, _cycles
@@ -61,3 +63,41 @@ def test_a_cycle_is_told_from_progress():
     assert not _cycles(zig_zag_descent)
     drifting_cycle = [15.26 - 1e-5 * k + 0.013 * (k % 2) for k in range(n)]  # as IPOPT's was
     assert _cycles(drifting_cycle)
+
+
+def test_the_easier_start_of_each_objective_and_scheme():
+    from twr_opt.ocp.fallbacks import EasierStart
+    from twr_opt.ocp.spec import objective_spec
+
+    names = {(o, s): EasierStart(VelocityProfileProblem, None, objective_spec(o), s, None, (), False).name
+             for o in ("min-torque", "min-energy", "min-time", "time-energy")
+             for s in ("trapezoidal", "hermite-simpson")}
+    assert names == {("min-torque", "trapezoidal"): None, ("min-torque", "hermite-simpson"): None,
+                     ("min-energy", "trapezoidal"): "from min-torque",
+                     ("min-energy", "hermite-simpson"): "from min-torque",
+                     ("min-time", "trapezoidal"): None, ("min-time", "hermite-simpson"): "from trapezoidal",
+                     ("time-energy", "trapezoidal"): None,
+                     ("time-energy", "hermite-simpson"): "from trapezoidal"}
+
+
+def test_min_energy_downhill_that_no_barrier_rule_solves_cold_solves_from_min_torque():
+    """The 12 V 20:1 drive at T = 8 s down pi/24 (fallbacks.py): every rule failed cold; the
+    result must be the optimum a solve started from the min-torque solution reaches."""
+    from pathlib import Path
+
+    from twr_opt.drive.params import DriveParams
+
+    drive = DriveParams.from_toml(Path(__file__).resolve().parent.parent / "examples" / "drives"
+                                  / "gearmotor_12v_20to1.toml")
+    dyn = PathDynamics(PathTracking(paper_path(), RobotParams.paper(), Layout.DRAGGING))
+    limits = ("friction", "lift_off", "drive")
+    values = {"gamma": -math.pi / 24, "duration": 8.0, "friction": 0.8, "lift_off": 1.0, "drive": drive}
+    problem = VelocityProfileProblem(dyn, "min-energy", "hermite-simpson", intervals=100, limits=limits)
+    result = problem.solve(**values)
+    assert result.success, result.message
+    easy = VelocityProfileProblem(dyn, "min-torque", scheme="hermite-simpson", nodes=problem.model.p_nodes,
+                                  limits=limits).solve(**values)
+    again = VelocityProfileProblem(dyn, "min-energy", scheme="hermite-simpson", nodes=problem.model.p_nodes,
+                                   limits=limits).solve(**values, guess=easy, ipopt={"mu_oracle": "loqo"})
+    assert again.success
+    assert result.objective == pytest.approx(again.objective, rel=1e-6)

@@ -13,9 +13,8 @@ The structure (objective, scheme, grid, which limits exist) is fixed when the
 problem is built; the numbers sweeps change (``gamma``, ``T``, limit values,
 weight, robot parameters) are parameters, so one problem is solved again and
 again, warm. A warm start that fails is repeated cold, and a cold solve that
-does not converge is repeated with IPOPT's other rules for the barrier
-parameter (LOQO's, then the monotone rule), here and nowhere else
-(``OptimalProfile.start`` says which; its iterations and time are all the attempts').
+does not converge is repeated as ``fallbacks.py`` says, here and nowhere else
+(``OptimalProfile.start`` says how; its iterations and time are all the attempts').
 """
 
 from __future__ import annotations
@@ -34,6 +33,7 @@ from ..model.params import RobotParams
 from ..path.inverse_kinematics import inverse_kinematics
 from ..util.checks import check_integer
 from .collocation import DEFAULT_SCHEME, Scheme
+from .fallbacks import FALLBACKS, RETRIED, STALLED, EasierStart, with_cost
 from .interrupt import StopOnInterrupt, interruptible
 from .least_time import LeastTime
 from .path_dynamics import PathDynamics
@@ -79,16 +79,6 @@ _WARM_TIME = _warm_start(1e-3, "quality-function")
 # one build, one solve). Above this many operations per variable the NLP stays MX (plain
 # limits on any grid, and any limits on the trapezoidal grid: 12-55).
 SX_PER_VARIABLE = 100
-# A cold solve that does not converge is repeated with another rule for the barrier
-# parameter, then another: no one rule converges everywhere. Time-energy with a drive on
-# the paper's path (4 drives, w = 0.001..1, both layouts, gamma = 0 and pi/24, radau-3,
-# N = 100): IPOPT's adaptive quality-function rule cycled at 300 iterations on 2 of 64
-# cases, LOQO's on 1 (another), probing on 2; the monotone rule solved the first in 43.
-_FALLBACKS = (("loqo", {"mu_oracle": "loqo"}), ("monotone", {"mu_strategy": "monotone"}))
-# Failures another rule may not repeat (a local infeasibility is left as it is, diagnosed).
-STALLED = "Stopped_Cycling"  # an attempt stopped where it cycled (interrupt.STALL_AFTER)
-_RETRIED = frozenset({"Maximum_Iterations_Exceeded", "Restoration_Failed", "Error_In_Step_Computation",
-                      "Invalid_Number_Detected", STALLED})
 # Degrees tried for the per-interval polynomials of the dynamics, and what they
 # must meet (PathModel.check, relative): degree 5 does at N = 200 on the paper's path.
 MODEL_DEGREES = range(4, 13)
@@ -168,6 +158,8 @@ class VelocityProfileProblem:
         self.build_time = time.perf_counter() - t0
         self._last: dict | None = None
         self._stretched: dict[float, np.ndarray] = {}  # the paper's profile stretched to a duration
+        self._easier = EasierStart(VelocityProfileProblem, dynamics, self.spec, self.scheme.name,
+                                   self.model.p_nodes, self.limits, vary_design)
         self._least_time = LeastTime(dynamics, self.model.p_nodes, self.limits, self.scheme.name, vary_design,
                                      VelocityProfileProblem)
 
@@ -190,12 +182,9 @@ class VelocityProfileProblem:
             ``T`` (s), min-torque only.
         weight : float
             ``w`` of time-energy (1/(N^2 m^2)).
-        torque_limit, wheel_speed_limit, friction : float
-            N m, rad/s and the friction coefficient (each drive wheel's), where
-            the problem has them.
-        lift_off : float
-            The least normal load (N, >= 0) on each wheel and the caster, where
-            the problem has the no-lift-off limit.
+        torque_limit, wheel_speed_limit, friction, lift_off : float
+            N m, rad/s, the friction coefficient (each drive wheel's) and the least
+            normal load (N, >= 0) on each wheel and the caster, where the problem has them.
         drive : DriveParams
             The motor and gearbox on both wheels, where the problem has the
             ``drive`` limit (``twr_opt.drive``): its voltage and peak current
@@ -206,9 +195,8 @@ class VelocityProfileProblem:
         warm : bool
             Start from the last successful solution (primal and dual); should
             that fail, the problem is solved again cold (``result.start``
-            ``"warm then cold"``). A cold solve that does not converge
-            (iteration limit, failed restoration) is repeated with another
-            barrier rule (``"cold then loqo"``, then ``"... then monotone"``).
+            ``"warm then cold"``). A cold solve that does not converge is repeated
+            (``fallbacks.py``: ``"cold then loqo"``, ``"... then from min-torque"``...).
         guess : OptimalProfile, optional
             Start a cold solve from this solution (another grid or scheme), sampled densely.
         ipopt : dict, optional
@@ -228,17 +216,29 @@ class VelocityProfileProblem:
                 return result
             start, spent = "warm then cold", (result.iterations, result.solve_time)
         chosen = {"mu_oracle", "mu_strategy"} & set(ipopt or {})  # the caller's barrier rule: kept
-        fallbacks = () if chosen else _FALLBACKS
+        fallbacks = () if chosen else FALLBACKS
         # An attempt with another after it is stopped where it cycles (interrupt.STALL_AFTER).
         result = self._solve_once(values, options, start, guess, spent, watch=bool(fallbacks))
         # A duration below the least time fails whatever the barrier rule: said, not repeated.
         note = self._least_time.note(values) if self.spec.fixed_duration and not result.success else ""
-        for k, (name, fallback) in enumerate(() if note else fallbacks):
-            if result.success or result.status not in _RETRIED:
+        given = dict(gamma=gamma, duration=duration, weight=weight, torque_limit=torque_limit, drive=drive,
+                     wheel_speed_limit=wheel_speed_limit, friction=friction, lift_off=lift_off, params=params,
+                     ipopt=ipopt)
+        easier, tried = None, [{}]  # the easier problem's solution (EasierStart), once wanted; options run
+        for k, (name, fallback, from_easier) in enumerate(() if note else fallbacks):
+            if result.success or result.status not in RETRIED:
                 break
-            start, spent = f"{start} then {name}", (result.iterations, result.solve_time)
-            result = self._solve_once(values, options | fallback, start, guess, spent,
-                                      watch=k + 1 < len(fallbacks))
+            if from_easier and easier is None:  # its cost is the result's, whether it solves or not
+                easier = self._easier.solve(given)
+                result = with_cost(result, easier)
+                easier = easier if easier is not None and easier.success else False
+            spent = (result.iterations, result.solve_time)
+            if from_easier and not easier and fallback in tried:
+                continue  # no easier start: these options again would repeat an attempt
+            tried.append(fallback)
+            start += " then " + " ".join(filter(None, (name, from_easier and easier and self._easier.name)))
+            result = self._solve_once(values, options | fallback, start, easier if from_easier and easier
+                                      else guess, spent, watch=k + 1 < len(fallbacks))
         return dataclasses.replace(result, message=f"{note}; {result.message}") if note else result
 
     def _solve_once(self, values: dict, options: dict, start: str, guess: OptimalProfile | None = None,

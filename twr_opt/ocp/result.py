@@ -130,10 +130,11 @@ class OptimalProfile:
         ``t, p, dp, ddp``); empty on failure.
     start : str
         How the solve started: ``"cold"``, ``"warm"`` or ``"warm then cold"``
-        (a warm start that failed, repeated cold), followed by ``" then loqo"``
-        and ``" then monotone"`` where a cold solve that did not
-        converge was repeated with that barrier rule (``iterations`` and
-        ``solve_time`` count every attempt).
+        (a warm start that failed, repeated cold), followed by what a cold solve
+        that did not converge was repeated with (``ocp.fallbacks``: ``" then
+        loqo"``, ``" then from min-torque"``, ``" then loqo from trapezoidal"``,
+        ``" then monotone"``...; ``iterations`` and ``solve_time`` count every
+        attempt, the easier problem's included).
     """
 
     success: bool
