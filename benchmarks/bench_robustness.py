@@ -222,9 +222,9 @@ def main(argv=None) -> int:
         if not solved:
             continue
         iterations = distribution([r["iterations"] for r in solved])
-        retried = sum(any(s.endswith(("loqo", "probing", "monotone")) for s in r["starts"]) for r in solved)
+        retried = sum(any(s not in ("cold", "warm", "warm then cold") for s in r["starts"]) for r in solved)
         print(f"   {objective}{' with the drive' if drive else ''} ({len(solved)} solved, {retried} after "
-              f"another barrier rule): iterations {iterations}")
+              f"another attempt, ocp/fallbacks.py): iterations {iterations}")
         print(f"      solver time {distribution([r['solve_time'] for r in solved], ' ms', 1e3)}; "
               f"wall (builds, refinement) {distribution([r['wall'] for r in solved], ' ms', 1e3)}")
         print(f"      solves per instance {distribution([r['rounds'] for r in solved])}; "
