@@ -232,13 +232,13 @@ class VelocityProfileProblem:
                 easier = self._easier.solve(given)
                 result = with_cost(result, easier)
                 easier = easier if easier is not None and easier.success else False
-            spent = (result.iterations, result.solve_time)
-            if from_easier and not easier and fallback in tried:
+            start_from = easier if from_easier and easier else guess
+            if start_from is guess and fallback in tried:
                 continue  # no easier start: these options again would repeat an attempt
             tried.append(fallback)
-            start += " then " + " ".join(filter(None, (name, from_easier and easier and self._easier.name)))
-            result = self._solve_once(values, options | fallback, start, easier if from_easier and easier
-                                      else guess, spent, watch=k + 1 < len(fallbacks))
+            start += " then " + (f"{name} {self._easier.name}".strip() if start_from is not guess else name)
+            result = self._solve_once(values, options | fallback, start, start_from,
+                                      (result.iterations, result.solve_time), watch=k + 1 < len(fallbacks))
         return dataclasses.replace(result, message=f"{note}; {result.message}") if note else result
 
     def _solve_once(self, values: dict, options: dict, start: str, guess: OptimalProfile | None = None,
