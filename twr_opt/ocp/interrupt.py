@@ -28,6 +28,7 @@ __all__ = ["StopOnInterrupt", "interruptible", "STALL_AFTER", "STALL_WINDOW", "S
 # full steps accepted, the dual infeasibility stuck at 0.25) until its iteration limit;
 # another rule solves it in 25 iterations.
 STALL_AFTER, STALL_WINDOW, STALL_TURNS, STALL_NET = 60, 30, 0.8, 0.1
+_F = ca.nlpsol_out().index("f")  # the objective among the solver's outputs, the callback's inputs
 
 
 class StopOnInterrupt(ca.Callback):
@@ -61,13 +62,13 @@ class StopOnInterrupt(ca.Callback):
         return "stop"
 
     def get_sparsity_in(self, i):
-        return ca.Sparsity.dense(1, 1) if ca.nlpsol_out(i) == "f" else ca.Sparsity(0, 0)
+        return ca.Sparsity.dense(1, 1) if i == _F else ca.Sparsity(0, 0)
 
     def eval(self, arg):
         if self.stop:
             return [1]
         if self.watching:
-            self.objectives.append(float(arg[ca.nlpsol_out().index("f")]))
+            self.objectives.append(float(arg[_F]))
             self.stalled = _cycles(self.objectives)
         return [1 if self.stalled else 0]
 

@@ -69,9 +69,9 @@ class LeastTime:
                 f"{least.duration:.4g} s (min-time)")
 
     def _build(self):
-        limits = [k for k in self.limits if k in _LIMITS]
         if self.cone:
             from .conic_min_time import ConicMinTime  # it builds on the NLP's modules
 
-            return ConicMinTime(self.dynamics, nodes=self.nodes, limits=limits)
+            box_and_traction = [k for k in self.limits if k in _LIMITS]
+            return ConicMinTime(self.dynamics, nodes=self.nodes, limits=box_and_traction)
         return self._nlp(self.dynamics, "min-time", self.scheme, nodes=self.nodes, limits=self.limits)

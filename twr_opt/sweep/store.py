@@ -18,8 +18,8 @@ An output directory holds
   the solution: the sweep's, or a refined mesh's),
   iterations, times (IPOPT's, the build's, the point's wall and CPU time,
   s), how it was started (``cold``, ``warm``, ``warm then cold``, either
-  followed by `` then loqo`` and the like where the solve was repeated with
-  another barrier rule, ``refused`` by the pre-check), the attempt
+  followed by `` then loqo``, `` then from min-torque`` and the like where the
+  solve was repeated another way (``ocp.fallbacks``), ``refused`` by the pre-check), the attempt
   number, the worker, when it finished (UTC) and a message. Rows are
   appended and flushed one by one as points finish; when the sweep completes
   the file is rewritten in grid order, one row per id (atomically);
