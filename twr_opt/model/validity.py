@@ -25,6 +25,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..util.peaks import peak
+
 __all__ = ["Finding", "Verdict", "FRICTION_CEILING", "FRICTION_TOL", "LOAD_TOL", "assumption_findings",
            "verdict_of"]
 
@@ -105,7 +107,7 @@ def _place(samples: Mapping, k: int) -> tuple[float | None, float | None, str]:
 
 
 def assumption_findings(samples: Mapping, friction: float | None = None, lift_off: float = 0.0,
-                        ceiling: float = FRICTION_CEILING) -> list[Finding]:
+                        ceiling: float = FRICTION_CEILING, per_interval: int | None = None) -> list[Finding]:
     """The model's assumptions on sampled histories.
 
     Parameters
@@ -116,33 +118,45 @@ def assumption_findings(samples: Mapping, friction: float | None = None, lift_of
         The friction coefficient of the floor; None: judged against ``ceiling``.
     lift_off : float
         The least normal load every wheel and the caster must keep (N, >= 0).
+    per_interval : int, optional
+        The samples are ``per_interval`` an interval (a dense check): the extremes
+        are refined between the samples (``util.peaks``); the place is the nearest sample.
     """
+    loads = [k for k in ("N1", "N2", "N3") if k in samples]
+    wheels = [k for k in ("mu1", "mu2") if k in samples]
+    series = [-np.asarray(samples[k], dtype=float) for k in loads]
+    for name in wheels:  # where a wheel lifts, mu is meaningless (reported as lift-off)
+        mu = np.asarray(samples[name], dtype=float)
+        on_ground = np.asarray(samples.get(f"N{name[2]}", np.ones_like(mu)), dtype=float) > 0
+        series.append(np.where(on_ground, mu, -np.inf))
+    if not series:
+        return []
+    extreme, index = _extremes(np.stack(series), per_interval)
     found = []
-    loads = [(k, np.asarray(samples[k], dtype=float)) for k in ("N1", "N2", "N3") if k in samples]
-    for name, N in loads:
-        k = int(np.argmin(N))
-        if N[k] < lift_off - LOAD_TOL:
+    for name, least, k in zip(loads, -extreme[:len(loads)], index, strict=False):
+        if least < lift_off - LOAD_TOL:
             t, p, where = _place(samples, k)
             body = "the caster" if name == "N3" else f"drive wheel {name[1]}"
-            found.append(Finding("lift-off", f"{body}'s normal load {name} falls to {N[k]:.4g} N "
-                                 f"(it must stay >= {lift_off:g} N) at {where}", N[k], lift_off, t, p))
+            found.append(Finding("lift-off", f"{body}'s normal load {name} falls to {least:.4g} N "
+                                 f"(it must stay >= {lift_off:g} N) at {where}", least, lift_off, t, p))
     limit = ceiling if friction is None else friction
     what = "the floor's friction coefficient" if friction is not None else \
         f"a plausible ceiling for rubber on a dry floor ({ceiling:g}; give --friction for yours)"
-    for name in ("mu1", "mu2"):
-        if name not in samples:
-            continue
-        mu = np.asarray(samples[name], dtype=float)
-        # Where a wheel lifts, mu is meaningless (reported as lift-off above).
-        on_ground = np.asarray(samples.get(f"N{name[2]}", np.ones_like(mu)), dtype=float) > 0
-        if not np.any(on_ground):
-            continue
-        k = int(np.argmax(np.where(on_ground, mu, -np.inf)))
-        if mu[k] > limit * (1 + FRICTION_TOL):
+    for name, most, k in zip(wheels, extreme[len(loads):], index[len(loads):], strict=True):
+        if most > limit * (1 + FRICTION_TOL):  # -inf where the wheel is never on the ground
             t, p, where = _place(samples, k)
-            found.append(Finding("friction", f"drive wheel {name[2]} needs friction {mu[k]:.4g} to roll "
-                                 f"without slipping, above {what}, at {where}", mu[k], limit, t, p))
+            found.append(Finding("friction", f"drive wheel {name[2]} needs friction {most:.4g} to roll "
+                                 f"without slipping, above {what}, at {where}", most, limit, t, p))
     return found
+
+
+def _extremes(series: np.ndarray, per_interval: int | None) -> tuple[np.ndarray, np.ndarray]:
+    """The largest of each row of ``series`` and its sample's index (refined between
+    the samples with ``per_interval``)."""
+    if per_interval is not None:
+        return peak(series, per_interval)
+    k = np.argmax(series, axis=1)
+    return series[np.arange(series.shape[0]), k], k
 
 
 def verdict_of(samples: Mapping, friction: float | None = None, lift_off: float = 0.0,

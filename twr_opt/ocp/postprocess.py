@@ -1,7 +1,8 @@
 """From the NLP's solution to an ``OptimalProfile``: histories, the dense check, the diagnosis of a failure.
 
 Every result is checked where the NLP did not look: the limits on a dense
-grid between the nodes (``Overshoot``), and the torques the NLP saw (its
+grid between the nodes (``Overshoot``, the peaks between its samples refined:
+``util.peaks``), and the torques the NLP saw (its
 interpolated coefficient functions) against the full model (``model_error``).
 """
 
@@ -13,6 +14,8 @@ import numpy as np
 
 from ..drive.electrical import electrical
 from ..model.validity import Finding, Verdict, assumption_findings
+from ..util.peaks import peak
+from ..util.quadrature import simpson_weights
 from .histories import motion_histories
 from .path_dynamics import PathDynamics
 from .result import LazyColumns, OptimalProfile, Overshoot
@@ -22,8 +25,12 @@ __all__ = ["profile_of", "failure", "diagnose", "dense_times", "DENSE_PER_INTERV
 
 BINDING = 0.999  # a limit the last iterate of a failed solve uses this much of (or more) is named
 
-DENSE_PER_INTERVAL = 21  # samples per interval of the dense check
+# Samples per interval of the dense check, its ends included; the extremes between them are
+# refined by the parabola through the largest sample and its neighbours (``util.peaks``).
+DENSE_PER_INTERVAL = 11
 _FRACTIONS = np.linspace(0.0, 1.0, DENSE_PER_INTERVAL)
+# Composite Simpson over one interval of the dense check, as fractions of its duration.
+_SIMPSON = simpson_weights(_FRACTIONS)
 
 
 def dense_times(node_times) -> np.ndarray:
@@ -34,6 +41,11 @@ def dense_times(node_times) -> np.ndarray:
     t = node_times[:-1, None] + np.diff(node_times)[:, None] * _FRACTIONS[None, :]
     t[:, -1] = node_times[1:]  # exactly: the times never run back at a node
     return t.ravel()
+
+
+def _dense_intervals(N: int) -> np.ndarray:
+    """The interval of each dense-check sample (``dense_times``)."""
+    return np.repeat(np.arange(N), DENSE_PER_INTERVAL)
 
 
 def _header(tr: Transcription, values: dict, iterations: int, solve_time: float, start: str) -> dict:
@@ -132,17 +144,19 @@ def profile_of(tr: Transcription, dynamics: PathDynamics, x, pvec, values: dict,
         t = np.asarray(t, dtype=float)
         return motion_histories(dynamics, t, *motion(t), gamma, params)
 
-    points = wait_start + col.point_times(h)
-    grid = np.unique(np.r_[[0.0] if wait_start else [], node_times, points, [T] if wait_end else []])
+    def grid():  # the histories' times: the nodes, the evaluation points and the waits' ends
+        points = wait_start + col.point_times(h)
+        return np.unique(np.r_[[0.0] if wait_start else [], node_times, points, [T] if wait_end else []])
+
     # One evaluation of the full model: at the evaluation points, for what the NLP's
     # torques (interpolated coefficient functions) missed of it, each point on the
     # grade of its interval (a point at a joint where the grade changes belongs to
     # the interval it closes); and densely between the nodes, DENSE_PER_INTERVAL
     # samples an interval (its ends included), for the limits where the NLP did not look.
     fine_t = dense_times(node_times)
-    n = points.size
-    (point_x, point_u), (fine_x, fine_u) = col.at_points(states, h), col.at_fractions(states, h, _FRACTIONS)
-    xs, us = np.hstack([point_x, fine_x]), np.hstack([point_u, fine_u])
+    n = col.interval.size
+    xs, us = col.at(states, h, np.r_[col.interval, _dense_intervals(h.size)],
+                    np.r_[col.fraction, np.tile(_FRACTIONS, h.size)])
     fine_p, fine_dp, fine_ddp = xs[0, n:], xs[1, n:], us[0, n:]
     cond = tr.conditions
     own = cond.grades[tr.interval_segment[col.interval]]
@@ -151,39 +165,38 @@ def profile_of(tr: Transcription, dynamics: PathDynamics, x, pvec, values: dict,
     both = dynamics.evaluate(xs[0], xs[1], us[0], np.r_[point_grade, fine_grade], params, route_grades=False)
     model_error = float(max(np.max(np.abs(parts[k].ravel() - both[k][:n])) for k in ("M1", "M2")))
     fine = {k: v[n:] for k, v in both.items()} | {"t": fine_t, "p": fine_p, "dp": fine_dp, "ddp": fine_ddp}
-    friction = lift_off = 0.0
-    if "friction" in values:
-        friction = float(max(0.0, np.max(np.maximum(fine["mu1"], fine["mu2"])) - values["friction"]))
-    if "lift_off" in values:
-        lowest = min(float(np.min(fine[k])) for k in ("N1", "N2", "N3"))
-        lift_off = max(0.0, values["lift_off"] - lowest)
-    speed = 0.0
+    # Each limit as smooth series (a signed quantity each) and its bound: the excess is the
+    # series' largest peak over the bound, the peaks refined between the samples (util.peaks).
+    limited = {}
+    if "torque_limit" in values:
+        limited["torque"] = (_signed(fine, "M1", "M2"), values["torque_limit"])
+    if "wheel_speed_limit" in values:
+        limited["wheel_speed"] = (_signed(fine, "dalpha1", "dalpha2"), values["wheel_speed_limit"])
+    if "friction" in values:  # each drive wheel on the ground
+        limited["friction"] = ([np.where(fine["N" + i] > 0, fine["mu" + i], -np.inf) for i in "12"],
+                               values["friction"])
+    if "lift_off" in values:  # the least load under the margin: -N over -margin
+        limited["lift_off"] = ([-fine[k] for k in ("N1", "N2", "N3")], -values["lift_off"])
     if cond.has_speed_limits:  # H's speed on the segments with a limit of their own
         limit = cond.speed_limits[cond.segment_at(fine_p)]
         v_H = fine_dp * np.linalg.norm(dynamics.tracking.path.sample(fine_p)["dP"], axis=1)
-        limited = np.isfinite(limit)
-        speed = float(max(0.0, np.max((v_H - limit)[limited]))) if np.any(limited) else 0.0
-    current = voltage = 0.0
+        limited["speed"] = ([np.where(np.isfinite(limit), v_H - limit, -np.inf)], 0.0)
     battery_energy = float("nan")
     drive = values.get("drive_params")
     if drive is not None:
         # The drive's exact model (no smoothing) between the nodes, and its battery energy.
         e = electrical(drive, fine_t, fine["dalpha1"], fine["dalpha2"], fine["ddalpha1"], fine["ddalpha2"],
                        fine["M1"], fine["M2"])
-        current = _excess(e, ("I1", "I2"), drive.current_peak)
-        voltage = _excess(e, ("V1", "V2"), drive.voltage)
-        battery_energy = float(np.sum(np.trapezoid(e["P_battery"].reshape(h.size, -1),
-                                                   fine_t.reshape(h.size, -1), axis=1)))
+        limited["current"] = (_signed(e, "I1", "I2"), drive.current_peak)
+        limited["voltage"] = (_signed(e, "V1", "V2"), drive.voltage)
+        battery_energy = float(np.sum(_SIMPSON * h[:, None] * e["P_battery"].reshape(h.size, -1)))
         if wait_start or wait_end:  # holding at rest at either end
             ends = tr.model.p_nodes[[0, -1]]
             held = dynamics.evaluate(ends, 0 * ends, 0 * ends, gamma, params)
             zero = np.zeros(2)
             rest = electrical(drive, zero, zero, zero, zero, zero, held["M1"], held["M2"])
             battery_energy += wait_start * rest["P_battery"][0] + wait_end * rest["P_battery"][1]
-    overshoot = Overshoot(torque=_excess(fine, ("M1", "M2"), values.get("torque_limit")),
-                          wheel_speed=_excess(fine, ("dalpha1", "dalpha2"), values.get("wheel_speed_limit")),
-                          friction=friction, current=current, voltage=voltage, lift_off=lift_off,
-                          speed=speed)
+    overshoot = Overshoot(**_excesses(limited))
     slowest = np.nanmin(cond.speed_limits) if cond.has_speed_limits else math.inf
     verdict = judge(fine, values, overshoot, model_error,
                     (float(parts["battery"].item()), battery_energy), slowest)
@@ -191,7 +204,7 @@ def profile_of(tr: Transcription, dynamics: PathDynamics, x, pvec, values: dict,
     message = (f"{tr.objective.name}: objective {objective:.6g}, T = {T:.4g} s, "
                f"{iterations} iterations, {solve_time * 1e3:.0f} ms")
     return OptimalProfile(success=True, status=status, message=message, objective=objective, duration=T,
-                          histories=LazyColumns(lambda: sampler(grid)), overshoot=overshoot,
+                          histories=LazyColumns(lambda: sampler(grid())), overshoot=overshoot,
                           effort=float(parts["effort"].item()),
                           model_error=model_error, p_nodes=tr.model.p_nodes, node_times=node_times,
                           dwell=(wait_start, wait_end), _sampler=sampler, drive=drive,
@@ -219,7 +232,8 @@ def judge(fine: dict, values: dict, overshoot: Overshoot, model_error: float,
     and with a drive the optimiser's battery energy against the exact model's
     (``battery``: the two, J); ``speed_limit`` (m/s) the slowest of a route's
     segment speed limits, the scale of their tolerance."""
-    findings = assumption_findings(fine, values.get("friction"), values.get("lift_off", 0.0))
+    findings = assumption_findings(fine, values.get("friction"), values.get("lift_off", 0.0),
+                                   per_interval=DENSE_PER_INTERVAL)
     for field, name, unit, what in _OVERSHOOTS:
         excess = getattr(overshoot, field)
         if name in values and excess > BETWEEN_NODES_TOL * values[name]:
@@ -250,7 +264,19 @@ def judge(fine: dict, values: dict, overshoot: Overshoot, model_error: float,
     return Verdict(tuple(findings), ("lift-off", "friction", "limits between nodes", "model error"))
 
 
-def _excess(h, keys, limit) -> float:
-    if limit is None:
-        return 0.0
-    return float(max(0.0, max(np.max(np.abs(h[k])) for k in keys) - limit))
+def _signed(h: dict, *keys) -> list[np.ndarray]:
+    """``h[k]`` and ``-h[k]`` of each key: the smooth series of ``|h[k]|`` where it is large."""
+    return [sign * h[k] for k in keys for sign in (1.0, -1.0)]
+
+
+def _excesses(limited: dict) -> dict[str, float]:
+    """``{name: max(0, peak of its series - bound)}`` for ``limited`` ``{name: (series, bound)}``,
+    the peaks of every series in one pass."""
+    if not limited:
+        return {}
+    highest = peak(np.stack([x for series, _ in limited.values() for x in series]), DENSE_PER_INTERVAL)[0]
+    found, k = {}, 0
+    for name, (series, bound) in limited.items():
+        found[name] = max(0.0, float(np.max(highest[k:k + len(series)])) - bound)
+        k += len(series)
+    return found

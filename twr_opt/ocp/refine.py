@@ -33,6 +33,7 @@ import numpy as np
 
 from ..model.validity import FRICTION_TOL, LOAD_TOL
 from ..util.checks import check_integer, check_number
+from ..util.peaks import interval_peaks
 from ..util.progress import Progress, quiet
 from .path_dynamics import PathDynamics
 from .postprocess import DENSE_PER_INTERVAL, dense_times
@@ -105,43 +106,45 @@ def interval_excess(profile: OptimalProfile, values: dict,
     t = dense_times(t_nodes)
     # The result's own dense check sampled these times: read it rather than sample again.
     h = profile.dense if np.array_equal(profile.dense.get("t"), t) else profile.sample(t)
+    # Each limit's ratios, one smooth series per signed quantity (a max of two has kinks).
     ratios = {}
     if "torque_limit" in values:
-        ratios["torque_limit"] = np.maximum(np.abs(h["M1"]), np.abs(h["M2"])) / values["torque_limit"] - 1
+        ratios["torque_limit"] = _signed((h["M1"], h["M2"]), values["torque_limit"])
     if "wheel_speed_limit" in values:
-        ratios["wheel_speed_limit"] = (np.maximum(np.abs(h["dalpha1"]), np.abs(h["dalpha2"]))
-                                       / values["wheel_speed_limit"] - 1)
+        ratios["wheel_speed_limit"] = _signed((h["dalpha1"], h["dalpha2"]), values["wheel_speed_limit"])
     if "friction" in values:  # per wheel: the friction each loaded drive wheel needs
-        mu = np.maximum(*(np.where(h["N" + i] > 0, h["mu" + i], -np.inf) for i in ("1", "2")))
-        ratios["friction"] = mu / values["friction"] - 1
+        ratios["friction"] = [np.where(h["N" + i] > 0, h["mu" + i], -np.inf) / values["friction"] - 1
+                              for i in ("1", "2")]
     if "lift_off" in values:
         # Below the margin, in units of LOAD_SCALE: the verdict's LOAD_TOL counts as its FRICTION_TOL.
-        low = np.min(np.vstack([h[n] for n in ("N1", "N2", "N3")]), axis=0)
-        ratios["lift_off"] = (values["lift_off"] - low) / LOAD_SCALE
+        ratios["lift_off"] = [(values["lift_off"] - h[n]) / LOAD_SCALE for n in ("N1", "N2", "N3")]
     if dynamics is not None and dynamics.conditions.has_speed_limits:
         limit = dynamics.conditions.speed_limits[dynamics.conditions.segment_at(h["p"])]
         v_H = h["dp"] * np.linalg.norm(dynamics.tracking.path.sample(h["p"])["dP"], axis=1)
         limited = np.isfinite(limit)
-        ratios["speed_limit"] = np.where(limited, v_H / np.where(limited, limit, 1.0) - 1, -np.inf)
+        ratios["speed_limit"] = [np.where(limited, v_H / np.where(limited, limit, 1.0) - 1, -np.inf)]
     drive = getattr(profile, "drive", None)
     if drive is not None:
         from ..drive.electrical import electrical
 
         e = electrical(drive, t, h["dalpha1"], h["dalpha2"], h["ddalpha1"], h["ddalpha2"], h["M1"], h["M2"])
-        ratios["drive current"] = np.maximum(np.abs(e["I1"]), np.abs(e["I2"])) / drive.current_peak - 1
-        ratios["drive voltage"] = np.maximum(np.abs(e["V1"]), np.abs(e["V2"])) / drive.voltage - 1
+        ratios["drive current"] = _signed((e["I1"], e["I2"]), drive.current_peak)
+        ratios["drive voltage"] = _signed((e["V1"], e["V2"]), drive.voltage)
     if not ratios:
         return np.full(N, -np.inf), [("", math.nan, math.nan)] * N
-    names = list(ratios)
-    stack = np.stack([ratios[n].reshape(N, m) for n in names])  # [limit, interval, sample]
-    flat = stack.transpose(1, 0, 2).reshape(N, -1)
-    worst = np.argmax(flat, axis=1)
-    excess = flat[np.arange(N), worst]
-    which, sample = np.divmod(worst, m)
-    tt, pp = t.reshape(N, m), h["p"].reshape(N, m)
-    where = [(names[w], float(tt[k, j]), float(pp[k, j])) for k, (w, j) in enumerate(zip(which, sample,
-                                                                                         strict=True))]
+    # Each series' peak in each interval, refined between the samples (util.peaks), and its sample.
+    names = [name for name, series in ratios.items() for _ in series]
+    peaks, index = (np.stack(v) for v in zip(*(interval_peaks(r, m) for series in ratios.values()
+                                                for r in series), strict=True))
+    which = np.argmax(peaks, axis=0)  # [interval]: the series worst placed
+    excess, sample = peaks[which, np.arange(N)], index[which, np.arange(N)]
+    where = [(names[w], float(t[j]), float(h["p"][j])) for w, j in zip(which, sample, strict=True)]
     return excess, where
+
+
+def _signed(quantities, limit: float) -> list[np.ndarray]:
+    """``|q| / limit - 1`` of each quantity as two smooth series, ``q`` and ``-q``."""
+    return [sign * q / limit - 1 for q in quantities for sign in (1.0, -1.0)]
 
 
 def refine_nodes(p_nodes, excess, tolerance: float, max_split: int = _MAX_SPLIT) -> np.ndarray:

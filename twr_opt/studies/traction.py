@@ -33,11 +33,13 @@ TRACTION_LIMITS = ("friction", "lift_off")
 
 def dense_samples(profile: OptimalProfile, per_interval: int = DENSE_PER_INTERVAL) -> dict[str, np.ndarray]:
     """Every history column at ``per_interval`` evenly spaced times in each interval
-    (and each wait at rest) of a solved profile: the samples its verdict is judged on."""
+    (and each wait at rest) of a solved profile, its ends included, interval after
+    interval: the samples its verdict is judged on (``model.validity``, ``per_interval``)."""
     edges = segment_times(profile)
     s = np.linspace(0.0, 1.0, per_interval)
-    t = np.unique((edges[:-1, None] + np.diff(edges)[:, None] * s[None, :]).ravel())
-    return profile.sample(t)
+    t = edges[:-1, None] + np.diff(edges)[:, None] * s[None, :]
+    t[:, -1] = edges[1:]  # exactly: the times never run back at a joint
+    return profile.sample(t.ravel())
 
 
 def fastest(dynamics: PathDynamics, gamma: float, torque_limit: float, wheel_speed_limit: float,
@@ -82,6 +84,6 @@ def judged(profile: OptimalProfile, friction: float | None, lift_off: float) -> 
     on ``dense_samples``): its own findings but friction and lift-off, which were judged
     against the limits it was solved with, and the findings of these."""
     kept = tuple(f for f in profile.verdict.findings if f.check not in ("friction", "lift-off"))
-    found = assumption_findings(dense_samples(profile), friction, lift_off)
+    found = assumption_findings(dense_samples(profile), friction, lift_off, per_interval=DENSE_PER_INTERVAL)
     checks = tuple(dict.fromkeys(profile.verdict.checks + ("lift-off", "friction")))
     return Verdict(kept + tuple(found), checks)

@@ -1,0 +1,76 @@
+"""The largest value of a smooth function sampled evenly on each interval.
+
+A sampled maximum misses the peak between two samples by up to about
+``|f''| dt^2 / 8``; the parabola through three neighbouring samples around it
+(its vertex: sub-sample peak interpolation) misses it by a term of third order
+in ``dt``. Every three neighbours of an interval are tried, so a peak is found
+wherever it lies, next to an interval's end from the end and the two samples
+before it: a node may be a kink (the controls' polynomials change there), so
+no parabola spans one. On the dense check of optimal
+profiles, 11 samples an interval refined this way find the peaks closer than
+21 plain samples (``tests/test_util_peaks.py`` measures both against 401).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["interval_peaks", "peak", "abs_peak"]
+
+
+def interval_peaks(samples, per_interval: int) -> tuple[np.ndarray, np.ndarray]:
+    """Each interval's largest value, refined between the samples.
+
+    Parameters
+    ----------
+    samples : array (..., N * per_interval)
+        ``per_interval`` samples of each interval in turn, evenly spaced in
+        time, its ends included (smooth inside an interval; a kink at a node
+        is harmless); leading axes are separate series. ``-inf`` marks a
+        sample that does not count.
+    per_interval : int
+        Samples an interval, at least 3.
+
+    Returns
+    -------
+    peaks : array (..., N)
+        The largest of the samples and of the vertices of the parabolas through
+        every three neighbouring samples that bend down and peak between
+        the outer two.
+    index : array of int (..., N)
+        The largest sample of each interval (an index along the last axis of ``samples``).
+    """
+    q = np.asarray(samples, dtype=float)
+    if per_interval < 3:
+        raise ValueError(f"per_interval must be at least 3, got {per_interval}")
+    lead, n = q.shape[:-1], q.shape[-1]
+    rows = q.reshape(-1, per_interval)  # one row per interval of every series
+    j = np.argmax(rows, axis=1)
+    cols = np.ascontiguousarray(rows.T)  # one column per interval: the reductions run across them
+    # The parabola through every three neighbouring samples of an interval: its vertex,
+    # where it bends down and the vertex lies within the three (no parabola spans a node).
+    before, at, after = cols[:-2], cols[1:-1], cols[2:]
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):  # masked (-inf) samples
+        bend = before - 2.0 * at + after
+        vertex = at - (after - before) ** 2 / (8.0 * bend)
+        refined = (bend < 0.0) & (bend > -np.inf) & (np.abs(before - after) <= -2.0 * bend)  # |offset| <= 1
+    peaks = np.maximum(cols.max(axis=0), np.where(refined, vertex, -np.inf).max(axis=0))
+    shape = (*lead, n // per_interval)
+    return peaks.reshape(shape), (np.arange(rows.shape[0]) % shape[-1] * per_interval + j).reshape(shape)
+
+
+def peak(samples, per_interval: int) -> tuple[np.ndarray, np.ndarray]:
+    """The largest value of each series over all its intervals (``interval_peaks``)
+    and the index of the largest sample of that interval: arrays of the leading shape."""
+    peaks, index = interval_peaks(samples, per_interval)
+    lead = peaks.shape[:-1]
+    peaks, index = peaks.reshape(-1, peaks.shape[-1]), index.reshape(-1, peaks.shape[-1])
+    rows, worst = np.arange(peaks.shape[0]), np.argmax(peaks, axis=1)
+    return peaks[rows, worst].reshape(lead), index[rows, worst].reshape(lead)
+
+
+def abs_peak(samples, per_interval: int) -> float:
+    """The largest ``|value|`` over every series and interval (the peaks of the
+    values and of their negatives: each is smooth where ``|value|`` is large)."""
+    q = np.asarray(samples, dtype=float)
+    return float(np.max(peak(np.stack([q, -q]), per_interval)[0]))
