@@ -92,8 +92,9 @@ def test_loop_never_reads_past_its_inputs():
 @needs_cc
 @pytest.mark.parametrize("layout", list(Layout))
 def test_path_dynamics_native_equals_virtual_machine(layout):
-    """A dense check's evaluation (native, the robot parameters as inputs) against the
-    same along-path function bound to the design on CasADi's virtual machine; and the
+    """A dense check's evaluation against the along-path function bound to the design on
+    CasADi's virtual machine: for the path's own design its bound function, native, to the
+    last bit; for another design the library with the robot parameters as inputs. And the
     geometry's numeric splines against CasADi's of the same data."""
     from twr_opt.ocp import PathDynamics
     from twr_opt.ocp.path_dynamics import NATIVE_SAMPLES
@@ -101,17 +102,26 @@ def test_path_dynamics_native_equals_virtual_machine(layout):
     from twr_opt.path.tracking import PathTracking
 
     params = RobotParams.paper().replace(m1=5.0)
+    other = params.replace(m4=0.7 * params.m4, l2=1.3 * params.l2)
     dynamics = PathDynamics(PathTracking(paper_path(), params, layout))
     rng = np.random.default_rng(3)
     n = NATIVE_SAMPLES + 7
     p = np.sort(rng.uniform(0.0, dynamics.p_end, n))
     dp, ddp, gamma = rng.uniform(0.0, 0.5, n), rng.uniform(-0.5, 0.5, n), rng.uniform(-0.2, 0.2, n)
-    fast = dynamics.evaluate(p, dp, ddp, gamma, params.vector())
+    own = dynamics.evaluate(p, dp, ddp, gamma, params.vector())
+    assert dynamics._evaluators[params.vector().tobytes()].native_status.startswith("compiled")
+    assert dynamics._native is None  # the parametric library: not needed for the own design
+    fast = dynamics.evaluate(p, dp, ddp, gamma, other.vector())
     assert dynamics._native.native_status.startswith("compiled")
-    bound = MappedEvaluator(dynamics.bound_function(params.vector()), native=False)
-    slow = bound(("p", "dp", "ddp", "beta", "psi", "gamma"), (p, dp, ddp, fast["beta"], fast["psi"], gamma))
-    for name, value in zip(dynamics.function.name_out(), slow, strict=True):
-        np.testing.assert_allclose(fast[name], value, rtol=1e-11, atol=1e-11, err_msg=name)
+    for design, native in ((params, own), (other, fast)):
+        bound = MappedEvaluator(dynamics.bound_function(design.vector()), native=False)
+        slow = bound(("p", "dp", "ddp", "beta", "psi", "gamma"), (p, dp, ddp, native["beta"], native["psi"],
+                                                                  gamma))
+        for name, value in zip(dynamics.function.name_out(), slow, strict=True):
+            if design is params:  # the same operations in the same order: the same numbers
+                np.testing.assert_array_equal(native[name], value, err_msg=name)
+            else:
+                np.testing.assert_allclose(native[name], value, rtol=1e-11, atol=1e-11, err_msg=name)
     for name in ("beta", "psi", "alpha1", "alpha2", "alpha3"):
         casadi_spline = np.asarray(dynamics.splines[name].map(n)(p[None])).ravel()
         np.testing.assert_allclose(dynamics.spline_at(name, p), casadi_spline, rtol=0, atol=1e-11,

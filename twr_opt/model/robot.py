@@ -8,6 +8,7 @@ inputs are evaluated in one call of a mapped ``casadi.Function``.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from functools import cache
 
@@ -94,6 +95,11 @@ class MappedEvaluator:
         self._loop = None
         self._samples = 0
 
+    def compile_now(self) -> None:
+        """Compile at the next call (``native="auto"`` becomes ``True``; ``False`` stays)."""
+        if self.native == "auto":
+            self.native = True
+
     def _native_loop(self, n: int):
         if self._loop is None and self.native is not False:
             self._samples += n
@@ -143,10 +149,15 @@ def call_in_place(f: ca.Function, *inputs) -> list[np.ndarray]:
 def _as_samples(names, values) -> tuple[list[np.ndarray], int, bool]:
     arrays = []
     for name, value in zip(names, values, strict=True):
+        if isinstance(value, float):  # the common scalar: no array round trip
+            if not math.isfinite(value):
+                raise ValueError(f"{name} contains non-finite values")
+            arrays.append(np.float64(value))
+            continue
         a = np.asarray(value, dtype=float)
         if a.ndim > 1:
             raise ValueError(f"{name} must be a float or a 1-D array, got shape {a.shape}")
-        if not np.all(np.isfinite(a)):
+        if not np.isfinite(a).all():
             raise ValueError(f"{name} contains non-finite values")
         arrays.append(a)
     lengths = {a.size for a in arrays if a.ndim == 1}

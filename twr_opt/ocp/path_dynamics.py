@@ -43,8 +43,10 @@ ALONG_PATH_OUTPUTS = ("M1", "M2", "lam1", "lam2", "N1", "N2", "dalpha1", "dalpha
 # at 0.3 m/s the same as tanh(dalpha_i / 0.003 rad/s), a rim speed of 0.25 mm/s.
 SIGN_WIDTH = 0.01
 # Evaluations of at least this many samples (a result's dense check) run as native
-# code with the robot parameters as inputs: one library per path, layout and load
-# model, compiled once (~0.25 s) and kept on disk (``model.native``).
+# code: for the path's own design its bound function (one library per path, layout,
+# load model and design), for other designs one with the robot parameters as inputs
+# (one library per path, layout and load model); each compiled once (~0.25 s) and
+# kept on disk (``model.native``).
 NATIVE_SAMPLES = 1000
 _SPLINE_NAMES = ("beta", "psi", "alpha1", "alpha2", "alpha3")
 _INPUTS = ("p", "dp", "ddp", "beta", "psi", "gamma")
@@ -78,6 +80,7 @@ class PathDynamics:
         self._beta_psi = make_interp_spline(self.profile.p, np.c_[self.profile.beta, self.profile.psi], k=3)
         self._evaluators: dict[bytes, MappedEvaluator] = {}
         self._native: MappedEvaluator | None = None
+        self._own_params = np.asarray(tracking.params.vector(), dtype=float).tobytes()
 
     @property
     def p_end(self) -> float:
@@ -192,11 +195,20 @@ class PathDynamics:
         psi = self.psi_of(p) if psi is None else np.atleast_1d(np.asarray(psi, dtype=float))
         gamma = np.asarray(gamma, dtype=float)
         arrays = (p, dp, ddp, beta, psi, gamma if gamma.ndim else float(gamma))
-        # Once compiled, every evaluation is native: one rounding for all of a result's numbers.
-        native = self._native_evaluator() if p.size >= NATIVE_SAMPLES or self._native else None
-        if native is not None:
-            params = np.asarray(params, dtype=float).ravel()
-            out = native((*_INPUTS, *PARAM_NAMES), (*arrays, *params))
+        params = np.asarray(params, dtype=float).ravel()
+        if params.tobytes() == self._own_params:
+            # The path's own design: always its bound function (constants folded, half the
+            # operations), native once an evaluation is large; the two round alike.
+            evaluator = self._evaluator(params)
+            if p.size >= NATIVE_SAMPLES:
+                evaluator.compile_now()
+            out = evaluator(_INPUTS, arrays)
+        elif p.size >= NATIVE_SAMPLES or self._native:
+            # Other designs share one library with the parameters as inputs; once it is
+            # compiled, every evaluation of them is native: one rounding for a result's numbers.
+            native = self._native_evaluator()
+            out = native((*_INPUTS, *PARAM_NAMES), (*arrays, *params)) if native is not None else \
+                self._evaluator(params)(_INPUTS, arrays)
         else:
             out = self._evaluator(params)(_INPUTS, arrays)
         named = zip(ALONG_PATH_OUTPUTS, out, strict=True)

@@ -26,7 +26,12 @@ import numpy as np
 from ...model.robot import call_in_place
 from .scheme import Scheme
 
-__all__ = ["Collocation", "repeat_rows"]
+__all__ = ["Collocation", "repeat_rows", "take_columns"]
+
+
+def take_columns(values: np.ndarray, k) -> np.ndarray:
+    """``values[:, k]`` for integer arrays ``k`` (``np.take``: several times faster)."""
+    return np.take(values, k, axis=1)
 
 
 def repeat_rows(h, rows: int):
@@ -155,22 +160,26 @@ class Collocation:
 
     def at_points(self, values: dict, h_values) -> tuple[np.ndarray, np.ndarray]:
         """States and controls at the evaluation points (``dense`` at their times)."""
-        h = self._durations(h_values)
-        k, s = self.interval, self.fraction
-        return self._dense_states(values, k, s, h[k]), self._controls(values["U"], k, s)
+        return self.at(values, h_values, self.interval, self.fraction)
 
     def at_fractions(self, values: dict, h_values, fractions) -> tuple[np.ndarray, np.ndarray]:
         """States and controls at the same ``fractions`` (0..1) of every interval:
         (nx, N m) and (nu, N m), interval by interval (``dense`` at those times,
         without a search: each interval's polynomial broadcast over the fractions)."""
+        fractions = np.asarray(fractions, dtype=float)
+        return self.at(values, h_values, np.repeat(np.arange(self.N), fractions.size),
+                       np.tile(fractions, self.N))
+
+    def at(self, values: dict, h_values, interval, fraction) -> tuple[np.ndarray, np.ndarray]:
+        """States and controls (nx, n) and (nu, n) at the ``fraction`` (0..1) of
+        ``interval`` (int), arrays (n,): the interval's polynomials, no search."""
         h = self._durations(h_values)
-        k, s = np.arange(self.N)[:, None], np.asarray(fractions, dtype=float)[None, :]
-        xs, us = self._dense_states(values, k, s, h[:, None]), self._controls(values["U"], k, s)
-        return xs.reshape(self.nx, -1), us.reshape(self.nu, -1)
+        k, s = np.asarray(interval, dtype=int), np.asarray(fraction, dtype=float)
+        return self._dense_states(values, k, s, h[k]), self._controls(values["U"], k, s)
 
     @staticmethod
     def _controls(U: np.ndarray, k: np.ndarray, s: np.ndarray) -> np.ndarray:
-        return U[:, k] * (1 - s) + U[:, k + 1] * s
+        return take_columns(U, k) * (1 - s) + take_columns(U, k + 1) * s
 
     def values_of(self, value) -> dict[str, np.ndarray]:
         """Numeric values of ``variables()``; ``value`` maps an expression to

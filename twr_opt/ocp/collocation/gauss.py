@@ -5,7 +5,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-from .base import Collocation, repeat_rows
+from .base import Collocation, repeat_rows, take_columns
 
 __all__ = ["GaussCollocation", "Legendre", "Radau"]
 
@@ -85,9 +85,9 @@ class GaussCollocation(Collocation):
         d = self.scheme.degree
         X, Xc = values["X"], values["Xc"]
         Lx = lagrange_basis(np.r_[0.0, self.taus], s)  # (d+1, n)
-        x = Lx[0] * X[:, k]
+        x = Lx[0] * take_columns(X, k)
         for r in range(d):
-            x = x + Lx[r + 1] * Xc[:, k * d + r]
+            x = x + Lx[r + 1] * take_columns(Xc, k * d + r)
         return x
 
 

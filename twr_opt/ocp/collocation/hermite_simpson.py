@@ -5,7 +5,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-from .base import Collocation, repeat_rows
+from .base import Collocation, repeat_rows, take_columns
 
 __all__ = ["HermiteSimpson"]
 
@@ -58,4 +58,6 @@ class HermiteSimpson(Collocation):
         f = self._f(X, values["U"])
         h00, h10 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s
         h01, h11 = -2 * s**3 + 3 * s**2, s**3 - s**2
-        return h00 * X[:, k] + h10 * hk * f[:, k] + h01 * X[:, k + 1] + h11 * hk * f[:, k + 1]
+        X0, X1 = take_columns(X, k), take_columns(X, k + 1)
+        f0, f1 = take_columns(f, k), take_columns(f, k + 1)
+        return h00 * X0 + h10 * hk * f0 + h01 * X1 + h11 * hk * f1

@@ -5,7 +5,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-from .base import Collocation, repeat_rows
+from .base import Collocation, repeat_rows, take_columns
 
 __all__ = ["Trapezoidal"]
 
@@ -32,4 +32,5 @@ class Trapezoidal(Collocation):
         # The state's quadratic in each interval: its derivative is linear between the nodes.
         X = values["X"]
         f = self._f(X, values["U"])
-        return X[:, k] + hk * (s * f[:, k] + s**2 / 2 * (f[:, k + 1] - f[:, k]))
+        f0, f1 = take_columns(f, k), take_columns(f, k + 1)
+        return take_columns(X, k) + hk * (s * f0 + s**2 / 2 * (f1 - f0))
