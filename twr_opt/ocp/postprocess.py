@@ -43,11 +43,6 @@ def dense_times(node_times) -> np.ndarray:
     return t.ravel()
 
 
-def _dense_intervals(N: int) -> np.ndarray:
-    """The interval of each dense-check sample (``dense_times``)."""
-    return np.repeat(np.arange(N), DENSE_PER_INTERVAL)
-
-
 def _header(tr: Transcription, values: dict, iterations: int, solve_time: float, start: str) -> dict:
     """The fields every result has, success or not."""
     return {"objective_name": tr.objective.name, "scheme": tr.scheme.name,
@@ -130,7 +125,7 @@ def profile_of(tr: Transcription, dynamics: PathDynamics, x, pvec, values: dict,
     wait_start, wait_end = (float(w) if w > 1e-9 * float(parts["T"].item()) else 0.0 for w in dwell)
     moving = float(h.sum())
     T = wait_start + moving + wait_end
-    node_times = wait_start + np.r_[0.0, np.cumsum(h)]
+    node_times = wait_start + np.concatenate([[0.0], np.cumsum(h)])
 
     def motion(t):
         """(p, dp, ddp) at the times t."""
@@ -155,8 +150,7 @@ def profile_of(tr: Transcription, dynamics: PathDynamics, x, pvec, values: dict,
     # samples an interval (its ends included), for the limits where the NLP did not look.
     fine_t = dense_times(node_times)
     n = col.interval.size
-    xs, us = col.at(states, h, np.r_[col.interval, _dense_intervals(h.size)],
-                    np.r_[col.fraction, np.tile(_FRACTIONS, h.size)])
+    xs, us = col.at(states, h, *col.with_samples(_FRACTIONS))
     fine_p, fine_dp, fine_ddp = xs[0, n:], xs[1, n:], us[0, n:]
     cond = tr.conditions
     own = cond.grades[tr.interval_segment[col.interval]]

@@ -30,6 +30,7 @@ import numpy as np
 from ..drive.envelope import holding_message
 from ..drive.params import DriveParams
 from ..model.params import RobotParams
+from ..model.robot import InPlaceCall
 from ..path.inverse_kinematics import inverse_kinematics
 from ..util.checks import check_integer
 from .collocation import DEFAULT_SCHEME, Scheme
@@ -151,7 +152,7 @@ class VelocityProfileProblem:
         self._designs: dict[bytes, dict] = {}
         self.model = self._path_model(model_outputs(self.limits))
         self.nlp = Transcription(self.model, self.spec, self.scheme, self.limits)
-        self._solvers: dict[tuple, ca.Function] = {}
+        self._solvers: dict[tuple, InPlaceCall] = {}  # IPOPT, one an option set
         self._stop = StopOnInterrupt()
         self._oracle = _oracle(self.nlp.nlp)
         self._solver(IPOPT_DEFAULTS)
@@ -256,18 +257,17 @@ class VelocityProfileProblem:
             args["x0"] = self._initial_guess(values, guess)
         self._stop.watch(watch)
         t0 = time.perf_counter()
-        with interruptible(self._stop):
-            sol = solver(**args)
+        with interruptible(self._stop):  # in place: the DM conversions took a tenth of a warm solve
+            sol = solver.named(**args)
         solve_time = time.perf_counter() - t0 + spent[1]  # with the attempts before this one
-        stats = solver.stats()
+        stats = solver.last_stats
         status = STALLED if self._stop.stalled else stats.get("return_status", "unknown")
         iterations = int(stats.get("iter_count", -1)) + spent[0]
-        x = np.asarray(sol["x"]).ravel()
+        x = sol["x"].ravel()
         if not stats.get("success", False):
             return failure(nlp, status, diagnose(nlp, self.dynamics, x, pvec, values, status), values,
                            iterations, solve_time, start)
-        self._last = {"x": x, "lam_g": np.asarray(sol["lam_g"]).ravel(),
-                      "lam_x": np.asarray(sol["lam_x"]).ravel()}
+        self._last = {"x": x, "lam_g": sol["lam_g"].ravel(), "lam_x": sol["lam_x"].ravel()}
         return profile_of(nlp, self.dynamics, x, pvec, values, status, iterations, solve_time, start)
 
     def _warm_options(self) -> dict:
@@ -275,14 +275,15 @@ class VelocityProfileProblem:
             return _WARM_TIME
         return _WARM_TRAPEZOIDAL_FIXED if self.scheme.family == "trapezoidal" else _WARM_FIXED
 
-    def _solver(self, options: dict) -> ca.Function:
+    def _solver(self, options: dict) -> InPlaceCall:
         key = tuple(sorted((k, str(v)) for k, v in options.items()))
         if key not in self._solvers:
             settings = {"print_time": False, "ipopt": options, "iteration_callback": self._stop}
             if self._solvers:  # other IPOPT options, the same NLP: the first solver's derivatives
-                first = next(iter(self._solvers.values()))
+                first = next(iter(self._solvers.values())).function
                 settings["cache"] = {name: first.get_function(name) for name in first.get_function()}
-            self._solvers[key] = ca.nlpsol("velocity_profile", "ipopt", self._oracle, settings)
+            solver = ca.nlpsol("velocity_profile", "ipopt", self._oracle, settings)
+            self._solvers[key] = InPlaceCall(solver, stats=True)
         return self._solvers[key]
 
     # ------------------------------------------------------------------ values

@@ -29,7 +29,7 @@ import numpy as np
 
 from ..drive.envelope import envelope_terms
 from ..drive.params import DRIVE_FIELDS
-from ..model.robot import call_in_place
+from ..model.robot import InPlaceCall
 from .collocation import Scheme, make_collocation
 from .conditions import RouteConditions
 from .path_model import PathModel
@@ -182,6 +182,7 @@ class Transcription:
         # ---- the NLP, taken out of Opti so that cold and warm solvers share it
         self.nlp = {"x": opti.x, "p": opti.p, "f": opti.f, "g": opti.g}
         self.bounds = ca.Function("bounds", [opti.p], [opti.lbg, opti.ubg])
+        self._bounds_call = InPlaceCall(self.bounds)
         self._simple_bounds(h, dwell, p_nodes, cond)
         # Opti keeps only the parameters the problem uses (a Legendre min-torque
         # problem has no node outputs, for instance).
@@ -200,6 +201,7 @@ class Transcription:
                    **torques_at_points, **col.variables()}
         self.extract_names = list(extract)
         self.extract = ca.Function("extract", [opti.x, opti.p], list(extract.values()))
+        self._extract_call = InPlaceCall(self.extract)
         self.h, self.dwell = h, dwell
 
     def _outputs(self, par, interval, fraction, x, u) -> dict:
@@ -328,12 +330,12 @@ class Transcription:
 
     def unpack(self, x, pvec) -> dict[str, np.ndarray]:
         """The arrays of ``extract_names`` at the primal vector ``x``."""
-        outputs = call_in_place(self.extract, x, pvec)
+        outputs = self._extract_call(x, pvec)
         return dict(zip(self.extract_names, outputs, strict=True))
 
     def bound_values(self, pvec) -> tuple[np.ndarray, np.ndarray]:
         """``(lbg, ubg)`` at the parameter vector, 1-D: ``bounds`` evaluated."""
-        lbg, ubg = call_in_place(self.bounds, pvec)
+        lbg, ubg = self._bounds_call(pvec)
         return lbg.ravel(order="F"), ubg.ravel(order="F")
 
     def states(self, parts: dict) -> dict[str, np.ndarray]:

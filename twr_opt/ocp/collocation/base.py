@@ -23,7 +23,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-from ...model.robot import call_in_place
+from ...model.robot import InPlaceCall
 from .scheme import Scheme
 
 __all__ = ["Collocation", "repeat_rows", "take_columns"]
@@ -72,7 +72,8 @@ class Collocation:
         self.N = int(intervals)
         self.nx, self.nu = ode.size1_in(0), ode.size1_in(1)
         self.ode = ode
-        self._ode_maps: dict[int, ca.Function] = {}
+        self._ode_maps: dict[int, InPlaceCall] = {}
+        self._grids: dict[bytes, tuple[np.ndarray, np.ndarray]] = {}
         self.h = durations
         self.X = opti.variable(self.nx, self.N + 1)
         self.U = opti.variable(self.nu, self.N + 1)
@@ -170,6 +171,15 @@ class Collocation:
         return self.at(values, h_values, np.repeat(np.arange(self.N), fractions.size),
                        np.tile(fractions, self.N))
 
+    def with_samples(self, fractions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(interval, fraction) of the evaluation points, then of ``fractions`` in every
+        interval in turn: the points and a dense grid for one ``at`` call (kept per ``fractions``)."""
+        key = np.asarray(fractions, dtype=float).tobytes()
+        if key not in self._grids:
+            self._grids[key] = (np.concatenate([self.interval, np.repeat(np.arange(self.N), len(fractions))]),
+                                np.concatenate([self.fraction, np.tile(fractions, self.N)]))
+        return self._grids[key]
+
     def at(self, values: dict, h_values, interval, fraction) -> tuple[np.ndarray, np.ndarray]:
         """States and controls (nx, n) and (nu, n) at the ``fraction`` (0..1) of
         ``interval`` (int), arrays (n,): the interval's polynomials, no search."""
@@ -193,5 +203,5 @@ class Collocation:
     def _f(self, X, U) -> np.ndarray:
         n = X.shape[1]
         if n not in self._ode_maps:
-            self._ode_maps[n] = self.ode.map(n)
-        return call_in_place(self._ode_maps[n], X.ravel(order="F"), U.ravel(order="F"))[0]
+            self._ode_maps[n] = InPlaceCall(self.ode.map(n))
+        return self._ode_maps[n](X.ravel(order="F"), U.ravel(order="F"))[0]
