@@ -235,8 +235,13 @@ def _alternating_warm(problem: VelocityProfileProblem, repeats: int):
 
 
 def _cold_and_warm(problem: VelocityProfileProblem, repeats: int) -> tuple[list, list]:
-    cold = _timed(lambda: problem.solve(gamma=GAMMA, duration=T), repeats)[0]
-    return cold, _timed(_alternating_warm(problem, repeats), repeats)[0]
+    """Pairs: a cold solve at gamma, then a warm re-solve from it at gamma + 0.01 rad. In
+    turn, so that the machine's changing load falls alike on both (their ratio is the figure)."""
+    cold, warm = [], []
+    for _ in range(repeats):
+        cold.append(problem.solve(gamma=GAMMA, duration=T))
+        warm.append(problem.solve(gamma=GAMMA + 0.01, duration=T, warm=True))
+    return cold, warm
 
 
 def ratios(params: RobotParams, intervals: int, repeats: int) -> None:
@@ -248,8 +253,10 @@ def ratios(params: RobotParams, intervals: int, repeats: int) -> None:
         cold, warm = _cold_and_warm(VelocityProfileProblem(dyn, "min-torque", intervals=N), repeats)
         cold_ms, warm_ms = (median(r.solve_time for r in v) * 1e3 for v in (cold, warm))
         iterations = "/".join(f"{median(r.iterations for r in v):.0f}" for v in (warm, cold))
+        pairs = median(w.solve_time / c.solve_time for w, c in zip(warm, cold, strict=True))
         print(f"   N = {N}: min-torque warm re-solve / cold: {warm_ms:.1f} / {cold_ms:.1f} ms = "
-              f"{warm_ms / cold_ms:.2f} (target <= 0.4; iterations {iterations})")
+              f"{warm_ms / cold_ms:.2f}, median of the pairs' ratios {pairs:.2f} (target <= 0.4; "
+              f"iterations {iterations})")
     print(f"   N = {intervals}: the whole solve() (result, dense check and verdict) / the solver's call "
           "(target <= 1.2); and with the histories read once")
     problem = VelocityProfileProblem(dyn, "min-torque", intervals=intervals)
@@ -265,7 +272,9 @@ def ratios(params: RobotParams, intervals: int, repeats: int) -> None:
         results, walls, with_histories = _timed(call, repeats, histories=True)
         solver, wall, full = (median(v) * 1e3 for v in ([r.solve_time for r in results], walls,
                                                         with_histories))
-        print(f"   {name:<22} solver {solver:>7.1f} ms, solve() {wall:>7.1f} ms: ratio {wall / solver:.2f}; "
+        each = median(w / r.solve_time for w, r in zip(walls, results, strict=True))
+        print(f"   {name:<22} solver {solver:>7.1f} ms, solve() {wall:>7.1f} ms: ratio {wall / solver:.2f} "
+              f"(median of the calls' {each:.2f}); "
               f"with histories {full:>7.1f} ms: {full / solver:.2f}")
 
 
