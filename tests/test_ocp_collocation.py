@@ -33,7 +33,8 @@ def solved(scheme: str):
 def test_fixed_fractions_equal_the_dense_output_at_their_times(scheme):
     col, states, h = solved(scheme)
     fractions = np.linspace(0.0, 1.0, DENSE_PER_INTERVAL)
-    xs, us = col.at_fractions(states, h, fractions)
+    n = col.interval.size  # the evaluation points come first
+    xs, us = (v[:, n:] for v in col.at(states, h, *col.with_samples(fractions)))
     t = dense_times(np.r_[0.0, np.cumsum(h)])
     assert xs.shape == (col.nx, h.size * fractions.size) and us.shape == (col.nu, t.size)
     x_ref, u_ref = col.dense(states, t, h)
@@ -46,6 +47,6 @@ def test_fixed_fractions_equal_the_dense_output_at_their_times(scheme):
 @pytest.mark.parametrize("scheme", SCHEMES)
 def test_the_evaluation_points_equal_the_dense_output_at_their_times(scheme):
     col, states, h = solved(scheme)
-    xs, us = col.at_points(states, h)
+    xs, us = (v[:, :col.interval.size] for v in col.at(states, h, *col.with_samples(np.array([0.5]))))
     x_ref, u_ref = col.dense(states, col.point_times(h), h)
     assert np.allclose(xs, x_ref, rtol=0, atol=1e-8) and np.allclose(us, u_ref, rtol=0, atol=1e-8)

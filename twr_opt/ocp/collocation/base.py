@@ -159,18 +159,6 @@ class Collocation:
         s = (tq - t_nodes[k]) / hk
         return self._dense_states(values, k, s, hk), self._controls(values["U"], k, s)
 
-    def at_points(self, values: dict, h_values) -> tuple[np.ndarray, np.ndarray]:
-        """States and controls at the evaluation points (``dense`` at their times)."""
-        return self.at(values, h_values, self.interval, self.fraction)
-
-    def at_fractions(self, values: dict, h_values, fractions) -> tuple[np.ndarray, np.ndarray]:
-        """States and controls at the same ``fractions`` (0..1) of every interval:
-        (nx, N m) and (nu, N m), interval by interval (``dense`` at those times,
-        without a search: each interval's polynomial broadcast over the fractions)."""
-        fractions = np.asarray(fractions, dtype=float)
-        return self.at(values, h_values, np.repeat(np.arange(self.N), fractions.size),
-                       np.tile(fractions, self.N))
-
     def with_samples(self, fractions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(interval, fraction) of the evaluation points, then of ``fractions`` in every
         interval in turn: the points and a dense grid for one ``at`` call (kept per ``fractions``)."""
