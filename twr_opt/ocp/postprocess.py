@@ -21,7 +21,7 @@ from .path_dynamics import PathDynamics
 from .result import LazyColumns, OptimalProfile, Overshoot
 from .transcription import Transcription
 
-__all__ = ["profile_of", "failure", "diagnose", "dense_times", "DENSE_PER_INTERVAL"]
+__all__ = ["profile_of", "failure", "diagnose", "dense_times", "signed_series", "DENSE_PER_INTERVAL"]
 
 BINDING = 0.999  # a limit the last iterate of a failed solve uses this much of (or more) is named
 
@@ -163,9 +163,9 @@ def profile_of(tr: Transcription, dynamics: PathDynamics, x, pvec, values: dict,
     # series' largest peak over the bound, the peaks refined between the samples (util.peaks).
     limited = {}
     if "torque_limit" in values:
-        limited["torque"] = (_signed(fine, "M1", "M2"), values["torque_limit"])
+        limited["torque"] = (signed_series(fine, "M1", "M2"), values["torque_limit"])
     if "wheel_speed_limit" in values:
-        limited["wheel_speed"] = (_signed(fine, "dalpha1", "dalpha2"), values["wheel_speed_limit"])
+        limited["wheel_speed"] = (signed_series(fine, "dalpha1", "dalpha2"), values["wheel_speed_limit"])
     if "friction" in values:  # each drive wheel on the ground
         limited["friction"] = ([np.where(fine["N" + i] > 0, fine["mu" + i], -np.inf) for i in "12"],
                                values["friction"])
@@ -181,8 +181,8 @@ def profile_of(tr: Transcription, dynamics: PathDynamics, x, pvec, values: dict,
         # The drive's exact model (no smoothing) between the nodes, and its battery energy.
         e = electrical(drive, fine_t, fine["dalpha1"], fine["dalpha2"], fine["ddalpha1"], fine["ddalpha2"],
                        fine["M1"], fine["M2"])
-        limited["current"] = (_signed(e, "I1", "I2"), drive.current_peak)
-        limited["voltage"] = (_signed(e, "V1", "V2"), drive.voltage)
+        limited["current"] = (signed_series(e, "I1", "I2"), drive.current_peak)
+        limited["voltage"] = (signed_series(e, "V1", "V2"), drive.voltage)
         battery_energy = float(np.sum(_SIMPSON * h[:, None] * e["P_battery"].reshape(h.size, -1)))
         if wait_start or wait_end:  # holding at rest at either end
             ends = tr.model.p_nodes[[0, -1]]
@@ -258,7 +258,7 @@ def judge(fine: dict, values: dict, overshoot: Overshoot, model_error: float,
     return Verdict(tuple(findings), ("lift-off", "friction", "limits between nodes", "model error"))
 
 
-def _signed(h: dict, *keys) -> list[np.ndarray]:
+def signed_series(h: dict, *keys) -> list[np.ndarray]:
     """``h[k]`` and ``-h[k]`` of each key: the smooth series of ``|h[k]|`` where it is large."""
     return [sign * h[k] for k in keys for sign in (1.0, -1.0)]
 

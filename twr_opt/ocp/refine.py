@@ -36,7 +36,7 @@ from ..util.checks import check_integer, check_number
 from ..util.peaks import interval_peaks
 from ..util.progress import Progress, quiet
 from .path_dynamics import PathDynamics
-from .postprocess import DENSE_PER_INTERVAL, dense_times
+from .postprocess import DENSE_PER_INTERVAL, dense_times, signed_series
 from .problem import MAX_INTERVALS, VelocityProfileProblem
 from .result import OptimalProfile
 from .spec import auto_scheme
@@ -109,9 +109,10 @@ def interval_excess(profile: OptimalProfile, values: dict,
     # Each limit's ratios, one smooth series per signed quantity (a max of two has kinks).
     ratios = {}
     if "torque_limit" in values:
-        ratios["torque_limit"] = _signed((h["M1"], h["M2"]), values["torque_limit"])
+        ratios["torque_limit"] = _relative(signed_series(h, "M1", "M2"), values["torque_limit"])
     if "wheel_speed_limit" in values:
-        ratios["wheel_speed_limit"] = _signed((h["dalpha1"], h["dalpha2"]), values["wheel_speed_limit"])
+        ratios["wheel_speed_limit"] = _relative(signed_series(h, "dalpha1", "dalpha2"),
+                                                 values["wheel_speed_limit"])
     if "friction" in values:  # per wheel: the friction each loaded drive wheel needs
         ratios["friction"] = [np.where(h["N" + i] > 0, h["mu" + i], -np.inf) / values["friction"] - 1
                               for i in ("1", "2")]
@@ -128,8 +129,8 @@ def interval_excess(profile: OptimalProfile, values: dict,
         from ..drive.electrical import electrical
 
         e = electrical(drive, t, h["dalpha1"], h["dalpha2"], h["ddalpha1"], h["ddalpha2"], h["M1"], h["M2"])
-        ratios["drive current"] = _signed((e["I1"], e["I2"]), drive.current_peak)
-        ratios["drive voltage"] = _signed((e["V1"], e["V2"]), drive.voltage)
+        ratios["drive current"] = _relative(signed_series(e, "I1", "I2"), drive.current_peak)
+        ratios["drive voltage"] = _relative(signed_series(e, "V1", "V2"), drive.voltage)
     if not ratios:
         return np.full(N, -np.inf), [("", math.nan, math.nan)] * N
     # Each series' peak in each interval, refined between the samples (util.peaks), and its sample.
@@ -142,9 +143,9 @@ def interval_excess(profile: OptimalProfile, values: dict,
     return excess, where
 
 
-def _signed(quantities, limit: float) -> list[np.ndarray]:
-    """``|q| / limit - 1`` of each quantity as two smooth series, ``q`` and ``-q``."""
-    return [sign * q / limit - 1 for q in quantities for sign in (1.0, -1.0)]
+def _relative(series, limit: float) -> list[np.ndarray]:
+    """Each series over ``limit``, less 1: above 0 where it exceeds it."""
+    return [q / limit - 1 for q in series]
 
 
 def refine_nodes(p_nodes, excess, tolerance: float, max_split: int = _MAX_SPLIT) -> np.ndarray:
