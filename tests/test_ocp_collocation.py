@@ -9,7 +9,7 @@ import pytest
 
 from twr_opt import Layout, RobotParams
 from twr_opt.ocp import PathDynamics, VelocityProfileProblem
-from twr_opt.ocp.postprocess import DENSE_PER_INTERVAL, dense_times
+from twr_opt.ocp.postprocess import dense_times
 from twr_opt.path.geometry import paper_path
 from twr_opt.path.tracking import PathTracking
 
@@ -32,10 +32,11 @@ def solved(scheme: str):
 @pytest.mark.parametrize("scheme", SCHEMES)
 def test_fixed_fractions_equal_the_dense_output_at_their_times(scheme):
     col, states, h = solved(scheme)
-    fractions = np.linspace(0.0, 1.0, DENSE_PER_INTERVAL)
-    n = col.interval.size  # the evaluation points come first
-    xs, us = (v[:, n:] for v in col.at(states, h, *col.with_samples(fractions)))
-    t = dense_times(np.r_[0.0, np.cumsum(h)])
+    fractions = np.linspace(0.0, 1.0, col.dense_per_interval)
+    interval, fraction, _ = col.check_grid
+    n = h.size * fractions.size  # the dense samples come first
+    xs, us = (v[:, :n] for v in col.at(states, h, interval, fraction))
+    t = dense_times(np.r_[0.0, np.cumsum(h)], col.dense_per_interval)
     assert xs.shape == (col.nx, h.size * fractions.size) and us.shape == (col.nu, t.size)
     x_ref, u_ref = col.dense(states, t, h)
     # At an interval's end dense() takes the next interval's start: equal to the solver's tolerance.
@@ -47,6 +48,13 @@ def test_fixed_fractions_equal_the_dense_output_at_their_times(scheme):
 @pytest.mark.parametrize("scheme", SCHEMES)
 def test_the_evaluation_points_equal_the_dense_output_at_their_times(scheme):
     col, states, h = solved(scheme)
-    xs, us = (v[:, :col.interval.size] for v in col.at(states, h, *col.with_samples(np.array([0.5]))))
+    interval, fraction, points = col.check_grid
+    xs, us = (v[:, points] for v in col.at(states, h, interval, fraction))
+    assert np.array_equal(interval[points], col.interval) and np.array_equal(fraction[points], col.fraction)
+    # Only points between the dense samples are added (radau's last is its node; hermite-simpson's
+    # midpoint is a sample); none twice.
+    added = {"trapezoidal": 0, "hermite-simpson": 0, "radau-3": 2, "legendre-2": 2}[scheme]
+    assert interval.size == h.size * (col.dense_per_interval + added)
+    assert np.unique(points).size == points.size
     x_ref, u_ref = col.dense(states, col.point_times(h), h)
     assert np.allclose(xs, x_ref, rtol=0, atol=1e-8) and np.allclose(us, u_ref, rtol=0, atol=1e-8)

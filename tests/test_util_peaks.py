@@ -1,6 +1,7 @@
 """The dense check's peaks between the samples (``util.peaks``): exact for a parabola,
-third order for a smooth bump, and on optimal profiles closer to the peak found
-with 401 samples an interval than 21 plain samples are."""
+third order for a smooth bump, and on optimal profiles, with the scheme's samples an
+interval (``Collocation.dense_per_interval``), closer to the peak found with 401
+samples an interval than 21 plain samples are."""
 
 import math
 from functools import cache
@@ -11,7 +12,6 @@ import pytest
 from twr_opt import Layout, RobotParams
 from twr_opt.ocp import PathDynamics, VelocityProfileProblem
 from twr_opt.ocp.conic_min_time import ConicMinTime
-from twr_opt.ocp.postprocess import DENSE_PER_INTERVAL
 from twr_opt.path.geometry import paper_path
 from twr_opt.path.tracking import PathTracking
 from twr_opt.util.peaks import abs_peak, interval_peaks, peak
@@ -71,6 +71,8 @@ def profiles():
                                                                wheel_speed_limit=15.0))
         out.append(VelocityProfileProblem(dynamics, "min-time", intervals=60, scheme="hermite-simpson")
                    .solve(gamma=math.pi / 24, torque_limit=2.0, wheel_speed_limit=15.0))
+        out.append(VelocityProfileProblem(dynamics, "min-torque", intervals=200)
+                   .solve(gamma=math.pi / 24, duration=20.0))
     assert all(r.success for r in out), [r.message for r in out]
     return out
 
@@ -84,13 +86,15 @@ def _worst(profile, m, refine):
     return np.max(series.reshape(series.shape[0], -1, m), axis=(1, 2))
 
 
-@pytest.mark.parametrize("k", range(4))
-def test_on_optimal_profiles_closer_than_twice_the_samples(k):
+@pytest.mark.parametrize("k", range(6))
+def test_on_optimal_profiles_closer_than_21_plain_samples(k):
     profile = profiles()[k]
     truth = _worst(profile, 401, refine=False)
-    ours = _worst(profile, DENSE_PER_INTERVAL, refine=True)
+    ours = _worst(profile, profile.dense_per_interval, refine=True)
     plain = _worst(profile, 21, refine=False)
     scale = np.abs(truth)
-    # Measured: 11 refined within 1.3e-5 of each peak, 21 plain within 1.1e-4 (below the truth).
-    assert np.all(np.abs(ours - truth) <= 3e-5 * scale), (ours - truth) / scale
+    # Measured (conic N = 100 and trapezoidal min-torque N = 200 with 7 samples, hermite-simpson
+    # with 11): within 3.7e-5 of each peak; 21 plain within 8.5e-4 (below the truth).
+    assert profile.dense_per_interval == (11 if profile.scheme == "hermite-simpson" else 7)
+    assert np.all(np.abs(ours - truth) <= 4e-5 * scale), (ours - truth) / scale
     assert np.max(np.abs(ours - truth) / scale) <= np.max(np.abs(plain - truth) / scale) + 1e-9

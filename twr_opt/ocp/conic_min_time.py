@@ -62,6 +62,7 @@ import numpy as np
 from ..model.params import RobotParams
 from ..util.checks import check_integer, check_number
 from . import conic_program as cp
+from .at_rest import RestLoads
 from .collocation import Scheme
 from .interrupt import interruptible
 from .path_dynamics import PathDynamics
@@ -89,7 +90,6 @@ _CONIC_LIMITS = ("torque_limit", "wheel_speed_limit", "friction", "lift_off")
 # The per-wheel friction's load shares: re-solved until they move by less than this.
 _SHARE_ROUNDS, _SHARE_TOLERANCE = 8, 1e-5
 _REQUIRED, _DESIGNS_KEPT = ("torque_limit", "wheel_speed_limit"), 8
-_HOLD_SAMPLES = 401  # the pre-check's grid of p (with the nodes)
 
 
 @dataclass(frozen=True)
@@ -182,7 +182,7 @@ class ConicMinTime:
         self._designs: dict[bytes, np.ndarray] = {}
         self._solvers: dict[tuple, list] = {}
         self._stop = _Stop()
-        self._rest = None
+        self._rest = RestLoads(dynamics, self.p_nodes)
         self.build_time = time.perf_counter() - t0
 
     # ------------------------------------------------------------------ solve
@@ -359,18 +359,10 @@ class ConicMinTime:
         """Refuse what no motion can meet: holding the robot at rest somewhere on
         the path (every motion starts and ends at rest, and a slow one passes
         close to it) beyond the torque limit or the friction."""
-        refusal = cp.holding_refusal(*self._at_rest(values["gamma"], values["params"]), values)
+        refusal = cp.holding_refusal(self._rest.p, self._rest(values["gamma"], values["params"]), values)
         if refusal is None:
             return None
         return _as_min_time(failure(self.nlp, *refusal, values, 0, 0.0, "cold"))
-
-    def _at_rest(self, gamma: float, params: np.ndarray) -> tuple[np.ndarray, dict]:
-        """The loads at rest along the path (the nodes among the samples), for the last slope and design."""
-        key = (gamma, np.asarray(params, dtype=float).tobytes())
-        if self._rest is None or self._rest[0] != key:
-            p = np.unique(np.r_[np.linspace(0.0, self.dynamics.p_end, _HOLD_SAMPLES), self.p_nodes])
-            self._rest = (key, p, self.dynamics.evaluate(p, 0 * p, 0 * p, gamma, params))
-        return self._rest[1], self._rest[2]
 
     # ------------------------------------------------------------------ numbers
     def _node_values(self, params: np.ndarray) -> np.ndarray:

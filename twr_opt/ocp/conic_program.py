@@ -51,9 +51,8 @@ def objective(V: np.ndarray, columns: dict, N: int, gamma: float, weights: np.nd
     ``P`` does not depend on ``gamma``; without ``matrix`` it is None."""
     ix = variables(N)
     q = np.zeros(ix["n"])
-    rows, cols = np.r_[ix["u"], ix["u"], ix["b"]], np.r_[ix["u"], ix["b"], ix["b"]]
-    vals = np.zeros(rows.size)
     q[ix["t"]] = 1.0
+    vals = np.zeros(3 * (N + 1)) if matrix else None
     if weights is not None:
         for name in ("M1", "M2"):  # w (a u + bb b + c)^2 = 1/2 x'Px + q'x + const
             a, bb, c = node_output(V, columns, name, gamma)
@@ -61,7 +60,10 @@ def objective(V: np.ndarray, columns: dict, N: int, gamma: float, weights: np.nd
                 vals += 2 * np.tile(weights, 3) * np.r_[a * a, a * bb, bb * bb]
             q[ix["u"]] += 2 * weights * a * c
             q[ix["b"]] += 2 * weights * bb * c
-    return (_csc(rows, cols, vals, (ix["n"], ix["n"])) if matrix else None), q
+    if not matrix:
+        return None, q
+    rows, cols = np.r_[ix["u"], ix["u"], ix["b"]], np.r_[ix["u"], ix["b"], ix["b"]]
+    return _csc(rows, cols, vals, (ix["n"], ix["n"])), q
 
 
 def constraints(V: np.ndarray, columns: dict, widths: np.ndarray, values: dict,
@@ -84,8 +86,8 @@ def constraints(V: np.ndarray, columns: dict, widths: np.ndarray, values: dict,
 
     def block(J, d, entries, b):
         """``J`` repeats of ``d`` rows; ``entries``: (row in the repeat, columns (J,),
-        values (J,)); ``b``: (J, d) or broadcastable."""
-        for r, c, v in entries if matrix else ():
+        values (J,)), empty without the matrix; ``b``: (J, d) or broadcastable."""
+        for r, c, v in entries:
             rows.append(count[0] + d * np.arange(J) + r)
             cols.append(np.broadcast_to(np.asarray(c), (J,)))
             vals.append(np.broadcast_to(np.asarray(v, dtype=float), (J,)))
@@ -93,8 +95,9 @@ def constraints(V: np.ndarray, columns: dict, widths: np.ndarray, values: dict,
         count[0] += J * d
 
     # ---- equalities: u_k + u_k+1 = (b_k+1 - b_k)/dp_k; rest at both ends
-    block(N, 1, [(0, iu[:-1], 1.0), (0, iu[1:], 1.0), (0, ib[:-1], 1 / w), (0, ib[1:], -1 / w)], 0.0)
-    block(4, 1, [(0, [ib[0], ib[-1], is_[0], is_[-1]], 1.0)], 0.0)
+    block(N, 1, [(0, iu[:-1], 1.0), (0, iu[1:], 1.0), (0, ib[:-1], 1 / w), (0, ib[1:], -1 / w)]
+          if matrix else (), 0.0)
+    block(4, 1, [(0, [ib[0], ib[-1], is_[0], is_[-1]], 1.0)] if matrix else (), 0.0)
     cones.append(("zero", N + 4))
     # ---- linear inequalities: torque box, wheel speeds, lift-off
     tau, start = values["torque_limit"], count[0]
@@ -102,16 +105,17 @@ def constraints(V: np.ndarray, columns: dict, widths: np.ndarray, values: dict,
     for name in ("M1", "M2"):
         a, bb, c = out(name)
         for sign in (1.0, -1.0):
-            block(N + 1, 1, [(0, iu, sign * a), (0, ib, sign * bb)], (tau - sign * c)[:, None])
+            block(N + 1, 1, [(0, iu, sign * a), (0, ib, sign * bb)] if matrix else (),
+                  (tau - sign * c)[:, None])
     D = np.maximum(np.abs(V[columns["dalpha1"]][0]), np.abs(V[columns["dalpha2"]][0]))[1:-1]
     b_max = (values["wheel_speed_limit"] / np.maximum(D, 1e-9)) ** 2
     groups["wheel_speed_limit"] = (count[0], count[0] + N - 1)
-    block(N - 1, 1, [(0, ib[1:-1], 1.0)], b_max[:, None])
+    block(N - 1, 1, [(0, ib[1:-1], 1.0)] if matrix else (), b_max[:, None])
     if "lift_off" in values:  # N_i >= margin
         groups["lift_off"] = (count[0], count[0] + 3 * (N + 1))
         for name in ("N1", "N2", "N3"):
             a, bb, c = out(name)
-            block(N + 1, 1, [(0, iu, -a), (0, ib, -bb)], (c - values["lift_off"])[:, None])
+            block(N + 1, 1, [(0, iu, -a), (0, ib, -bb)] if matrix else (), (c - values["lift_off"])[:, None])
     cones.append(("nonneg", count[0] - start))
     # ---- cones: friction, s^2 <= b, time
     if "friction" in values:
@@ -122,22 +126,23 @@ def constraints(V: np.ndarray, columns: dict, widths: np.ndarray, values: dict,
             for i in (1, 2):
                 (aN, bN, cN), (aF, bF, cF), rho = out(f"N{i}"), out(f"F_long{i}"), shares[i - 1]
                 block(N + 1, 3, [(0, iu, -mu * aN), (0, ib, -mu * bN), (1, iu, -aF), (1, ib, -bF),
-                                 (2, iu, -rho * ap), (2, ib, -rho * bp)],
+                                 (2, iu, -rho * ap), (2, ib, -rho * bp)] if matrix else (),
                       np.column_stack([mu * cN, cF, rho * cp]))
                 cones.append(("soc", 3, N + 1))
         else:
             (aN1, bN1, cN1), (aN2, bN2, cN2) = out("N1"), out("N2")
             (al1, bl1, cl1), (al2, bl2, cl2) = out("lam1"), out("lam2")
             block(N + 1, 3, [(0, iu, -mu * (aN1 + aN2)), (0, ib, -mu * (bN1 + bN2)),
-                             (1, iu, -al1), (1, ib, -bl1), (2, iu, -al2), (2, ib, -bl2)],
+                             (1, iu, -al1), (1, ib, -bl1), (2, iu, -al2), (2, ib, -bl2)] if matrix else (),
                   np.column_stack([mu * (cN1 + cN2), cl1, cl2]))
             cones.append(("soc", 3, N + 1))
     # (b + 1, 2 s, b - 1): s^2 <= b
-    block(N - 1, 3, [(0, ib[1:-1], -1.0), (1, is_[1:-1], -2.0), (2, ib[1:-1], -1.0)], [1.0, 0.0, -1.0])
+    block(N - 1, 3, [(0, ib[1:-1], -1.0), (1, is_[1:-1], -2.0), (2, ib[1:-1], -1.0)] if matrix else (),
+          [1.0, 0.0, -1.0])
     cones.append(("soc", 3, N - 1))
     # (t + y, 2 sqrt(2 dp), t - y): t y >= 2 dp, y = s_k + s_k+1
     block(N, 3, [(0, it, -1.0), (0, is_[:-1], -1.0), (0, is_[1:], -1.0),
-                 (2, it, -1.0), (2, is_[:-1], 1.0), (2, is_[1:], 1.0)],
+                 (2, it, -1.0), (2, is_[:-1], 1.0), (2, is_[1:], 1.0)] if matrix else (),
           np.column_stack([0 * w, 2 * np.sqrt(2 * w), 0 * w]))
     cones.append(("soc", 3, N))
     A = _csc(*(np.concatenate(x) for x in (rows, cols, vals)), (count[0], ix["n"])) if matrix else None

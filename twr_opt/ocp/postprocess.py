@@ -9,6 +9,7 @@ interpolated coefficient functions) against the full model (``model_error``).
 from __future__ import annotations
 
 import math
+from functools import cache
 
 import numpy as np
 
@@ -21,26 +22,25 @@ from .path_dynamics import PathDynamics
 from .result import LazyColumns, OptimalProfile, Overshoot
 from .transcription import Transcription
 
-__all__ = ["profile_of", "failure", "diagnose", "dense_times", "signed_series", "DENSE_PER_INTERVAL"]
+__all__ = ["profile_of", "failure", "diagnose", "dense_times", "signed_series"]
 
 BINDING = 0.999  # a limit the last iterate of a failed solve uses this much of (or more) is named
 
-# Samples per interval of the dense check, its ends included; the extremes between them are
-# refined by the parabola through the largest sample and its neighbours (``util.peaks``).
-DENSE_PER_INTERVAL = 11
-_FRACTIONS = np.linspace(0.0, 1.0, DENSE_PER_INTERVAL)
-# Composite Simpson over one interval of the dense check, as fractions of its duration.
-_SIMPSON = simpson_weights(_FRACTIONS)
 
-
-def dense_times(node_times) -> np.ndarray:
-    """The dense check's times (s): ``DENSE_PER_INTERVAL`` an interval, evenly
-    spaced, its ends included (each node twice, closing one interval and opening
-    the next), in order."""
+def dense_times(node_times, per_interval: int) -> np.ndarray:
+    """The dense check's times (s): ``per_interval`` an interval (the scheme's
+    ``Collocation.dense_per_interval``), evenly spaced, its ends included (each
+    node twice, closing one interval and opening the next), in order."""
     node_times = np.asarray(node_times, dtype=float)
-    t = node_times[:-1, None] + np.diff(node_times)[:, None] * _FRACTIONS[None, :]
+    t = node_times[:-1, None] + np.diff(node_times)[:, None] * np.linspace(0.0, 1.0, per_interval)[None, :]
     t[:, -1] = node_times[1:]  # exactly: the times never run back at a node
     return t.ravel()
+
+
+@cache
+def _simpson(per_interval: int) -> np.ndarray:
+    """Composite Simpson over one interval of the dense check, as fractions of its duration."""
+    return simpson_weights(np.linspace(0.0, 1.0, per_interval))
 
 
 def _header(tr: Transcription, values: dict, iterations: int, solve_time: float, start: str) -> dict:
@@ -143,22 +143,27 @@ def profile_of(tr: Transcription, dynamics: PathDynamics, x, pvec, values: dict,
         points = wait_start + col.point_times(h)
         return np.unique(np.r_[[0.0] if wait_start else [], node_times, points, [T] if wait_end else []])
 
-    # One evaluation of the full model: at the evaluation points, for what the NLP's
-    # torques (interpolated coefficient functions) missed of it, each point on the
-    # grade of its interval (a point at a joint where the grade changes belongs to
-    # the interval it closes); and densely between the nodes, DENSE_PER_INTERVAL
-    # samples an interval (its ends included), for the limits where the NLP did not look.
-    fine_t = dense_times(node_times)
-    n = col.interval.size
-    xs, us = col.at(states, h, *col.with_samples(_FRACTIONS))
-    fine_p, fine_dp, fine_ddp = xs[0, n:], xs[1, n:], us[0, n:]
+    # One evaluation of the full model, densely between the nodes (the scheme's
+    # dense_per_interval samples an interval, its ends included) for the limits where the
+    # NLP did not look, and at the evaluation points (most of them among those samples) for
+    # what the NLP's torques (interpolated coefficient functions) missed of it. Each sample
+    # is on the grade of its interval, as the NLP's points are (an interval never straddles
+    # a joint: at one, each side has its own).
+    m = col.dense_per_interval
+    fine_t = dense_times(node_times, m)
+    interval, fraction, points = col.check_grid
+    xs, us = col.at(states, h, interval, fraction)
     cond = tr.conditions
-    own = cond.grades[tr.interval_segment[col.interval]]
-    point_grade = np.where(np.isnan(own), gamma, own)
-    fine_grade = cond.grade(fine_p, gamma) if cond.has_grades else np.full(fine_p.size, float(gamma))
-    both = dynamics.evaluate(xs[0], xs[1], us[0], np.r_[point_grade, fine_grade], params, route_grades=False)
-    model_error = float(max(np.max(np.abs(parts[k].ravel() - both[k][:n])) for k in ("M1", "M2")))
-    fine = {k: v[n:] for k, v in both.items()} | {"t": fine_t, "p": fine_p, "dp": fine_dp, "ddp": fine_ddp}
+    grade = gamma
+    if cond.has_grades:
+        own = cond.grades[tr.interval_segment]
+        grade = np.where(np.isnan(own), gamma, own)[interval]
+    out = dynamics.evaluate(xs[0], xs[1], us[0], grade, params, route_grades=False)
+    model_error = float(max(np.max(np.abs(parts[key].ravel() - out[key][points])) for key in ("M1", "M2")))
+    n = fine_t.size
+    fine = {key: v[:n] for key, v in out.items()} | {"t": fine_t, "p": xs[0, :n], "dp": xs[1, :n],
+                                                     "ddp": us[0, :n]}
+    fine_p, fine_dp = fine["p"], fine["dp"]
     # Each limit as smooth series (a signed quantity each) and its bound: the excess is the
     # series' largest peak over the bound, the peaks refined between the samples (util.peaks).
     limited = {}
@@ -183,16 +188,16 @@ def profile_of(tr: Transcription, dynamics: PathDynamics, x, pvec, values: dict,
                        fine["M1"], fine["M2"])
         limited["current"] = (signed_series(e, "I1", "I2"), drive.current_peak)
         limited["voltage"] = (signed_series(e, "V1", "V2"), drive.voltage)
-        battery_energy = float(np.sum(_SIMPSON * h[:, None] * e["P_battery"].reshape(h.size, -1)))
+        battery_energy = float(np.sum(_simpson(m) * h[:, None] * e["P_battery"].reshape(h.size, -1)))
         if wait_start or wait_end:  # holding at rest at either end
             ends = tr.model.p_nodes[[0, -1]]
             held = dynamics.evaluate(ends, 0 * ends, 0 * ends, gamma, params)
             zero = np.zeros(2)
             rest = electrical(drive, zero, zero, zero, zero, zero, held["M1"], held["M2"])
             battery_energy += wait_start * rest["P_battery"][0] + wait_end * rest["P_battery"][1]
-    overshoot = Overshoot(**_excesses(limited))
+    overshoot = Overshoot(**_excesses(limited, m))
     slowest = np.nanmin(cond.speed_limits) if cond.has_speed_limits else math.inf
-    verdict = judge(fine, values, overshoot, model_error,
+    verdict = judge(fine, m, values, overshoot, model_error,
                     (float(parts["battery"].item()), battery_energy), slowest)
     objective = float(parts["f"].item())
     message = (f"{tr.objective.name}: objective {objective:.6g}, T = {T:.4g} s, "
@@ -202,7 +207,7 @@ def profile_of(tr: Transcription, dynamics: PathDynamics, x, pvec, values: dict,
                           effort=float(parts["effort"].item()),
                           model_error=model_error, p_nodes=tr.model.p_nodes, node_times=node_times,
                           dwell=(wait_start, wait_end), _sampler=sampler, drive=drive,
-                          battery_energy=battery_energy, verdict=verdict, dense=fine,
+                          battery_energy=battery_energy, verdict=verdict, dense=fine, dense_per_interval=m,
                           **_header(tr, values, iterations, solve_time, start))
 
 
@@ -219,15 +224,16 @@ _OVERSHOOTS = (("torque", "torque_limit", "N m", "|M_i|"),
                ("wheel_speed", "wheel_speed_limit", "rad/s", "|dalpha_i|"))
 
 
-def judge(fine: dict, values: dict, overshoot: Overshoot, model_error: float,
+def judge(fine: dict, per_interval: int, values: dict, overshoot: Overshoot, model_error: float,
           battery: tuple[float, float] = (math.nan, math.nan), speed_limit: float = math.inf) -> Verdict:
     """The verdict of a solved profile (``model.validity``): the model's
-    assumptions on the dense grid, the limits between the nodes, the model error,
+    assumptions on the dense grid (``per_interval`` samples an interval), the limits
+    between the nodes, the model error,
     and with a drive the optimiser's battery energy against the exact model's
     (``battery``: the two, J); ``speed_limit`` (m/s) the slowest of a route's
     segment speed limits, the scale of their tolerance."""
     findings = assumption_findings(fine, values.get("friction"), values.get("lift_off", 0.0),
-                                   per_interval=DENSE_PER_INTERVAL)
+                                   per_interval=per_interval)
     for field, name, unit, what in _OVERSHOOTS:
         excess = getattr(overshoot, field)
         if name in values and excess > BETWEEN_NODES_TOL * values[name]:
@@ -263,12 +269,12 @@ def signed_series(h: dict, *keys) -> list[np.ndarray]:
     return [sign * h[k] for k in keys for sign in (1.0, -1.0)]
 
 
-def _excesses(limited: dict) -> dict[str, float]:
+def _excesses(limited: dict, per_interval: int) -> dict[str, float]:
     """``{name: max(0, peak of its series - bound)}`` for ``limited`` ``{name: (series, bound)}``,
     the peaks of every series in one pass."""
     if not limited:
         return {}
-    highest = peak(np.stack([x for series, _ in limited.values() for x in series]), DENSE_PER_INTERVAL)[0]
+    highest = peak(np.stack([x for series, _ in limited.values() for x in series]), per_interval)[0]
     found, k = {}, 0
     for name, (series, bound) in limited.items():
         found[name] = max(0.0, float(np.max(highest[k:k + len(series)])) - bound)

@@ -33,6 +33,7 @@ from ..model.params import RobotParams
 from ..model.robot import InPlaceCall
 from ..path.inverse_kinematics import inverse_kinematics
 from ..util.checks import check_integer
+from .at_rest import RestLoads
 from .collocation import DEFAULT_SCHEME, Scheme
 from .fallbacks import FALLBACKS, RETRIED, STALLED, EasierStart, with_cost
 from .interrupt import StopOnInterrupt, interruptible
@@ -150,6 +151,7 @@ class VelocityProfileProblem:
         self.p_nodes = path_nodes(dynamics.tracking.path.breakpoints, self.intervals) if nodes is None \
             else nodes
         self._designs: dict[bytes, dict] = {}
+        self._rest = RestLoads(dynamics, self.p_nodes)
         self.model = self._path_model(model_outputs(self.limits))
         self.nlp = Transcription(self.model, self.spec, self.scheme, self.limits)
         self._solvers: dict[tuple, InPlaceCall] = {}  # IPOPT, one an option set
@@ -307,13 +309,11 @@ class VelocityProfileProblem:
         return values
 
     def _precheck(self, values) -> OptimalProfile | None:
-        """Refuse at once what no speed profile can meet: holding the robot at
-        rest somewhere on the path needs more torque than the limit, or more
-        current or voltage than the drive has."""
+        """Refuse at once what no speed profile can meet: holding the robot at rest somewhere
+        on the path (``at_rest``) needs more torque than the limit, or more than the drive has."""
         if "torque_limit" not in values and "drive" not in values:
             return None
-        p = np.linspace(0.0, self.dynamics.p_end, 401)
-        out = self.dynamics.evaluate(p, 0 * p, 0 * p, values["gamma"], values["params"])
+        p, out = self._rest.p, self._rest(values["gamma"], values["params"])
         need = np.maximum(np.abs(out["M1"]), np.abs(out["M2"]))
         k = int(np.argmax(need))
         if "torque_limit" in values and need[k] > values["torque_limit"]:

@@ -3,7 +3,7 @@
 As in Dymos and GPOPS-II, the grid is refined where the solution misses:
 a solve imposes the limits at its points only, and between them a limit can
 be exceeded (on the paper's min-time at N = 200, the torque by 0.6 %). Each
-round samples every interval densely (``postprocess.DENSE_PER_INTERVAL``
+round samples every interval densely (the scheme's ``dense_per_interval``
 points, the full model: torques, wheel speeds, friction, the drive's current
 and voltage where the problem has them), measures each interval's worst
 excess relative to its limit, and splits the intervals over ``tolerance``
@@ -36,7 +36,7 @@ from ..util.checks import check_integer, check_number
 from ..util.peaks import interval_peaks
 from ..util.progress import Progress, quiet
 from .path_dynamics import PathDynamics
-from .postprocess import DENSE_PER_INTERVAL, dense_times, signed_series
+from .postprocess import dense_times, signed_series
 from .problem import MAX_INTERVALS, VelocityProfileProblem
 from .result import OptimalProfile
 from .spec import auto_scheme
@@ -102,8 +102,8 @@ def interval_excess(profile: OptimalProfile, values: dict,
     ``dynamics``, a route's speed limits of H on its segments are.
     """
     t_nodes = np.asarray(profile.node_times, dtype=float)
-    N, m = t_nodes.size - 1, DENSE_PER_INTERVAL
-    t = dense_times(t_nodes)
+    N, m = t_nodes.size - 1, profile.dense_per_interval
+    t = dense_times(t_nodes, m)
     # The result's own dense check sampled these times: read it rather than sample again.
     h = profile.dense if np.array_equal(profile.dense.get("t"), t) else profile.sample(t)
     # Each limit's ratios, one smooth series per signed quantity (a max of two has kinks).

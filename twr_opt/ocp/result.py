@@ -125,9 +125,11 @@ class OptimalProfile:
         The drive's battery energy over the run (J), by its exact model on
         the dense grid, the waits included; NaN without a drive.
     dense : dict of ndarray
-        The dense check's samples between the nodes, ``DENSE_PER_INTERVAL``
+        The dense check's samples between the nodes, ``dense_per_interval``
         an interval in order, its ends included (the along-path outputs and
         ``t, p, dp, ddp``); empty on failure.
+    dense_per_interval : int
+        The scheme's (``Collocation.dense_per_interval``); 0 on failure.
     start : str
         How the solve started: ``"cold"``, ``"warm"`` or ``"warm then cold"``
         (a warm start that failed, repeated cold), followed by what a cold solve
@@ -161,6 +163,7 @@ class OptimalProfile:
     battery_energy: float = float("nan")
     verdict: Verdict = field(default_factory=Verdict)
     dense: dict = field(default_factory=dict, repr=False, compare=False)
+    dense_per_interval: int = 0
 
     @property
     def valid(self) -> bool:

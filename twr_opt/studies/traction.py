@@ -21,7 +21,6 @@ import numpy as np
 
 from ..model.validity import Verdict, assumption_findings
 from ..ocp import OptimalProfile, PathDynamics
-from ..ocp.postprocess import DENSE_PER_INTERVAL
 from ..ocp.refine import DEFAULT_TOLERANCE
 from .metrics import segment_times
 from .refined_mesh import refine_case
@@ -31,12 +30,13 @@ __all__ = ["BOX_LIMITS", "TRACTION_LIMITS", "fastest", "judged", "dense_samples"
 BOX_LIMITS = ("torque_limit", "wheel_speed_limit")
 TRACTION_LIMITS = ("friction", "lift_off")
 
-def dense_samples(profile: OptimalProfile, per_interval: int = DENSE_PER_INTERVAL) -> dict[str, np.ndarray]:
-    """Every history column at ``per_interval`` evenly spaced times in each interval
-    (and each wait at rest) of a solved profile, its ends included, interval after
-    interval: the samples its verdict is judged on (``model.validity``, ``per_interval``)."""
+def dense_samples(profile: OptimalProfile, per_interval: int | None = None) -> dict[str, np.ndarray]:
+    """Every history column at ``per_interval`` (by default the profile's
+    ``dense_per_interval``) evenly spaced times in each interval (and each wait at
+    rest) of a solved profile, its ends included, interval after interval: the
+    samples its verdict is judged on (``model.validity``, ``per_interval``)."""
     edges = segment_times(profile)
-    s = np.linspace(0.0, 1.0, per_interval)
+    s = np.linspace(0.0, 1.0, per_interval or profile.dense_per_interval)
     t = edges[:-1, None] + np.diff(edges)[:, None] * s[None, :]
     t[:, -1] = edges[1:]  # exactly: the times never run back at a joint
     return profile.sample(t.ravel())
@@ -84,6 +84,7 @@ def judged(profile: OptimalProfile, friction: float | None, lift_off: float) -> 
     on ``dense_samples``): its own findings but friction and lift-off, which were judged
     against the limits it was solved with, and the findings of these."""
     kept = tuple(f for f in profile.verdict.findings if f.check not in ("friction", "lift-off"))
-    found = assumption_findings(dense_samples(profile), friction, lift_off, per_interval=DENSE_PER_INTERVAL)
+    found = assumption_findings(dense_samples(profile), friction, lift_off,
+                                per_interval=profile.dense_per_interval)
     checks = tuple(dict.fromkeys(profile.verdict.checks + ("lift-off", "friction")))
     return Verdict(kept + tuple(found), checks)

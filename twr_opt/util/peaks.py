@@ -7,8 +7,9 @@ in ``dt``. Every three neighbours of an interval are tried, so a peak is found
 wherever it lies, next to an interval's end from the end and the two samples
 before it: a node may be a kink (the controls' polynomials change there), so
 no parabola spans one. On the dense check of optimal
-profiles, 11 samples an interval refined this way find the peaks closer than
-21 plain samples (``tests/test_util_peaks.py`` measures both against 401).
+profiles, 11 samples an interval refined this way (7 on the trapezoidal grid)
+find the peaks within 4e-5 of 401 samples, where 21 plain samples miss them by
+up to 8.5e-4 (``tests/test_util_peaks.py``).
 """
 
 from __future__ import annotations

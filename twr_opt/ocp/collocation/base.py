@@ -20,6 +20,8 @@ neither: between two nodes it stays between their values.
 
 from __future__ import annotations
 
+from functools import cached_property
+
 import casadi as ca
 import numpy as np
 
@@ -63,7 +65,15 @@ class Collocation:
         States and controls at the ``M`` evaluation points.
     interval, fraction : ndarray (M,)
         Interval index and position within it (0..1) of each evaluation point.
+    dense_per_interval : int
+        Samples an interval of the dense check (``check_grid``), its ends included.
     """
+
+    # The peaks between these samples, refined (util.peaks), miss those of 401 samples an
+    # interval by at most 2.7e-5 of the peak on optimal profiles of every scheme (min-time,
+    # min-torque, friction-limited; tests/test_util_peaks.py), against 8.5e-4 for 21 plain
+    # samples; odd, for Simpson's rule over them (the battery energy).
+    dense_per_interval = 11
 
     def __init__(self, opti: ca.Opti, scheme: Scheme, intervals: int, ode: ca.Function, durations):
         if not (isinstance(intervals, (int, np.integer)) and intervals >= 1):
@@ -73,7 +83,6 @@ class Collocation:
         self.nx, self.nu = ode.size1_in(0), ode.size1_in(1)
         self.ode = ode
         self._ode_maps: dict[int, InPlaceCall] = {}
-        self._grids: dict[bytes, tuple[np.ndarray, np.ndarray]] = {}
         self.h = durations
         self.X = opti.variable(self.nx, self.N + 1)
         self.U = opti.variable(self.nu, self.N + 1)
@@ -159,14 +168,23 @@ class Collocation:
         s = (tq - t_nodes[k]) / hk
         return self._dense_states(values, k, s, hk), self._controls(values["U"], k, s)
 
-    def with_samples(self, fractions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(interval, fraction) of the evaluation points, then of ``fractions`` in every
-        interval in turn: the points and a dense grid for one ``at`` call (kept per ``fractions``)."""
-        key = np.asarray(fractions, dtype=float).tobytes()
-        if key not in self._grids:
-            self._grids[key] = (np.concatenate([self.interval, np.repeat(np.arange(self.N), len(fractions))]),
-                                np.concatenate([self.fraction, np.tile(fractions, self.N)]))
-        return self._grids[key]
+    @cached_property
+    def check_grid(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Where a result is checked (``ocp.postprocess``): ``(interval, fraction, points)``.
+
+        ``dense_per_interval`` evenly spaced fractions of every interval in turn, its
+        ends included, then the evaluation points that fall between them (none where
+        the points are nodes or midpoints); ``points`` (M,) is where each evaluation
+        point is among them, for one ``at`` call and one evaluation of the model."""
+        m = self.dense_per_interval
+        fractions = np.linspace(0.0, 1.0, m)
+        k, s = np.repeat(np.arange(self.N), m), np.tile(fractions, self.N)
+        j = np.minimum(np.searchsorted(fractions, self.fraction), m - 1)
+        on_grid = fractions[j] == self.fraction
+        points = self.interval * m + j
+        apart = np.flatnonzero(~on_grid)
+        points[apart] = k.size + np.arange(apart.size)
+        return np.r_[k, self.interval[apart]], np.r_[s, self.fraction[apart]], points
 
     def at(self, values: dict, h_values, interval, fraction) -> tuple[np.ndarray, np.ndarray]:
         """States and controls (nx, n) and (nu, n) at the ``fraction`` (0..1) of

@@ -13,6 +13,11 @@ __all__ = ["Trapezoidal"]
 class Trapezoidal(Collocation):
     """``x_{k+1} = x_k + h_k (f_k + f_{k+1}) / 2``; its evaluation points are the nodes."""
 
+    # Between two nodes the control is linear and the states quadratic in time: 7 samples
+    # find the peaks within 3.7e-5 of those of 401 (min-time, min-torque and the cone
+    # program's profiles at N = 100 and 200; 11 samples: 1.1e-5).
+    dense_per_interval = 7
+
     def _transcribe(self, opti: ca.Opti) -> None:
         N, X, U = self.N, self.X, self.U
         f = self.ode.map(N + 1)(X, U)
