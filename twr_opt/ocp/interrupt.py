@@ -35,9 +35,8 @@ class StopOnInterrupt(ca.Callback):
     """An IPOPT iteration callback that asks the solver to stop once ``stop`` is set,
     or, while ``watch`` is set, once the solve cycles (``stalled``, ``STALL_AFTER``).
 
-    It reads only the objective of the iterate: its other inputs are empty, which
-    spares CasADi the conversion of every vector at every iteration (half the
-    callback's cost)."""
+    It reads only the objective of the iterate (its other inputs are empty) through
+    CasADi's buffer interface: no vector is converted at any iteration."""
 
     def __init__(self):
         ca.Callback.__init__(self)
@@ -64,13 +63,15 @@ class StopOnInterrupt(ca.Callback):
     def get_sparsity_in(self, i):
         return ca.Sparsity.dense(1, 1) if i == _F else ca.Sparsity(0, 0)
 
-    def eval(self, arg):
-        if self.stop:
-            return [1]
-        if self.watching:
-            self.objectives.append(float(arg[_F]))
+    def has_eval_buffer(self):
+        return True
+
+    def eval_buffer(self, arg, res):
+        if not self.stop and self.watching:
+            self.objectives.append(float(np.frombuffer(arg[_F], dtype=float)[0]))
             self.stalled = _cycles(self.objectives)
-        return [1 if self.stalled else 0]
+        np.frombuffer(res[0], dtype=float)[0] = 1.0 if self.stop or self.stalled else 0.0
+        return 0
 
 
 def _cycles(objectives: list[float]) -> bool:
