@@ -79,19 +79,21 @@ class NativeLoop:
     def __call__(self, arrays: list[np.ndarray], n: int) -> list[np.ndarray]:
         if len(arrays) != self.n_in:
             raise ValueError(f"expected {self.n_in} inputs, got {len(arrays)}")
-        arrays = [np.asarray(a, dtype=float) for a in arrays]
-        for a in arrays:  # the loop reads n values of every 1-D input: check, never overrun
+        inputs, stride = [], np.empty(self.n_in, dtype=np.longlong)
+        for k, a in enumerate(arrays):  # the loop reads n values of every 1-D input: check, never overrun
+            a = np.asarray(a, dtype=float)
             if not (a.ndim == 0 or a.shape == (n,)):
                 raise ValueError(f"inputs must be scalars or of shape ({n},), got {a.shape}")
-        strides = [1 if a.ndim else 0 for a in arrays]
-        inputs = [np.ascontiguousarray(a.reshape(-1)) for a in arrays]  # keeps buffers alive
-        outputs = [np.empty(n) for _ in range(self.n_out)]
-        arg = np.array([a.ctypes.data for a in inputs], dtype=np.uintp)
-        stride = np.array(strides, dtype=np.longlong)
-        res = np.array([o.ctypes.data for o in outputs], dtype=np.uintp)
+            stride[k] = 1 if a.ndim else 0
+            inputs.append(np.ascontiguousarray(a.reshape(-1)))  # kept alive through the call
+        # One block for the outputs, a row each; the pointer tables as arrays of addresses
+        # (read through the array interface: an array's ``ctypes`` costs a microsecond each).
+        outputs = np.empty((self.n_out, n))
+        arg = np.array([a.__array_interface__["data"][0] for a in inputs], dtype=np.uintp)
+        res = outputs.__array_interface__["data"][0] + np.arange(self.n_out, dtype=np.uintp) * (8 * n)
         if self._fn(n, arg.ctypes.data, stride.ctypes.data, res.ctypes.data) != 0:
             raise RuntimeError(f"native evaluation failed ({self.library.name})")
-        return outputs
+        return list(outputs)
 
 
 def _source(function: ca.Function) -> str:
