@@ -35,6 +35,8 @@ def dense_samples(profile: OptimalProfile, per_interval: int | None = None) -> d
     ``dense_per_interval``) evenly spaced times in each interval (and each wait at
     rest) of a solved profile, its ends included, interval after interval: the
     samples its verdict is judged on (``model.validity``, ``per_interval``)."""
+    if not profile.success:
+        raise ValueError(f"no solution to sample: {profile.message}")
     edges = segment_times(profile)
     s = np.linspace(0.0, 1.0, per_interval or profile.dense_per_interval)
     t = edges[:-1, None] + np.diff(edges)[:, None] * s[None, :]
