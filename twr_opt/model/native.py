@@ -86,11 +86,11 @@ class NativeLoop:
                 raise ValueError(f"inputs must be scalars or of shape ({n},), got {a.shape}")
             stride[k] = 1 if a.ndim else 0
             inputs.append(np.ascontiguousarray(a.reshape(-1)))  # kept alive through the call
-        # One block for the outputs, a row each; the pointer tables as arrays of addresses
-        # (read through the array interface: an array's ``ctypes`` costs a microsecond each).
+        # One block for the outputs, a row each: one address to read (an array's ``ctypes``
+        # costs over a microsecond), the others by offset.
         outputs = np.empty((self.n_out, n))
-        arg = np.array([a.__array_interface__["data"][0] for a in inputs], dtype=np.uintp)
-        res = outputs.__array_interface__["data"][0] + np.arange(self.n_out, dtype=np.uintp) * (8 * n)
+        arg = np.array([a.ctypes.data for a in inputs], dtype=np.uintp)
+        res = outputs.ctypes.data + np.arange(self.n_out, dtype=np.uintp) * np.uintp(8 * n)
         if self._fn(n, arg.ctypes.data, stride.ctypes.data, res.ctypes.data) != 0:
             raise RuntimeError(f"native evaluation failed ({self.library.name})")
         return list(outputs)
