@@ -123,3 +123,31 @@ def test_battery_energy_is_checked_against_the_exact_model(dynamics):
     assert any("battery energy" in r for r in trapezoidal.verdict.reasons)
     assert not any("battery energy" in r for r in good.verdict.reasons)
     assert good.objective == pytest.approx(good.battery_energy, rel=5e-3)
+
+
+def _battery_finding(result) -> str:
+    (found,) = [f.message for f in result.verdict.findings if "battery energy" in f.message]
+    return found
+
+
+def test_a_battery_miss_of_the_smoothing_is_named_as_such(dynamics):
+    """Downhill the least-energy motion coasts near zero wheel power, where the optimiser's
+    smoothed drive model is widest: its energy (26.5 J) is 2.4 % above the exact model's
+    (25.9 J), the smoothed model itself 2.3 % on the same samples. The finding says that,
+    not that the quadrature (hermite-simpson already) should be refined."""
+    problem = VelocityProfileProblem(dynamics, "min-energy", intervals=100, limits=["drive"])
+    result = problem.solve(gamma=-GAMMA, duration=12.0, drive=DRIVES["12 V gearmotor 120:1"])
+    assert result.success and not result.valid
+    found = _battery_finding(result)
+    assert "smoothed 0.2 W wide" in found and "quadrature" not in found and "hermite-simpson" not in found
+
+
+def test_a_battery_miss_of_the_quadrature_is_named_as_such(dynamics):
+    """The trapezoidal rule misses the battery power between the nodes (4.4 % at N = 100):
+    refine, or use hermite-simpson."""
+    problem = VelocityProfileProblem(dynamics, "min-energy", scheme="trapezoidal", intervals=100,
+                                     limits=["drive"])
+    result = problem.solve(gamma=0.0, duration=12.0, drive=COMFORTABLE)
+    assert result.success and not result.valid
+    found = _battery_finding(result)
+    assert "quadrature" in found and "hermite-simpson" in found and "smoothed" not in found

@@ -14,13 +14,14 @@ from functools import cache
 import numpy as np
 
 from ..drive.electrical import electrical
+from ..drive.envelope import envelope_terms
 from ..model.validity import Finding, Verdict, assumption_findings
 from ..util.peaks import peak
 from ..util.quadrature import simpson_weights
 from .histories import motion_histories
 from .path_dynamics import PathDynamics
 from .result import LazyColumns, OptimalProfile, Overshoot
-from .transcription import Transcription
+from .transcription import DRIVE_EPS, Transcription
 
 __all__ = ["profile_of", "failure", "diagnose", "dense_times", "signed_series"]
 
@@ -180,7 +181,7 @@ def profile_of(tr: Transcription, dynamics: PathDynamics, x, pvec, values: dict,
         limit = cond.speed_limits[cond.segment_at(fine_p)]
         v_H = fine_dp * np.linalg.norm(dynamics.tracking.path.sample(fine_p)["dP"], axis=1)
         limited["speed"] = ([np.where(np.isfinite(limit), v_H - limit, -np.inf)], 0.0)
-    battery_energy = float("nan")
+    battery_energy = smoothed_energy = float("nan")
     drive = values.get("drive_params")
     if drive is not None:
         # The drive's exact model (no smoothing) between the nodes, and its battery energy.
@@ -188,17 +189,25 @@ def profile_of(tr: Transcription, dynamics: PathDynamics, x, pvec, values: dict,
                        fine["M1"], fine["M2"])
         limited["current"] = (signed_series(e, "I1", "I2"), drive.current_peak)
         limited["voltage"] = (signed_series(e, "V1", "V2"), drive.voltage)
-        battery_energy = float(np.sum(_simpson(m) * h[:, None] * e["P_battery"].reshape(h.size, -1)))
+        # The optimiser's smoothed drive model on the same samples: tells a miss of its
+        # smoothing from one of its quadrature (``judge``).
+        smooth = envelope_terms(drive, *(fine[k] for k in ("dalpha1", "dalpha2", "ddalpha1", "ddalpha2")),
+                                fine["M1"], fine["M2"], DRIVE_EPS)["battery_power"].full()
+        weights = _simpson(m) * h[:, None]
+        battery_energy, smoothed_energy = (float(np.sum(weights * np.reshape(P, (h.size, -1))))
+                                           for P in (e["P_battery"], smooth))
         if wait_start or wait_end:  # holding at rest at either end
             ends = tr.model.p_nodes[[0, -1]]
             held = dynamics.evaluate(ends, 0 * ends, 0 * ends, gamma, params)
             zero = np.zeros(2)
             rest = electrical(drive, zero, zero, zero, zero, zero, held["M1"], held["M2"])
-            battery_energy += wait_start * rest["P_battery"][0] + wait_end * rest["P_battery"][1]
+            held_energy = wait_start * rest["P_battery"][0] + wait_end * rest["P_battery"][1]
+            battery_energy, smoothed_energy = battery_energy + held_energy, smoothed_energy + held_energy
     overshoot = Overshoot(**_excesses(limited, m))
     slowest = np.nanmin(cond.speed_limits) if cond.has_speed_limits else math.inf
     verdict = judge(fine, m, values, overshoot, model_error,
-                    (float(parts["battery"].item()), battery_energy), slowest)
+                    (float(parts["battery"].item()), battery_energy, smoothed_energy), slowest,
+                    tr.scheme.family)
     objective = float(parts["f"].item())
     message = (f"{tr.objective.name}: objective {objective:.6g}, T = {T:.4g} s, "
                f"{iterations} iterations, {solve_time * 1e3:.0f} ms")
@@ -217,7 +226,9 @@ def profile_of(tr: Transcription, dynamics: PathDynamics, x, pvec, values: dict,
 BETWEEN_NODES_TOL = 1e-3
 MODEL_ERROR_TOL = 1e-6
 # The optimiser's battery energy (its quadrature of the smoothed power) may differ from the exact
-# model's on the dense grid by this much (relative): the smoothing overstates it by ~0.1 %.
+# model's on the dense grid by this much (relative). The smoothing overstates it by ~0.1 % on a
+# motion that draws power throughout; by 2-4 % on downhill min-energy runs, which coast near zero
+# wheel power (12 V drives, N = 100, hermite-simpson), where the finding says so.
 BATTERY_TOL = 1e-2
 # The box limits; friction and lift-off are judged as assumptions on the dense grid.
 _OVERSHOOTS = (("torque", "torque_limit", "N m", "|M_i|"),
@@ -225,13 +236,15 @@ _OVERSHOOTS = (("torque", "torque_limit", "N m", "|M_i|"),
 
 
 def judge(fine: dict, per_interval: int, values: dict, overshoot: Overshoot, model_error: float,
-          battery: tuple[float, float] = (math.nan, math.nan), speed_limit: float = math.inf) -> Verdict:
+          battery: tuple[float, float, float] = (math.nan,) * 3, speed_limit: float = math.inf,
+          family: str = "trapezoidal") -> Verdict:
     """The verdict of a solved profile (``model.validity``): the model's
     assumptions on the dense grid (``per_interval`` samples an interval), the limits
     between the nodes, the model error,
     and with a drive the optimiser's battery energy against the exact model's
-    (``battery``: the two, J); ``speed_limit`` (m/s) the slowest of a route's
-    segment speed limits, the scale of their tolerance."""
+    (``battery``: the optimiser's, the exact model's and the smoothed model's on the
+    dense grid, J; ``family`` the scheme's); ``speed_limit`` (m/s) the slowest of a
+    route's segment speed limits, the scale of their tolerance."""
     findings = assumption_findings(fine, values.get("friction"), values.get("lift_off", 0.0),
                                    per_interval=per_interval)
     for field, name, unit, what in _OVERSHOOTS:
@@ -250,18 +263,31 @@ def judge(fine: dict, per_interval: int, values: dict, overshoot: Overshoot, mod
     if overshoot.speed > BETWEEN_NODES_TOL * speed_limit:  # m/s: relative to the slowest segment limit
         findings.append(Finding("limit between nodes", f"H's speed exceeds its segment's speed limit by "
                                 f"{overshoot.speed:.3g} m/s between the nodes", overshoot.speed, 0.0))
-    seen, exact = battery
-    if np.isfinite(seen) and np.isfinite(exact) and abs(seen - exact) > BATTERY_TOL * max(abs(exact), 1.0):
-        miss = abs(seen - exact) / abs(exact)
-        findings.append(Finding("model error", f"the optimiser's battery energy {seen:.4g} J misses the "
-                                f"drive's exact model ({exact:.4g} J) by {miss:.2%}: "
-                                "its quadrature does not resolve the battery power (more intervals, or "
-                                "hermite-simpson)", seen, exact))
+    findings += _battery_findings(*battery, family)
     peak = max(float(np.max(np.abs(fine["M1"]))), float(np.max(np.abs(fine["M2"]))), 1e-9)
     if model_error > MODEL_ERROR_TOL * peak:
         findings.append(Finding("model error", f"the optimiser's torques miss the full model by "
                                 f"{model_error:.3g} N m", model_error, MODEL_ERROR_TOL * peak))
     return Verdict(tuple(findings), ("lift-off", "friction", "limits between nodes", "model error"))
+
+
+def _battery_findings(seen: float, exact: float, smoothed: float, family: str) -> list[Finding]:
+    """The optimiser's battery energy ``seen`` against the exact model's, and why it misses:
+    the smoothing of its drive model (``smoothed``, that model on the dense grid, is as far
+    off) or its quadrature (it misses ``smoothed``)."""
+    if not (np.isfinite(seen) and np.isfinite(exact)):
+        return []
+    if abs(seen - exact) <= BATTERY_TOL * max(abs(exact), 1.0):
+        return []
+    if np.isfinite(smoothed) and abs(smoothed - exact) >= abs(seen - smoothed):
+        why = (f"its drive model, smoothed {DRIVE_EPS:g} W wide at the gearbox switch and the battery's "
+               f"max(P, 0), is {abs(smoothed - exact) / abs(exact):.2%} off on this motion, which runs near "
+               "zero wheel power (coasting, gentle braking); battery_energy is the exact model's")
+    else:
+        why = ("its quadrature does not resolve the battery power (more intervals"
+               + (", or hermite-simpson)" if family == "trapezoidal" else ")"))
+    return [Finding("model error", f"the optimiser's battery energy {seen:.4g} J misses the drive's exact "
+                    f"model ({exact:.4g} J) by {abs(seen - exact) / abs(exact):.2%}: {why}", seen, exact)]
 
 
 def signed_series(h: dict, *keys) -> list[np.ndarray]:
