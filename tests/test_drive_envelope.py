@@ -15,7 +15,7 @@ from twr_opt.drive import (
     holding_message,
 )
 from twr_opt.drive.electrical import battery_power, wheel_electrical
-from twr_opt.drive.envelope import BIAS, envelope_function, switch_error_bound, wheel_terms
+from twr_opt.drive.envelope import BIAS, battery_power_at, envelope_function, switch_error_bound, wheel_terms
 
 DRIVE = DriveParams(name="test", gear_ratio=30.0, efficiency=0.85, torque_constant=0.02, resistance=1.2,
                     voltage=12.0, current_peak=5.0, current_continuous=1.5, rotor_inertia=1.0e-6,
@@ -180,3 +180,12 @@ def test_holding():
     assert "supply voltage = 1 V" in message and "the end" in message
     assert holding_message(DRIVE, 0.9, "the end") is None
     assert "current_continuous = 1.5 A" in holding_message(DRIVE, 0.9, "the end", continuous=True)
+
+
+def test_battery_power_at_samples_is_the_envelopes():
+    """The numeric battery power (buffers, the map kept per sample count) is ``envelope_terms``'."""
+    rng = np.random.default_rng(5)
+    a = [rng.normal(scale=s, size=301) for s in (5.0, 5.0, 20.0, 20.0, 0.5, 0.5)]
+    for eps in (0.2, 0.01):
+        want = _numbers(envelope_terms(DRIVE, *a, eps))["battery_power"]
+        assert np.array_equal(battery_power_at(DRIVE, *a, eps), want)

@@ -59,9 +59,10 @@ from functools import lru_cache
 import casadi as ca
 import numpy as np
 
+from ..model.robot import InPlaceCall
 from .params import DRIVE_FIELDS, DriveParams
 
-__all__ = ["BIAS", "DEFAULT_EPS", "envelope_function", "wheel_terms", "envelope_terms",
+__all__ = ["BIAS", "DEFAULT_EPS", "envelope_function", "wheel_terms", "envelope_terms", "battery_power_at",
            "switch_error_bound", "BoxLimits", "box_limits", "holding_message", "check_holding"]
 
 BIAS = 4.0
@@ -171,6 +172,22 @@ def envelope_terms(drive, dalpha1, dalpha2, ddalpha1, ddalpha2, M1, M2, eps=DEFA
     out["speed"] = ca.vertcat(out["w1"], out["w2"]) * kt / V
     out["battery_power"] = battery
     return out
+
+
+@lru_cache(maxsize=8)
+def _envelope_map(n: int) -> InPlaceCall:
+    return InPlaceCall(envelope_function().map(n))
+
+
+def battery_power_at(drive: DriveParams, dalpha1, dalpha2, ddalpha1, ddalpha2, M1, M2,
+                     eps: float = DEFAULT_EPS) -> np.ndarray:
+    """``envelope_terms``' ``battery_power`` (W) at numeric samples (n,): one mapped call a
+    wheel through CasADi's buffers (the map kept per sample count), no DM conversion."""
+    n = np.size(dalpha1)
+    call = _envelope_map(n)
+    constants = (np.tile(drive.vector(), n), np.full(n, float(eps)))  # the drive and eps at every sample
+    out = call(dalpha1, ddalpha1, M1, *constants)[5] + call(dalpha2, ddalpha2, M2, *constants)[5]
+    return out.ravel()
 
 
 def switch_error_bound(drive: DriveParams, M, delta: float, eps: float = DEFAULT_EPS) -> np.ndarray:

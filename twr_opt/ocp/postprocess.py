@@ -14,7 +14,7 @@ from functools import cache
 import numpy as np
 
 from ..drive.electrical import electrical
-from ..drive.envelope import envelope_terms
+from ..drive.envelope import battery_power_at
 from ..model.validity import Finding, Verdict, assumption_findings
 from ..util.peaks import peak
 from ..util.quadrature import simpson_weights
@@ -191,8 +191,8 @@ def profile_of(tr: Transcription, dynamics: PathDynamics, x, pvec, values: dict,
         limited["voltage"] = (signed_series(e, "V1", "V2"), drive.voltage)
         # The optimiser's smoothed drive model on the same samples: tells a miss of its
         # smoothing from one of its quadrature (``judge``).
-        smooth = envelope_terms(drive, *(fine[k] for k in ("dalpha1", "dalpha2", "ddalpha1", "ddalpha2")),
-                                fine["M1"], fine["M2"], DRIVE_EPS)["battery_power"].full()
+        smooth = battery_power_at(drive, *(fine[k] for k in ("dalpha1", "dalpha2", "ddalpha1", "ddalpha2")),
+                                  fine["M1"], fine["M2"], DRIVE_EPS)
         weights = _simpson(m) * h[:, None]
         battery_energy, smoothed_energy = (float(np.sum(weights * np.reshape(P, (h.size, -1))))
                                            for P in (e["P_battery"], smooth))
