@@ -4,7 +4,7 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from twr_opt.model.robot import InPlaceCall
+from twr_opt.util.in_place import InPlaceCall
 
 
 def test_matrix_outputs_equal_a_usual_call():

@@ -59,7 +59,7 @@ from functools import lru_cache
 import casadi as ca
 import numpy as np
 
-from ..model.robot import InPlaceCall
+from ..util.in_place import InPlaceCall
 from .params import DRIVE_FIELDS, DriveParams
 
 __all__ = ["BIAS", "DEFAULT_EPS", "envelope_function", "wheel_terms", "envelope_terms", "battery_power_at",

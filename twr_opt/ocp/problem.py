@@ -30,9 +30,9 @@ import numpy as np
 from ..drive.envelope import holding_message
 from ..drive.params import DriveParams
 from ..model.params import RobotParams
-from ..model.robot import InPlaceCall
 from ..path.inverse_kinematics import inverse_kinematics
 from ..util.checks import check_integer
+from ..util.in_place import InPlaceCall
 from .at_rest import RestLoads
 from .collocation import DEFAULT_SCHEME, Scheme
 from .fallbacks import FALLBACKS, RETRIED, STALLED, EasierStart, with_cost

@@ -29,7 +29,7 @@ import numpy as np
 
 from ..drive.envelope import envelope_terms
 from ..drive.params import DRIVE_FIELDS
-from ..model.robot import InPlaceCall
+from ..util.in_place import InPlaceCall
 from .collocation import Scheme, make_collocation
 from .conditions import RouteConditions
 from .path_model import PathModel

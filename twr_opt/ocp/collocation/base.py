@@ -25,7 +25,7 @@ from functools import cached_property
 import casadi as ca
 import numpy as np
 
-from ...model.robot import InPlaceCall
+from ...util.in_place import InPlaceCall
 from .scheme import Scheme
 
 __all__ = ["Collocation", "repeat_rows", "take_columns"]
