@@ -185,9 +185,10 @@ def battery_power_at(drive: DriveParams, dalpha1, dalpha2, ddalpha1, ddalpha2, M
     wheel through CasADi's buffers (the map kept per sample count), no DM conversion."""
     n = np.size(dalpha1)
     call = _envelope_map(n)
-    constants = (np.tile(drive.vector(), n), np.full(n, float(eps)))  # the drive and eps at every sample
-    out = call(dalpha1, ddalpha1, M1, *constants)[5] + call(dalpha2, ddalpha2, M2, *constants)[5]
-    return out.ravel()
+    constants = {"drive": np.tile(drive.vector(), n), "eps": np.full(n, float(eps))}  # at every sample
+    wheel1 = call.named(dalpha=dalpha1, ddalpha=ddalpha1, M=M1, **constants)["P_battery"]
+    wheel2 = call.named(dalpha=dalpha2, ddalpha=ddalpha2, M=M2, **constants)["P_battery"]
+    return (wheel1 + wheel2).ravel()
 
 
 def switch_error_bound(drive: DriveParams, M, delta: float, eps: float = DEFAULT_EPS) -> np.ndarray:

@@ -21,6 +21,7 @@ import numpy as np
 
 from ..model.validity import Verdict, assumption_findings
 from ..ocp import OptimalProfile, PathDynamics
+from ..ocp.postprocess import dense_times
 from ..ocp.refine import DEFAULT_TOLERANCE
 from .metrics import segment_times
 from .refined_mesh import refine_case
@@ -37,11 +38,7 @@ def dense_samples(profile: OptimalProfile, per_interval: int | None = None) -> d
     samples its verdict is judged on (``model.validity``, ``per_interval``)."""
     if not profile.success:
         raise ValueError(f"no solution to sample: {profile.message}")
-    edges = segment_times(profile)
-    s = np.linspace(0.0, 1.0, per_interval or profile.dense_per_interval)
-    t = edges[:-1, None] + np.diff(edges)[:, None] * s[None, :]
-    t[:, -1] = edges[1:]  # exactly: the times never run back at a joint
-    return profile.sample(t.ravel())
+    return profile.sample(dense_times(segment_times(profile), per_interval or profile.dense_per_interval))
 
 
 def fastest(dynamics: PathDynamics, gamma: float, torque_limit: float, wheel_speed_limit: float,
