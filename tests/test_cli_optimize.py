@@ -31,7 +31,7 @@ ELECTRICAL = ["ddalpha1", "ddalpha2", "w1", "w2", "tau1", "tau2", "I1", "I2", "V
               "P_battery"]
 CASE_KEYS = {"layout", "gamma", "csv", "success", "valid", "reasons", "findings", "checks", "status",
              "message", "objective", "duration", "iterations", "solve_time_s", "peaks", "overshoot", "start",
-             "paper", "battery_energy_J", "mesh"}
+             "paper", "battery_energy_J", "drive_smoothing_W", "mesh"}
 FINDING_KEYS = {"check", "message", "amount", "limit", "t", "p"}
 G = 9.81
 
@@ -426,6 +426,22 @@ def test_drive_min_energy(tmp_path):
     assert rise == pytest.approx(2.813, abs=1e-3)
     assert case["battery_energy_J"] > RobotParams.paper().total_mass * G * math.sin(math.pi / 24) * rise
     assert case["battery_energy_J"] == pytest.approx(np.trapezoid(cols["P_battery"], cols["t"]), rel=1e-2)
+    assert case["objective"] == pytest.approx(case["battery_energy_J"], rel=1e-2)
+    assert case["drive_smoothing_W"] == 0.2  # up the slope the smoothing misses little: left as it is
+
+
+def test_drive_min_energy_downhill_narrows_the_smoothing(tmp_path):
+    """Downhill the least-energy motion coasts near zero wheel power, where the drive model's
+    smoothing at 0.2 W puts the battery energy 2.3 % off the exact one: the command narrows it
+    and writes a valid result that says so."""
+    out = tmp_path / "o"
+    drive = "examples/drives/gearmotor_12v_120to1.toml"
+    code, _, stderr = run(["--objective", "min-energy", "--drive", drive, "--layout", "dragging", "--gamma=-pi/24", "--duration", "12", "--no-figures",
+                           "--intervals", "100", "--out", str(out)])
+    assert code == 0, stderr
+    case = json.loads((out / "summary.json").read_text())["cases"][0]
+    assert case["valid"], case["reasons"]
+    assert case["start"].endswith("then sharpened") and case["drive_smoothing_W"] < 0.2
     assert case["objective"] == pytest.approx(case["battery_energy_J"], rel=1e-2)
 
 

@@ -8,7 +8,7 @@ import pytest
 
 from twr_opt import RobotParams
 from twr_opt.drive import DriveParams, electrical, load_drives
-from twr_opt.ocp import PathDynamics, VelocityProfileProblem
+from twr_opt.ocp import PathDynamics, VelocityProfileProblem, sharpen
 from twr_opt.path.geometry import paper_path
 from twr_opt.path.tracking import PathTracking
 
@@ -130,16 +130,36 @@ def _battery_finding(result) -> str:
     return found
 
 
-def test_a_battery_miss_of_the_smoothing_is_named_as_such(dynamics):
+def test_a_battery_miss_of_the_smoothing_is_named_as_such(dynamics, monkeypatch):
     """Downhill the least-energy motion coasts near zero wheel power, where the optimiser's
     smoothed drive model is widest: its energy (26.5 J) is 2.4 % above the exact model's
-    (25.9 J), the smoothed model itself 2.3 % on the same samples. The finding says that,
-    not that the quadrature (hermite-simpson already) should be refined."""
+    (25.9 J), the smoothed model itself 2.3 % on the same samples. Left at that width (no
+    sharpening rounds), the finding says so, not that the quadrature (hermite-simpson
+    already) should be refined."""
+    monkeypatch.setattr(sharpen, "SHARPEN_ROUNDS", 0)
     problem = VelocityProfileProblem(dynamics, "min-energy", intervals=100, limits=["drive"])
     result = problem.solve(gamma=-GAMMA, duration=12.0, drive=DRIVES["12 V gearmotor 120:1"])
-    assert result.success and not result.valid
+    assert result.success and not result.valid and result.drive_eps == 0.2
     found = _battery_finding(result)
     assert "smoothed 0.2 W wide" in found and "quadrature" not in found and "hermite-simpson" not in found
+
+
+def test_the_smoothing_is_narrowed_until_the_battery_energy_holds(dynamics, monkeypatch):
+    """The same run by default: re-solved warm at 0.1 and 0.05 W, where the smoothed model is
+    within half the tolerance of the exact one; the result is valid, and the exact model's
+    energy of its motion is below that of the motion found at 0.2 W (the optimiser's model
+    is nearer the exact one), as is the optimiser's own figure (within the tolerance of it)."""
+    problem = VelocityProfileProblem(dynamics, "min-energy", intervals=100, limits=["drive"])
+    drive = DRIVES["12 V gearmotor 120:1"]
+    sharp = problem.solve(gamma=-GAMMA, duration=12.0, drive=drive)
+    monkeypatch.setattr(sharpen, "SHARPEN_ROUNDS", 0)
+    wide = problem.solve(gamma=-GAMMA, duration=12.0, drive=drive)
+    assert sharp.valid, sharp.verdict.reasons
+    assert sharp.start == "cold then sharpened" and sharp.drive_eps == 0.05
+    assert sharp.iterations > wide.iterations and sharp.solve_time > wide.solve_time  # every round counted
+    assert abs(sharp.battery_energy_smoothed - sharp.battery_energy) <= 5e-3 * sharp.battery_energy
+    assert sharp.objective == pytest.approx(sharp.battery_energy, rel=1e-2)
+    assert sharp.battery_energy < wide.battery_energy - 1e-3 * wide.battery_energy
 
 
 def test_a_battery_miss_of_the_quadrature_is_named_as_such(dynamics):

@@ -23,7 +23,8 @@ from .path_dynamics import PathDynamics
 from .result import LazyColumns, OptimalProfile, Overshoot
 from .transcription import DRIVE_EPS, Transcription
 
-__all__ = ["profile_of", "failure", "diagnose", "dense_times", "signed_series"]
+__all__ = ["profile_of", "failure", "diagnose", "dense_times", "signed_series", "battery_miss",
+           "smoothing_misses"]
 
 BINDING = 0.999  # a limit the last iterate of a failed solve uses this much of (or more) is named
 
@@ -51,9 +52,12 @@ def _header(tr: Transcription, values: dict, iterations: int, solve_time: float,
             "gamma": values["gamma"], "limits": limits_of(values), "start": start}
 
 
+_NOT_LIMITS = ("gamma", "params", "drive", "drive_params", "drive_eps")
+
+
 def limits_of(values: dict) -> dict:
     """The limits, weight and duration of a solve as the result reports them."""
-    return {k: v for k, v in values.items() if k not in ("gamma", "params", "drive", "drive_params")}
+    return {k: v for k, v in values.items() if k not in _NOT_LIMITS}
 
 
 def failure(tr: Transcription, status: str, message: str, values: dict, iterations: int,
@@ -192,7 +196,7 @@ def profile_of(tr: Transcription, dynamics: PathDynamics, x, pvec, values: dict,
         # The optimiser's smoothed drive model on the same samples: tells a miss of its
         # smoothing from one of its quadrature (``judge``).
         smooth = battery_power_at(drive, *(fine[k] for k in ("dalpha1", "dalpha2", "ddalpha1", "ddalpha2")),
-                                  fine["M1"], fine["M2"], DRIVE_EPS)
+                                  fine["M1"], fine["M2"], values["drive_eps"])
         weights = _simpson(m) * h[:, None]
         battery_energy, smoothed_energy = (float(np.sum(weights * np.reshape(P, (h.size, -1))))
                                            for P in (e["P_battery"], smooth))
@@ -216,7 +220,9 @@ def profile_of(tr: Transcription, dynamics: PathDynamics, x, pvec, values: dict,
                           effort=float(parts["effort"].item()),
                           model_error=model_error, p_nodes=tr.model.p_nodes, node_times=node_times,
                           dwell=(wait_start, wait_end), _sampler=sampler, drive=drive,
-                          battery_energy=battery_energy, verdict=verdict, dense=fine, dense_per_interval=m,
+                          battery_energy=battery_energy, battery_energy_smoothed=smoothed_energy,
+                          drive_eps=values.get("drive_eps", math.nan), verdict=verdict, dense=fine,
+                          dense_per_interval=m,
                           **_header(tr, values, iterations, solve_time, start))
 
 
@@ -263,7 +269,7 @@ def judge(fine: dict, per_interval: int, values: dict, overshoot: Overshoot, mod
     if overshoot.speed > BETWEEN_NODES_TOL * speed_limit:  # m/s: relative to the slowest segment limit
         findings.append(Finding("limit between nodes", f"H's speed exceeds its segment's speed limit by "
                                 f"{overshoot.speed:.3g} m/s between the nodes", overshoot.speed, 0.0))
-    findings += _battery_findings(*battery, family)
+    findings += _battery_findings(*battery, family, values.get("drive_eps", DRIVE_EPS))
     peak = max(float(np.max(np.abs(fine["M1"]))), float(np.max(np.abs(fine["M2"]))), 1e-9)
     if model_error > MODEL_ERROR_TOL * peak:
         findings.append(Finding("model error", f"the optimiser's torques miss the full model by "
@@ -271,16 +277,28 @@ def judge(fine: dict, per_interval: int, values: dict, overshoot: Overshoot, mod
     return Verdict(tuple(findings), ("lift-off", "friction", "limits between nodes", "model error"))
 
 
-def _battery_findings(seen: float, exact: float, smoothed: float, family: str) -> list[Finding]:
+def battery_miss(seen: float, exact: float) -> bool:
+    """The optimiser's battery energy ``seen`` misses the exact model's by more than ``BATTERY_TOL``."""
+    return bool(np.isfinite(seen) and np.isfinite(exact)
+                and abs(seen - exact) > BATTERY_TOL * max(abs(exact), 1.0))
+
+
+def smoothing_misses(seen: float, exact: float, smoothed: float) -> bool:
+    """A battery miss (``battery_miss``) that the smoothing of the drive model explains:
+    that model on the dense grid (``smoothed``) is as far from the exact one as ``seen``
+    is from it, not a quadrature that misses its own model."""
+    return battery_miss(seen, exact) and bool(np.isfinite(smoothed)) \
+        and abs(smoothed - exact) >= abs(seen - smoothed)
+
+
+def _battery_findings(seen: float, exact: float, smoothed: float, family: str, eps: float) -> list[Finding]:
     """The optimiser's battery energy ``seen`` against the exact model's, and why it misses:
-    the smoothing of its drive model (``smoothed``, that model on the dense grid, is as far
-    off) or its quadrature (it misses ``smoothed``)."""
-    if not (np.isfinite(seen) and np.isfinite(exact)):
+    the smoothing of its drive model (``eps`` W wide; ``smoothed``, that model on the dense
+    grid, is as far off) or its quadrature (it misses ``smoothed``)."""
+    if not battery_miss(seen, exact):
         return []
-    if abs(seen - exact) <= BATTERY_TOL * max(abs(exact), 1.0):
-        return []
-    if np.isfinite(smoothed) and abs(smoothed - exact) >= abs(seen - smoothed):
-        why = (f"its drive model, smoothed {DRIVE_EPS:g} W wide at the gearbox switch and the battery's "
+    if smoothing_misses(seen, exact, smoothed):
+        why = (f"its drive model, smoothed {eps:g} W wide at the gearbox switch and the battery's "
                f"max(P, 0), is {abs(smoothed - exact) / abs(exact):.2%} off on this motion, which runs near "
                "zero wheel power (coasting, gentle braking); battery_energy is the exact model's")
     else:

@@ -42,8 +42,10 @@ from .path_dynamics import PathDynamics
 from .path_model import PathModel, check_nodes, path_nodes
 from .postprocess import diagnose, failure, profile_of
 from .result import OptimalProfile
+from .sharpen import SHARPEN_MAX_ITER, sharpened
 from .spec import auto_scheme, check_case, objective_spec, problem_limits, solve_values
-from .transcription import H_MIN, Transcription, model_outputs
+from .transcription import DRIVE_EPS, H_MIN, Transcription, model_outputs
+from .warm_start import warm_start_options
 
 __all__ = ["VelocityProfileProblem", "IPOPT_DEFAULTS", "MAX_INTERVALS"]
 
@@ -53,26 +55,6 @@ IPOPT_DEFAULTS = {"print_level": 0, "sb": "yes", "tol": 1e-9, "acceptable_tol": 
                   "bound_relax_factor": 0.0, "max_iter": 300, "mu_strategy": "adaptive"}
 
 
-def _warm_start(push: float, mu_oracle: str) -> dict:
-    pushes = ("bound_push", "bound_frac", "slack_bound_push", "slack_bound_frac", "mult_bound_push")
-    return {"warm_start_init_point": "yes", **{f"warm_start_{k}": push for k in pushes},
-            "mu_init": 1e-2, "mu_oracle": mu_oracle}
-
-
-# Warm starts from the previous optimum (primal and dual), a little inside the bounds at a
-# moderate barrier: a small change of gamma or of the design moves the wait and the active
-# limits. Measured with gamma changed by 0.01 rad and back on the paper's path (bench_ocp.py,
-# and a grid of objectives, schemes, limits and N = 60, 150, 200):
-# - a fixed duration on the trapezoidal grid (the default min-torque): pushes 1e-3 and LOQO's
-#   barrier rule, 4 iterations (the quality-function oracle: 4-5, ~10 % slower);
-# - a fixed duration on the Gauss and Hermite-Simpson grids: pushes 1e-2 and the quality
-#   function, 5-9 iterations, 0.09-0.22 of a cold solve (with LOQO: 12-108, up to 1.45 of cold);
-# - the time objectives: pushes 1e-3 and the quality function, 2539 iterations over the grid
-#   against 3169 with pushes 1e-2 (55 against 16 on radau-3 with a drive) and 3962 cold; the
-#   optimum as it is (pushes 1e-9, barrier 1e-7) took up to 1.35 of a cold solve.
-_WARM_TRAPEZOIDAL_FIXED = _warm_start(1e-3, "loqo")
-_WARM_FIXED = _warm_start(1e-2, "quality-function")
-_WARM_TIME = _warm_start(1e-3, "quality-function")
 # IPOPT evaluates the NLP expanded to scalar operations (SX) 1.2-1.7x faster than as the
 # matrix graph (MX), but generating the derivatives of a large SX graph is slow: with the
 # drive or the traction limits on a Gauss or Hermite-Simpson grid (the per-interval
@@ -216,7 +198,7 @@ class VelocityProfileProblem:
         if warm and self._last is not None:
             result = self._solve_once(values, options, "warm")
             if result.success:
-                return result
+                return self._sharpened(values, options, result)
             start, spent = "warm then cold", (result.iterations, result.solve_time)
         chosen = {"mu_oracle", "mu_strategy"} & set(ipopt or {})  # the caller's barrier rule: kept
         fallbacks = () if chosen else FALLBACKS
@@ -242,17 +224,28 @@ class VelocityProfileProblem:
             start += " then " + (f"{name} {self._easier.name}".strip() if start_from is not guess else name)
             result = self._solve_once(values, options | fallback, start, start_from,
                                       (result.iterations, result.solve_time), watch=k + 1 < len(fallbacks))
-        return dataclasses.replace(result, message=f"{note}; {result.message}") if note else result
+        if note:
+            return dataclasses.replace(result, message=f"{note}; {result.message}")
+        return self._sharpened(values, options, result)
+
+    def _sharpened(self, values: dict, options: dict, result: OptimalProfile) -> OptimalProfile:
+        """With the battery in the objective, the smoothing narrowed where it misses (``sharpen.py``)."""
+        if not (self.spec.battery or (self.spec.weighted and "drive" in self.limits)):
+            return result
+        options = options | {"max_iter": SHARPEN_MAX_ITER}
+        return sharpened(result, lambda eps, start, spent: self._solve_once(
+            values | {"drive_eps": eps}, options, start, spent=spent, warm=True))
 
     def _solve_once(self, values: dict, options: dict, start: str, guess: OptimalProfile | None = None,
-                    spent: tuple[int, float] = (0, 0.0), watch: bool = False) -> OptimalProfile:
+                    spent: tuple[int, float] = (0, 0.0), watch: bool = False,
+                    warm: bool = False) -> OptimalProfile:
         nlp = self.nlp
         numbers = values | self._design_model(values["params"])
         pvec = nlp.parameter_vector(numbers)
         lbg, ubg = nlp.bound_values(pvec)
         args = {"p": pvec, "lbg": lbg, "ubg": ubg, "lbx": nlp.lbx, "ubx": nlp.ubx}
-        if start == "warm":
-            solver = self._solver(options | self._warm_options())
+        if warm or start == "warm":
+            solver = self._solver(options | warm_start_options(self.spec, self.scheme))
             args |= {"x0": self._last["x"], "lam_g0": self._last["lam_g"], "lam_x0": self._last["lam_x"]}
         else:
             solver = self._solver(options)
@@ -271,11 +264,6 @@ class VelocityProfileProblem:
                            iterations, solve_time, start)
         self._last = {"x": x, "lam_g": sol["lam_g"].ravel(), "lam_x": sol["lam_x"].ravel()}
         return profile_of(nlp, self.dynamics, x, pvec, values, status, iterations, solve_time, start)
-
-    def _warm_options(self) -> dict:
-        if not self.spec.fixed_duration:
-            return _WARM_TIME
-        return _WARM_TRAPEZOIDAL_FIXED if self.scheme.family == "trapezoidal" else _WARM_FIXED
 
     def _solver(self, options: dict) -> InPlaceCall:
         key = tuple(sorted((k, str(v)) for k, v in options.items()))
@@ -303,7 +291,7 @@ class VelocityProfileProblem:
         if "drive" in self.limits:
             if not isinstance(drive, DriveParams):
                 raise ValueError("this problem has a drive: give solve(drive=DriveParams(...))")
-            values["drive"], values["drive_params"] = drive.vector(), drive
+            values |= {"drive": drive.vector(), "drive_params": drive, "drive_eps": DRIVE_EPS}
         elif drive is not None:
             raise ValueError("this problem was built without a drive (limits=[..., 'drive'])")
         return values

@@ -124,6 +124,12 @@ class OptimalProfile:
     battery_energy : float
         The drive's battery energy over the run (J), by its exact model on
         the dense grid, the waits included; NaN without a drive.
+    battery_energy_smoothed : float
+        The same by the optimiser's smoothed drive model (J): what the smoothing
+        adds (NaN without a drive).
+    drive_eps : float
+        The width (W) of that smoothing (``transcription.DRIVE_EPS``, narrower
+        where the solve sharpened it: ``start``); NaN without a drive.
     dense : dict of ndarray
         The dense check's samples between the nodes, ``dense_per_interval``
         an interval in order, its ends included (the along-path outputs and
@@ -161,6 +167,8 @@ class OptimalProfile:
     start: str = "cold"
     drive: object = None
     battery_energy: float = float("nan")
+    battery_energy_smoothed: float = float("nan")
+    drive_eps: float = float("nan")
     verdict: Verdict = field(default_factory=Verdict)
     dense: dict = field(default_factory=dict, repr=False, compare=False)
     dense_per_interval: int = 0

@@ -109,6 +109,7 @@ class Transcription:
             par["weight"] = opti.parameter()
         if "drive" in limits:
             par["drive"] = opti.parameter(len(DRIVE_FIELDS))
+            par["drive_eps"] = opti.parameter()  # the smoothing's width (W): a solve may narrow it
         # ---- variables: interval durations, states (p, dp/dt) and the control d2p/dt2
         h = opti.variable(1, N)
         # Min-torque may wait at rest at the start and the end (where holding the robot
@@ -133,9 +134,10 @@ class Transcription:
         battery = None
         if "drive" in limits:
             # The drive's terms at the points (for the integrals) and at rest (the waits).
-            drive_out = _envelope(par["drive"], out)
+            eps = par["drive_eps"]
+            drive_out = _envelope(par["drive"], out, eps)
             zero = np.zeros(2)
-            rest = envelope_terms(par["drive"], zero, zero, zero, zero, hold["M1"], hold["M2"], DRIVE_EPS)
+            rest = envelope_terms(par["drive"], zero, zero, zero, zero, hold["M1"], hold["M2"], eps)
             battery = col.integral(drive_out["battery_power"])
             if dwell is not None:
                 battery = battery + ca.dot(dwell, rest["battery_power"].T)
@@ -260,7 +262,7 @@ class Transcription:
             w = par["wheel_speed_limit"]
             opti.subject_to(opti.bounded(-w, ca.vec(ca.horzcat(out["dalpha1"], out["dalpha2"])), w))
         if "drive" in self.limits:
-            terms = _envelope(par["drive"], out)
+            terms = _envelope(par["drive"], out, par["drive_eps"])
             opti.subject_to(opti.bounded(-1, ca.vec(terms["current"]), 1))
             opti.subject_to(opti.bounded(-1, ca.vec(terms["voltage"]), 1))
         cond, segments = self.conditions, columns["segment"]
@@ -343,7 +345,7 @@ class Transcription:
         return {k: parts[k] for k in self.collocation.variables()}
 
 
-def _envelope(drive, out: dict) -> dict:
-    """The drive's smoothed terms (``drive.envelope``) at the points of ``out``."""
+def _envelope(drive, out: dict, eps) -> dict:
+    """The drive's smoothed terms (``drive.envelope``, ``eps`` W wide) at the points of ``out``."""
     return envelope_terms(drive, out["dalpha1"], out["dalpha2"], out["ddalpha1"], out["ddalpha2"],
-                          out["M1"], out["M2"], DRIVE_EPS)
+                          out["M1"], out["M2"], eps)

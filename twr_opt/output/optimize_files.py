@@ -90,6 +90,7 @@ def _case_record(outcome: CaseOutcome, csv: str | None, figure: str | None) -> d
             "status": pr.status, "message": pr.message,
             "objective": finite(pr.objective), "duration": finite(pr.duration),
             "battery_energy_J": finite(pr.battery_energy) if pr.drive is not None else None,
+            "drive_smoothing_W": finite(pr.drive_eps) if pr.drive is not None else None,
             "iterations": sum(r["iterations"] for r in outcome.rounds) if outcome.rounds
             else int(pr.iterations),
             "solve_time_s": sum(r["solve_time_s"] for r in outcome.rounds) if outcome.rounds
