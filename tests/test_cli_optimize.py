@@ -436,8 +436,9 @@ def test_drive_min_energy_downhill_narrows_the_smoothing(tmp_path):
     and writes a valid result that says so."""
     out = tmp_path / "o"
     drive = "examples/drives/gearmotor_12v_120to1.toml"
-    code, _, stderr = run(["--objective", "min-energy", "--drive", drive, "--layout", "dragging", "--gamma=-pi/24", "--duration", "12", "--no-figures",
-                           "--intervals", "100", "--out", str(out)])
+    code, _, stderr = run(["--objective", "min-energy", "--drive", drive, "--layout", "dragging",
+                           "--gamma=-pi/24", "--duration", "12", "--no-figures", "--intervals", "100",
+                           "--out", str(out)])
     assert code == 0, stderr
     case = json.loads((out / "summary.json").read_text())["cases"][0]
     assert case["valid"], case["reasons"]
