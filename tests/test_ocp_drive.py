@@ -162,6 +162,17 @@ def test_the_smoothing_is_narrowed_until_the_battery_energy_holds(dynamics, monk
     assert sharp.battery_energy < wide.battery_energy - 1e-3 * wide.battery_energy
 
 
+def test_the_battery_is_judged_only_where_it_is_minimised(dynamics):
+    """Min-torque with a drive downhill: the optimiser's smoothed battery energy is 7 % off the
+    exact one (0.2 W wide, coasting), but it steers nothing there: the result is valid, with
+    the exact model's energy, and no round narrows the smoothing."""
+    problem = VelocityProfileProblem(dynamics, "min-torque", intervals=100, limits=["drive"])
+    result = problem.solve(gamma=-GAMMA, duration=20.0, drive=DRIVES["12 V gearmotor 120:1"])
+    assert result.valid, result.verdict.reasons
+    assert result.start == "cold" and result.drive_eps == 0.2
+    assert result.battery_energy_smoothed > 1.05 * result.battery_energy > 0
+
+
 def test_a_battery_miss_of_the_quadrature_is_named_as_such(dynamics):
     """The trapezoidal rule misses the battery power between the nodes (4.4 % at N = 100):
     refine, or use hermite-simpson."""

@@ -21,6 +21,7 @@ from ..util.quadrature import simpson_weights
 from .histories import motion_histories
 from .path_dynamics import PathDynamics
 from .result import LazyColumns, OptimalProfile, Overshoot
+from .spec import battery_in_objective
 from .transcription import DRIVE_EPS, Transcription
 
 __all__ = ["profile_of", "failure", "diagnose", "dense_times", "signed_series", "battery_miss",
@@ -209,8 +210,10 @@ def profile_of(tr: Transcription, dynamics: PathDynamics, x, pvec, values: dict,
             battery_energy, smoothed_energy = battery_energy + held_energy, smoothed_energy + held_energy
     overshoot = Overshoot(**_excesses(limited, m))
     slowest = np.nanmin(cond.speed_limits) if cond.has_speed_limits else math.inf
-    verdict = judge(fine, m, values, overshoot, model_error,
-                    (float(parts["battery"].item()), battery_energy, smoothed_energy), slowest,
+    # The optimiser's own battery energy is judged where it is what it minimised; elsewhere
+    # it steers nothing, and the result reports the exact model's.
+    seen = float(parts["battery"].item()) if battery_in_objective(tr.objective, tr.limits) else math.nan
+    verdict = judge(fine, m, values, overshoot, model_error, (seen, battery_energy, smoothed_energy), slowest,
                     tr.scheme.family)
     objective = float(parts["f"].item())
     message = (f"{tr.objective.name}: objective {objective:.6g}, T = {T:.4g} s, "

@@ -43,7 +43,7 @@ from .path_model import PathModel, check_nodes, path_nodes
 from .postprocess import diagnose, failure, profile_of
 from .result import OptimalProfile
 from .sharpen import SHARPEN_MAX_ITER, sharpened
-from .spec import auto_scheme, check_case, objective_spec, problem_limits, solve_values
+from .spec import auto_scheme, battery_in_objective, check_case, objective_spec, problem_limits, solve_values
 from .transcription import DRIVE_EPS, H_MIN, Transcription, model_outputs
 from .warm_start import warm_start_options
 
@@ -230,7 +230,7 @@ class VelocityProfileProblem:
 
     def _sharpened(self, values: dict, options: dict, result: OptimalProfile) -> OptimalProfile:
         """With the battery in the objective, the smoothing narrowed where it misses (``sharpen.py``)."""
-        if not (self.spec.battery or (self.spec.weighted and "drive" in self.limits)):
+        if not battery_in_objective(self.spec, self.limits):
             return result
         options = options | {"max_iter": SHARPEN_MAX_ITER}
         return sharpened(result, lambda eps, start, spent: self._solve_once(

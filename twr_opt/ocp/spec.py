@@ -24,7 +24,7 @@ from ..util.checks import check_number
 
 __all__ = ["Objective", "Limit", "OBJECTIVES", "OBJECTIVE_SPECS", "LIMITS", "DEFAULT_LIMITS", "DRIVE_LIMITS",
            "DEFAULT_TRACTION", "objective_spec", "problem_limits", "solve_values", "with_default_limits",
-           "check_case", "AUTO_SCHEMES", "auto_scheme"]
+           "check_case", "AUTO_SCHEMES", "auto_scheme", "battery_in_objective"]
 
 
 @dataclass(frozen=True)
@@ -96,6 +96,12 @@ OBJECTIVES = tuple(OBJECTIVE_SPECS)
 #: the smoothing of max(P, 0)).
 AUTO_SCHEMES = {"min-torque": "trapezoidal", "min-time": "radau-3", "time-energy": "radau-3",
                 "min-energy": "hermite-simpson"}
+
+
+def battery_in_objective(objective: Objective, limits: Iterable[str]) -> bool:
+    """The battery energy is (part of) what ``objective`` minimises: min-energy, and
+    time-energy with a drive (its energy is then the battery's)."""
+    return objective.battery or (objective.weighted and "drive" in limits)
 
 
 def auto_scheme(objective: str, scheme: str | None) -> str:
