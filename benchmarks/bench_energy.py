@@ -5,7 +5,7 @@ path at gamma = -pi/24, 0 and pi/24, T = 8, 12 and 20 s; min-energy, its
 default scheme (hermite-simpson), N = 100, each solved cold. A duration
 below the least time must come back unsuccessful and say so. Each case is
 solved twice in the same run: by default (the drive model's smoothing
-narrowed where it misses the battery energy: ``ocp/sharpen.py``) and with no
+narrowed where it misses the battery energy: ``ocp/drive_smoothing.py``) and with no
 sharpening rounds, the smoothing left at ``DRIVE_EPS``.
 
 Prints per case the verdict, the exact model's battery energy, the width the
@@ -29,7 +29,7 @@ import numpy as np
 
 from twr_opt import Layout, RobotParams
 from twr_opt.drive.params import load_drives
-from twr_opt.ocp import PathDynamics, VelocityProfileProblem, sharpen
+from twr_opt.ocp import PathDynamics, VelocityProfileProblem, drive_smoothing
 from twr_opt.path.geometry import paper_path
 from twr_opt.path.tracking import PathTracking
 
@@ -73,7 +73,7 @@ def main() -> int:
     args = parser.parse_args()
     paths, layouts, durations = cases(args.quick)
     drives = dict(zip(paths, load_drives(paths), strict=True))
-    rounds = sharpen.SHARPEN_ROUNDS
+    rounds = drive_smoothing.SHARPEN_ROUNDS
     rows = {"default": [], "no sharpening": []}
     print(f"{'variant':<14} {'layout':<10} {'drive':<26} {'gamma':>7} {'T[s]':>5} {'verdict':<17} "
           f"{'E[J]':>8} {'eps[W]':>8} {'iter':>5} {'wall[s]':>7}")
@@ -84,9 +84,9 @@ def main() -> int:
             for gamma in GAMMAS:
                 for T in durations:
                     for variant, found in rows.items():
-                        sharpen.SHARPEN_ROUNDS = rounds if variant == "default" else 0
+                        drive_smoothing.SHARPEN_ROUNDS = rounds if variant == "default" else 0
                         found.append(solve_case(problem, variant, path.stem, drive, gamma, T))
-    sharpen.SHARPEN_ROUNDS = rounds
+    drive_smoothing.SHARPEN_ROUNDS = rounds
     print()
     for variant, found in rows.items():
         count = {v: sum(r["verdict"] == v for r in found) for v in ("valid", "invalid", "below least time",

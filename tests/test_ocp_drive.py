@@ -8,7 +8,7 @@ import pytest
 
 from twr_opt import RobotParams
 from twr_opt.drive import DriveParams, electrical, load_drives
-from twr_opt.ocp import PathDynamics, VelocityProfileProblem, sharpen
+from twr_opt.ocp import PathDynamics, VelocityProfileProblem, drive_smoothing
 from twr_opt.path.geometry import paper_path
 from twr_opt.path.tracking import PathTracking
 
@@ -136,7 +136,7 @@ def test_a_battery_miss_of_the_smoothing_is_named_as_such(dynamics, monkeypatch)
     (25.9 J), the smoothed model itself 2.3 % on the same samples. Left at that width (no
     sharpening rounds), the finding says so, not that the quadrature (hermite-simpson
     already) should be refined."""
-    monkeypatch.setattr(sharpen, "SHARPEN_ROUNDS", 0)
+    monkeypatch.setattr(drive_smoothing, "SHARPEN_ROUNDS", 0)
     problem = VelocityProfileProblem(dynamics, "min-energy", intervals=100, limits=["drive"])
     result = problem.solve(gamma=-GAMMA, duration=12.0, drive=DRIVES["12 V gearmotor 120:1"])
     assert result.success and not result.valid and result.drive_eps == 0.2
@@ -152,7 +152,7 @@ def test_the_smoothing_is_narrowed_until_the_battery_energy_holds(dynamics, monk
     problem = VelocityProfileProblem(dynamics, "min-energy", intervals=100, limits=["drive"])
     drive = DRIVES["12 V gearmotor 120:1"]
     sharp = problem.solve(gamma=-GAMMA, duration=12.0, drive=drive)
-    monkeypatch.setattr(sharpen, "SHARPEN_ROUNDS", 0)
+    monkeypatch.setattr(drive_smoothing, "SHARPEN_ROUNDS", 0)
     wide = problem.solve(gamma=-GAMMA, duration=12.0, drive=drive)
     assert sharp.valid, sharp.verdict.reasons
     assert sharp.start == "cold then sharpened" and sharp.drive_eps == 0.05
@@ -182,3 +182,22 @@ def test_a_battery_miss_of_the_quadrature_is_named_as_such(dynamics):
     assert result.success and not result.valid
     found = _battery_finding(result)
     assert "quadrature" in found and "hermite-simpson" in found and "smoothed" not in found
+
+
+def test_a_cold_solve_that_stalls_starts_again_on_a_smoother_drive_model(monkeypatch):
+    """Min-energy with the 12 V 20:1 drive downhill in 8 s stalls cold at 0.2 W: started again at
+    1.6 W and halved back, it reaches the optimum that LOQO's barrier rule (fallbacks.py) found
+    (the same exact energy), in fewer iterations."""
+    from twr_opt.ocp import problem as problem_module
+
+    dynamics = PathDynamics(PathTracking(paper_path(), RobotParams.paper(), "propelling"))
+    drive = DRIVES["12 V gearmotor 20:1"]
+    problem = VelocityProfileProblem(dynamics, "min-energy", intervals=100, limits=["drive"])
+    wider = problem.solve(gamma=-GAMMA, duration=8.0, drive=drive)
+    monkeypatch.setattr(problem_module, "from_wider", lambda failed, solve, eps: failed)
+    chain = problem.solve(gamma=-GAMMA, duration=8.0, drive=drive)
+    assert wider.valid and chain.valid, (wider.verdict.reasons, chain.verdict.reasons)
+    assert wider.start == "cold then from 1.6 W then sharpened"
+    assert chain.start == "cold then loqo then sharpened"  # LOQO's barrier rule, 185 iterations
+    assert wider.battery_energy == pytest.approx(chain.battery_energy, rel=1e-4)
+    assert wider.iterations < chain.iterations

@@ -35,6 +35,7 @@ from ..util.checks import check_integer
 from ..util.in_place import InPlaceCall
 from .at_rest import RestLoads
 from .collocation import DEFAULT_SCHEME, Scheme
+from .drive_smoothing import SHARPEN_MAX_ITER, from_wider, sharpened
 from .fallbacks import FALLBACKS, RETRIED, STALLED, EasierStart, with_cost
 from .interrupt import StopOnInterrupt, interruptible
 from .least_time import LeastTime
@@ -42,7 +43,6 @@ from .path_dynamics import PathDynamics
 from .path_model import PathModel, check_nodes, path_nodes
 from .postprocess import diagnose, failure, profile_of
 from .result import OptimalProfile
-from .sharpen import SHARPEN_MAX_ITER, sharpened
 from .spec import auto_scheme, battery_in_objective, check_case, objective_spec, problem_limits, solve_values
 from .transcription import DRIVE_EPS, H_MIN, Transcription, model_outputs
 from .warm_start import warm_start_options
@@ -206,6 +206,9 @@ class VelocityProfileProblem:
         result = self._solve_once(values, options, start, guess, spent, watch=bool(fallbacks))
         # A duration below the least time fails whatever the barrier rule: said, not repeated.
         note = self._least_time.note(values) if self.spec.fixed_duration and not result.success else ""
+        if fallbacks and not note and result.status in RETRIED and "drive" in self.limits:
+            result = from_wider(result, self._at_width(values, options, guess), values["drive_eps"])
+            start = result.start
         given = dict(gamma=gamma, duration=duration, weight=weight, torque_limit=torque_limit, drive=drive,
                      wheel_speed_limit=wheel_speed_limit, friction=friction, lift_off=lift_off, params=params,
                      ipopt=ipopt)
@@ -229,12 +232,19 @@ class VelocityProfileProblem:
         return self._sharpened(values, options, result)
 
     def _sharpened(self, values: dict, options: dict, result: OptimalProfile) -> OptimalProfile:
-        """With the battery in the objective, the smoothing narrowed where it misses (``sharpen.py``)."""
+        """With the battery in the objective, the smoothing narrowed where it misses."""
         if not battery_in_objective(self.spec, self.limits):
             return result
-        options = options | {"max_iter": SHARPEN_MAX_ITER}
-        return sharpened(result, lambda eps, start, spent: self._solve_once(
-            values | {"drive_eps": eps}, options, start, spent=spent, warm=True))
+        at_width = self._at_width(values, options)
+        return sharpened(result, lambda eps, start, spent: at_width(eps, True, start, spent))
+
+    def _at_width(self, values: dict, options: dict, guess: OptimalProfile | None = None):
+        """``solve(eps, warm, start, spent)``: a solve with the drive model's smoothing ``eps`` (W)
+        wide (``drive_smoothing.py``), a warm one within ``SHARPEN_MAX_ITER``."""
+        narrowing = options | {"max_iter": SHARPEN_MAX_ITER}
+        return lambda eps, warm, start, spent: self._solve_once(
+            values | {"drive_eps": eps}, narrowing if warm else options, start,
+            None if warm else guess, spent, watch=not warm, warm=warm)
 
     def _solve_once(self, values: dict, options: dict, start: str, guess: OptimalProfile | None = None,
                     spent: tuple[int, float] = (0, 0.0), watch: bool = False,

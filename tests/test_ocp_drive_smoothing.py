@@ -1,11 +1,17 @@
-"""The narrowing of the drive model's smoothing (``ocp.sharpen``), on stand-in solves."""
+"""The narrowing of the drive model's smoothing (``ocp.drive_smoothing``), on stand-in solves."""
 
 import dataclasses
 import math
 
+from twr_opt.ocp.drive_smoothing import (
+    SHARPEN_ROUNDS,
+    SHARPEN_TARGET,
+    from_wider,
+    needs_sharpening,
+    sharpened,
+)
 from twr_opt.ocp.postprocess import BATTERY_TOL
 from twr_opt.ocp.result import OptimalProfile
-from twr_opt.ocp.sharpen import SHARPEN_ROUNDS, SHARPEN_TARGET, needs_sharpening, sharpened
 
 SOLVED = OptimalProfile(success=True, status="Solve_Succeeded", message="", objective_name="min-energy",
                         scheme="hermite-simpson", intervals=10, iterations=20, solve_time=1.0, objective=10.0,
@@ -72,3 +78,37 @@ def test_the_rounds_are_bounded():
     solve = Solver(1e3)  # never within the target
     result = sharpened(at(0.2, 0.05), solve)
     assert len(solve.calls) == SHARPEN_ROUNDS and result.drive_eps == 0.2 / 2 ** SHARPEN_ROUNDS
+
+
+class ColdFailsAtNarrowWidths(Solver):
+    """Stands in for the solves of ``from_wider``: cold fails below ``cold_from`` W."""
+
+    def __init__(self, cold_from: float, fails=()):
+        super().__init__(0.0, fails)
+        self.cold_from, self.kinds = cold_from, []
+
+    def __call__(self, eps, warm, start, spent):
+        self.kinds.append("warm" if warm else "cold")
+        if not warm and eps < self.cold_from:
+            self.fails.add(round(eps, 9))
+        return super().__call__(eps, start, spent)
+
+
+FAILED = dataclasses.replace(SOLVED, success=False, status="Maximum_Iterations_Exceeded", message="diagnosis",
+                             iterations=300, solve_time=3.0, drive_eps=math.nan)
+
+
+def test_a_failed_cold_solve_starts_again_wider_and_comes_back_by_halving():
+    solve = ColdFailsAtNarrowWidths(cold_from=1.0)
+    result = from_wider(FAILED, solve, 0.2)
+    assert solve.calls == [1.6, 0.8, 0.4, 0.2] and solve.kinds == ["cold", "warm", "warm", "warm"]
+    assert result.success and result.drive_eps == 0.2 and result.start == "cold then from 1.6 W"
+    assert (result.iterations, round(result.solve_time, 9)) == (300 + 4 * 5, 3.4)
+
+
+def test_when_the_way_back_fails_the_first_failure_stands_with_every_attempts_cost():
+    solve = ColdFailsAtNarrowWidths(cold_from=1.0, fails={0.4})
+    result = from_wider(FAILED, solve, 0.2)
+    assert solve.calls == [1.6, 0.8, 0.4]
+    assert not result.success and result.status == FAILED.status and result.message == "diagnosis"
+    assert result.start == "cold then from 1.6 W" and result.iterations == 315

@@ -1,4 +1,4 @@
-"""Narrowing the drive model's smoothing where it, not the grid, misses the battery energy.
+"""The width of the drive model's smoothing: narrowed where it misses the battery energy, wider to start.
 
 The NLP smooths the gearbox's direction switch and the battery's ``max(P, 0)``
 ``DRIVE_EPS`` wide (``transcription.py``): a stiffer model stalled IPOPT from a
@@ -17,6 +17,14 @@ with a gentler cut (``STEPS``); should that fail too, the loop ends and the
 result is the last that converged (its verdict says what it misses, its
 message that the narrowing stopped). Its iterations and time count every
 round; ``start`` ends ``"then sharpened"``, ``drive_eps`` is the width.
+
+The other way, a cold solve with a drive that does not converge is started
+again on a model ``WIDER`` times as smooth and brought back to the problem's
+width by halving it, warm (``from_wider``), before the barrier rules and the
+easier problems of ``fallbacks.py``. Min-energy with the 12 V 20:1 drive
+downhill (T = 8 s, hermite-simpson, N = 100), which failed cold at 0.2 and
+0.4 W: cold at 1.6 W 9 iterations (dragging) and 9 (propelling), back to
+0.2 W in 3 rounds, where the fallbacks took 515 and 185.
 """
 
 from __future__ import annotations
@@ -28,11 +36,13 @@ from collections.abc import Callable
 from .postprocess import BATTERY_TOL
 from .result import OptimalProfile
 
-__all__ = ["SHARPEN_ROUNDS", "SHARPEN_MAX_ITER", "SHARPEN_TARGET", "needs_sharpening", "sharpened"]
+__all__ = ["SHARPEN_ROUNDS", "SHARPEN_MAX_ITER", "SHARPEN_TARGET", "WIDER", "needs_sharpening", "sharpened",
+           "from_wider"]
 
 SHARPEN_ROUNDS = 6  # 0.2 W down to 3 mW at most
 SHARPEN_MAX_ITER = 80
 SHARPEN_TARGET = 0.5  # of BATTERY_TOL: room left for the quadrature's own miss
+WIDER = 8  # the restart's width, times the problem's: 1.6 W from 0.2, three halvings back
 STEPS = (0.5, 0.75)  # the width's cut a round, and a gentler one should that not converge
 
 
@@ -76,3 +86,20 @@ def sharpened(result: OptimalProfile,
 
 def _with_cost(result: OptimalProfile, failed: OptimalProfile) -> OptimalProfile:
     return dataclasses.replace(result, iterations=failed.iterations, solve_time=failed.solve_time)
+
+
+def from_wider(failed: OptimalProfile, solve: Callable[[float, bool, str, tuple[int, float]], OptimalProfile],
+               eps: float) -> OptimalProfile:
+    """A cold solve that did not converge (``failed``), again from ``WIDER`` times the width
+    ``eps`` (W), halved back to it warm. ``solve(width, warm, start, spent)`` solves at
+    ``width``, cold from the problem's start or warm from the last optimum. Returns the
+    solve at ``eps``, or ``failed`` with the cost of every attempt and their ``start``."""
+    width = WIDER * eps
+    spent = (failed.iterations, failed.solve_time)
+    trial = solve(width, False, f"{failed.start} then from {width:g} W", spent)
+    while trial.success and trial.drive_eps > eps:
+        trial = solve(max(trial.drive_eps / 2, eps), True, trial.start, (trial.iterations, trial.solve_time))
+    if trial.success:
+        return trial
+    return dataclasses.replace(failed, iterations=trial.iterations, solve_time=trial.solve_time,
+                               start=trial.start)
