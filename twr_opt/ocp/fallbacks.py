@@ -13,7 +13,10 @@ iterations) it took 72-109 (LOQO's rule after the default cycled), on the
 trapezoidal scheme 105. So, in turn: LOQO's rule; a start from an easier
 problem (``EasierStart``) with the default rule, then LOQO's; the monotone
 rule (from it too, where there is one); each attempt with another after it is
-stopped where it cycles (``interrupt.STALL_AFTER``).
+stopped where it cycles (``interrupt.STALL_AFTER``). With a drive, a smoother
+drive model comes before all of these (``drive_smoothing.from_wider``): that
+min-energy case then takes 126-314 iterations in all, the failed cold attempt
+included.
 """
 
 from __future__ import annotations

@@ -141,8 +141,11 @@ class OptimalProfile:
         (a warm start that failed, repeated cold), followed by what a cold solve
         that did not converge was repeated with (``ocp.fallbacks``: ``" then
         loqo"``, ``" then from min-torque"``, ``" then loqo from trapezoidal"``,
-        ``" then monotone"``...; ``iterations`` and ``solve_time`` count every
-        attempt, the easier problem's included).
+        ``" then monotone"``...; with a drive first ``" then from 1.6 W"``, a
+        smoother drive model halved back to the problem's; ``iterations`` and
+        ``solve_time`` count every attempt, the easier problem's included), and
+        ``" then sharpened"`` where its drive model's smoothing was narrowed
+        (``drive_eps``; ``ocp.drive_smoothing``).
     """
 
     success: bool
