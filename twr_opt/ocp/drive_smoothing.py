@@ -76,7 +76,7 @@ def sharpened(result: OptimalProfile,
             trial = solve_warm(eps, f"{start} then sharpened", spent)
             if trial.success:
                 break
-            result = _with_cost(result, trial)  # this round's cost counts, whatever comes of it
+            result = _charged(result, trial)  # this round's cost counts, whatever comes of it
         if not trial.success:  # the last that converged
             return dataclasses.replace(result, message=f"{result.message}; narrowing the drive's smoothing "
                                        f"below {result.drive_eps:.3g} W did not converge ({trial.status})")
@@ -84,7 +84,8 @@ def sharpened(result: OptimalProfile,
     return result
 
 
-def _with_cost(result: OptimalProfile, failed: OptimalProfile) -> OptimalProfile:
+def _charged(result: OptimalProfile, failed: OptimalProfile) -> OptimalProfile:
+    """``result`` with the iterations and time of ``failed``, an attempt after it (they include its own)."""
     return dataclasses.replace(result, iterations=failed.iterations, solve_time=failed.solve_time)
 
 
