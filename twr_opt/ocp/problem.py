@@ -196,7 +196,7 @@ class VelocityProfileProblem:
         options = dict(IPOPT_DEFAULTS) | (ipopt or {})
         start, spent = "cold", (0, 0.0)
         if warm and self._last is not None:
-            result = self._solve_once(values, options, "warm")
+            result = self._solve_once(values, options, "warm", warm=True)
             if result.success:
                 return self._sharpened(values, options, result)
             start, spent = "warm then cold", (result.iterations, result.solve_time)
@@ -254,7 +254,7 @@ class VelocityProfileProblem:
         pvec = nlp.parameter_vector(numbers)
         lbg, ubg = nlp.bound_values(pvec)
         args = {"p": pvec, "lbg": lbg, "ubg": ubg, "lbx": nlp.lbx, "ubx": nlp.ubx}
-        if warm or start == "warm":
+        if warm:  # from the last optimum
             solver = self._solver(options | warm_start_options(self.spec, self.scheme))
             args |= {"x0": self._last["x"], "lam_g0": self._last["lam_g"], "lam_x0": self._last["lam_x"]}
         else:
