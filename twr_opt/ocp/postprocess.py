@@ -24,8 +24,7 @@ from .result import LazyColumns, OptimalProfile, Overshoot
 from .spec import battery_in_objective
 from .transcription import DRIVE_EPS, Transcription
 
-__all__ = ["profile_of", "failure", "diagnose", "dense_times", "signed_series", "battery_miss",
-           "smoothing_misses"]
+__all__ = ["profile_of", "failure", "diagnose", "dense_times", "signed_series"]
 
 BINDING = 0.999  # a limit the last iterate of a failed solve uses this much of (or more) is named
 
@@ -280,17 +279,17 @@ def judge(fine: dict, per_interval: int, values: dict, overshoot: Overshoot, mod
     return Verdict(tuple(findings), ("lift-off", "friction", "limits between nodes", "model error"))
 
 
-def battery_miss(seen: float, exact: float) -> bool:
+def _battery_miss(seen: float, exact: float) -> bool:
     """The optimiser's battery energy ``seen`` misses the exact model's by more than ``BATTERY_TOL``."""
     return bool(np.isfinite(seen) and np.isfinite(exact)
                 and abs(seen - exact) > BATTERY_TOL * max(abs(exact), 1.0))
 
 
-def smoothing_misses(seen: float, exact: float, smoothed: float) -> bool:
-    """A battery miss (``battery_miss``) that the smoothing of the drive model explains:
+def _smoothing_misses(seen: float, exact: float, smoothed: float) -> bool:
+    """A battery miss (``_battery_miss``) that the smoothing of the drive model explains:
     that model on the dense grid (``smoothed``) is as far from the exact one as ``seen``
     is from it, not a quadrature that misses its own model."""
-    return battery_miss(seen, exact) and bool(np.isfinite(smoothed)) \
+    return _battery_miss(seen, exact) and bool(np.isfinite(smoothed)) \
         and abs(smoothed - exact) >= abs(seen - smoothed)
 
 
@@ -298,9 +297,9 @@ def _battery_findings(seen: float, exact: float, smoothed: float, family: str, e
     """The optimiser's battery energy ``seen`` against the exact model's, and why it misses:
     the smoothing of its drive model (``eps`` W wide; ``smoothed``, that model on the dense
     grid, is as far off) or its quadrature (it misses ``smoothed``)."""
-    if not battery_miss(seen, exact):
+    if not _battery_miss(seen, exact):
         return []
-    if smoothing_misses(seen, exact, smoothed):
+    if _smoothing_misses(seen, exact, smoothed):
         why = (f"its drive model, smoothed {eps:g} W wide at the gearbox switch and the battery's "
                f"max(P, 0), is {abs(smoothed - exact) / abs(exact):.2%} off on this motion, which runs near "
                "zero wheel power (coasting, gentle braking); battery_energy is the exact model's")

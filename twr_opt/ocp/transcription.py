@@ -38,11 +38,12 @@ from .spec import Objective
 __all__ = ["Transcription", "H_MIN"]
 
 H_MIN = 1e-4  # s, shortest interval: keeps the durations away from zero
-# Width (W) of the drive's smoothed gearbox switch and battery max(P, 0) in the NLP
-# (drive/envelope.py bounds the effect). The envelope's default 0.01 W made the
-# min-energy optimum, which coasts at the switch, too stiff for IPOPT (24 V 40:1 drive,
-# regeneration 0.5: no convergence in 1000 iterations); the results are checked by the
-# exact model between the nodes all the same (postprocess.py).
+# Width (W) of the drive's smoothed gearbox switch and battery max(P, 0) in the NLP, where
+# every solve starts (drive/envelope.py bounds the effect). It is a parameter: drive_smoothing.py
+# narrows it where it misses the battery energy, or widens it to start. The envelope's default
+# 0.01 W made the min-energy optimum, which coasts at the switch, too stiff for IPOPT (24 V
+# 40:1 drive, regeneration 0.5: no convergence in 1000 iterations); the results are checked
+# by the exact model between the nodes all the same (postprocess.py).
 DRIVE_EPS = 0.2
 
 # Path-model outputs each limit needs.
