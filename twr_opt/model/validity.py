@@ -124,14 +124,17 @@ def assumption_findings(samples: Mapping, friction: float | None = None, lift_of
     """
     loads = [k for k in ("N1", "N2", "N3") if k in samples]
     wheels = [k for k in ("mu1", "mu2") if k in samples]
-    series = [-np.asarray(samples[k], dtype=float) for k in loads]
-    for name in wheels:  # where a wheel lifts, mu is meaningless (reported as lift-off)
-        mu = np.asarray(samples[name], dtype=float)
-        on_ground = np.asarray(samples.get(f"N{name[2]}", np.ones_like(mu)), dtype=float) > 0
-        series.append(np.where(on_ground, mu, -np.inf))
-    if not series:
+    if not loads and not wheels:
         return []
-    extreme, index = _extremes(np.stack(series), per_interval)
+    # One row a series, written in place (a result's check reads them right after its solve).
+    series = np.empty((len(loads) + len(wheels), np.size(samples[(loads + wheels)[0]])))
+    for row, name in zip(series, loads, strict=False):
+        np.negative(samples[name], out=row)
+    for row, name in zip(series[len(loads):], wheels, strict=True):
+        row[:] = -np.inf  # where a wheel lifts, mu is meaningless (reported as lift-off)
+        load = samples.get(f"N{name[2]}")
+        np.copyto(row, samples[name], where=True if load is None else np.asarray(load) > 0)
+    extreme, index = _extremes(series, per_interval)
     found = []
     for name, least, k in zip(loads, -extreme[:len(loads)], index, strict=False):
         if least < lift_off - LOAD_TOL:

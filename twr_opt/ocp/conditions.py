@@ -17,6 +17,7 @@ the joint's node also hold with the grade of the segment before it.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import casadi as ca
 import numpy as np
@@ -68,16 +69,16 @@ class RouteConditions:
                    _per_segment(getattr(path, "frictions", None), n),
                    float(getattr(path, "start_speed", 0.0)), float(getattr(path, "end_speed", 0.0)))
 
-    @property
+    @cached_property  # read by every result's check
     def has_grades(self) -> bool:
         """Some segment sets its own grade."""
         return bool(np.any(np.isfinite(self.grades)))
 
-    @property
+    @cached_property
     def has_speed_limits(self) -> bool:
         return bool(np.any(np.isfinite(self.speed_limits)))
 
-    @property
+    @cached_property
     def has_frictions(self) -> bool:
         return bool(np.any(np.isfinite(self.frictions)))
 

@@ -34,9 +34,14 @@ def dense_times(node_times, per_interval: int) -> np.ndarray:
     ``Collocation.dense_per_interval``), evenly spaced, its ends included (each
     node twice, closing one interval and opening the next), in order."""
     node_times = np.asarray(node_times, dtype=float)
-    t = node_times[:-1, None] + np.diff(node_times)[:, None] * np.linspace(0.0, 1.0, per_interval)[None, :]
+    t = node_times[:-1, None] + np.diff(node_times)[:, None] * _fractions(per_interval)
     t[:, -1] = node_times[1:]  # exactly: the times never run back at a node
     return t.ravel()
+
+
+@cache
+def _fractions(per_interval: int) -> np.ndarray:
+    return np.linspace(0.0, 1.0, per_interval)
 
 
 @cache

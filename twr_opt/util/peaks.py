@@ -52,10 +52,12 @@ def interval_peaks(samples, per_interval: int) -> tuple[np.ndarray, np.ndarray]:
     # where it bends down and the vertex lies within the three (no parabola spans a node).
     before, at, after = cols[:-2], cols[1:-1], cols[2:]
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):  # masked (-inf) samples
-        bend = before - 2.0 * at + after
-        vertex = at - (after - before) ** 2 / (8.0 * bend)
-        refined = (bend < 0.0) & (bend > -np.inf) & (np.abs(before - after) <= -2.0 * bend)  # |offset| <= 1
-    peaks = np.maximum(cols.max(axis=0), np.where(refined, vertex, -np.inf).max(axis=0))
+        down = 2.0 * at - before - after  # minus the second difference: > 0 where it bends down
+        rise = after - before
+        gain = rise * rise / (8.0 * down)  # the vertex over the middle sample
+        # |offset| <= 1 (rise^2 <= 4 down^2); NaN and infinite (masked) gains fail the test
+        gain[~((down > 0.0) & (gain <= 0.5 * down))] = -np.inf
+    peaks = np.maximum(cols.max(axis=0), (at + gain).max(axis=0))
     shape = (*lead, n // per_interval)
     return peaks.reshape(shape), (np.arange(rows.shape[0]) % shape[-1] * per_interval + j).reshape(shape)
 

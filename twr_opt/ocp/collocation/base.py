@@ -208,6 +208,7 @@ class Collocation:
 
     def _f(self, X, U) -> np.ndarray:
         n = X.shape[1]
-        if n not in self._ode_maps:
-            self._ode_maps[n] = InPlaceCall(self.ode.map(n))
+        if n not in self._ode_maps:  # expanded where it can be: half the time of a map's calls
+            mapped = self.ode.map(n)
+            self._ode_maps[n] = InPlaceCall(mapped.expand() if self.ode.is_a("SXFunction") else mapped)
         return self._ode_maps[n](X.ravel(order="F"), U.ravel(order="F"))[0]
