@@ -252,11 +252,13 @@ def ratios(params: RobotParams, intervals: int, repeats: int) -> None:
     for N in sorted({100, intervals, 400}):
         cold, warm = _cold_and_warm(VelocityProfileProblem(dyn, "min-torque", intervals=N), repeats)
         cold_ms, warm_ms = (median(r.solve_time for r in v) * 1e3 for v in (cold, warm))
-        iterations = "/".join(f"{median(r.iterations for r in v):.0f}" for v in (warm, cold))
+        counts = [median(r.iterations for r in v) for v in (warm, cold)]
         pairs = median(w.solve_time / c.solve_time for w, c in zip(warm, cold, strict=True))
+        # Every IPOPT call pays a fixed cost before its first iteration, so the time ratio
+        # stays above the iterations' while an iteration costs alike warm and cold.
         print(f"   N = {N}: min-torque warm re-solve / cold: {warm_ms:.1f} / {cold_ms:.1f} ms = "
               f"{warm_ms / cold_ms:.2f}, median of the pairs' ratios {pairs:.2f} (target <= 0.4; "
-              f"iterations {iterations})")
+              f"iterations {counts[0]:.0f}/{counts[1]:.0f}, their ratio {counts[0] / counts[1]:.2f})")
     print(f"   N = {intervals}: the whole solve() (result, dense check and verdict) / the solver's call "
           "(target <= 1.2); and with the histories read once")
     problem = VelocityProfileProblem(dyn, "min-torque", intervals=intervals)
