@@ -49,3 +49,25 @@ def test_a_failure_raises_as_a_usual_call_does():
     with pytest.raises(RuntimeError):
         call.named(x0=np.zeros(2), lbg=np.array([5.0]), ubg=np.array([6.0]), lbx=np.full(2, -1.0),
                    ubx=np.full(2, 1.0))
+
+
+def test_each_call_gives_fresh_outputs_and_threads_their_own_buffers():
+    from concurrent.futures import ThreadPoolExecutor
+
+    x = ca.SX.sym("x", 4)
+    f = ca.Function("f", [x], [2.0 * x, ca.sum1(x)])
+    call = InPlaceCall(f)
+    first = call(np.arange(4.0))
+    second = call(np.ones(4))
+    assert np.array_equal(first[0].ravel(), [0.0, 2.0, 4.0, 6.0]) and first[1].item() == 6.0  # kept
+    assert np.array_equal(second[0].ravel(), np.full(4, 2.0))
+    with ThreadPoolExecutor(4) as pool:
+        sums = list(pool.map(lambda k: call(np.full(4, float(k)))[1].item(), range(200)))
+    assert sums == [4.0 * k for k in range(200)]
+
+
+def test_an_input_of_the_wrong_size_is_refused_by_name():
+    x = ca.SX.sym("x", 3)
+    call = InPlaceCall(ca.Function("f", [x], [x], ["x"], ["y"]))
+    with pytest.raises(ValueError, match="input x has 2 entries, expected 3"):
+        call(np.zeros(2))
