@@ -51,3 +51,28 @@ def test_a_drive_too_slow_for_the_duration_names_its_voltage():
     assert "IPOPT found no motion within the limits" in result.message
     assert "motor voltage" in result.message, result.message
     assert f"(limit {drive.voltage:g} V)" in result.message, result.message
+
+
+def test_once_the_cone_program_has_found_the_least_time_a_shorter_duration_is_refused_up_front():
+    """A sweep of T below the least time pays one failed solve, not one a point: the cone
+    program's least time is exact on the trapezoidal grid. The NLP's (another scheme) is a local
+    optimum: there every duration is still tried."""
+    limits = {"gamma": math.pi / 24, "torque_limit": 2.0, "wheel_speed_limit": 15.0}
+    problem = VelocityProfileProblem(dynamics(), "min-torque", intervals=40, limits=tuple(limits)[1:])
+    first = problem.solve(duration=3.0, **limits)
+    assert not first.success and first.iterations > 0 and "is below the least time" in first.message
+    assert "torque limit 2 N m, wheel speed limit 15 rad/s" in first.message, first.message
+    again = problem.solve(duration=4.0, **limits)
+    assert again.status == "infeasible_duration" and again.iterations == 0, again.status
+    least = float(again.message.split("on this grid, ")[1].split(" s")[0])
+    assert again.message.startswith(f"T = 4 s is below the least time these limits allow on this grid, "
+                                    f"{least:.4g} s")
+    assert problem.solve(duration=1.02 * least, **limits).success  # above it: solved
+    # another case (slope) is its own: solved or failed, not refused from the first
+    other = problem.solve(duration=4.0, **(limits | {"gamma": 0.0}))
+    assert other.status != "infeasible_duration"
+    radau = VelocityProfileProblem(dynamics(), "min-torque", scheme="radau-3", intervals=20,
+                                   limits=tuple(limits)[1:])
+    for T in (3.0, 4.0):
+        tried = radau.solve(duration=T, **limits)
+        assert not tried.success and tried.iterations > 0 and "is below the least time" in tried.message

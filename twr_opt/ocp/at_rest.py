@@ -9,9 +9,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..drive.envelope import holding_message
 from .path_dynamics import PathDynamics
 
-__all__ = ["RestLoads", "HOLD_SAMPLES"]
+__all__ = ["RestLoads", "HOLD_SAMPLES", "holding_torque_refusal"]
 
 HOLD_SAMPLES = 401  # evenly spaced in p, the grid's nodes added
 
@@ -32,3 +33,20 @@ class RestLoads:
             zero = np.zeros_like(self.p)
             self._last = (key, self.dynamics.evaluate(self.p, zero, zero, gamma, params))
         return self._last[1]
+
+
+def holding_torque_refusal(p: np.ndarray, out: dict, values: dict) -> tuple[str, str] | None:
+    """``(status, message)`` when holding the robot at rest somewhere on the path needs
+    more torque than ``values``' torque limit, or than its drive (``drive_params``) gives;
+    else None. ``out``: the loads at rest at the samples ``p`` (``RestLoads``)."""
+    need = np.maximum(np.abs(out["M1"]), np.abs(out["M2"]))
+    k = int(np.argmax(need))
+    if "torque_limit" in values and need[k] > values["torque_limit"]:
+        return "infeasible_torque_limit", (f"torque limit {values['torque_limit']:g} N m is below the "
+                                           f"{need[k]:.4g} N m needed to hold the robot at rest at "
+                                           f"p = {p[k]:.4g} (gravity and rolling resistance)")
+    if "drive_params" in values:
+        message = holding_message(values["drive_params"], need[k], f"rest at p = {p[k]:.4g}")
+        if message is not None:
+            return "infeasible_drive", message
+    return None

@@ -25,6 +25,7 @@ from __future__ import annotations
 import numpy as np
 from scipy import sparse
 
+from .at_rest import holding_torque_refusal
 from .conditions import RouteConditions
 
 __all__ = ["conic_applies", "constraints", "objective", "node_output", "load_shares", "cone_list",
@@ -189,12 +190,9 @@ def holding_refusal(p: np.ndarray, out: dict, values: dict) -> tuple[str, str] |
     (every motion starts and ends at rest, a slow one passes close to it) breaks a
     limit of ``values``: the torque, the friction, the lift-off margin; else None.
     ``out``: the loads at rest at the samples ``p`` (``PathDynamics.evaluate``)."""
-    need = np.maximum(np.abs(out["M1"]), np.abs(out["M2"]))
-    k = int(np.argmax(need))
-    if need[k] > values["torque_limit"]:
-        return "infeasible_torque_limit", (f"torque limit {values['torque_limit']:g} N m is below the "
-                                           f"{need[k]:.4g} N m needed to hold the robot at rest at "
-                                           f"p = {p[k]:.4g} (gravity and rolling resistance)")
+    held = holding_torque_refusal(p, out, values)
+    if held is not None:
+        return held
     if "friction" in values:
         if "mu1" in out:  # per wheel, as the NLP has it
             grip = np.maximum(out["mu1"], out["mu2"])

@@ -27,13 +27,12 @@ from functools import cached_property
 import casadi as ca
 import numpy as np
 
-from ..drive.envelope import holding_message
 from ..drive.params import DriveParams
 from ..model.params import RobotParams
 from ..path.inverse_kinematics import inverse_kinematics
 from ..util.checks import check_integer
 from ..util.in_place import InPlaceCall
-from .at_rest import RestLoads
+from .at_rest import RestLoads, holding_torque_refusal
 from .collocation import DEFAULT_SCHEME, Scheme
 from .drive_smoothing import SHARPEN_MAX_ITER, from_wider, sharpened
 from .fallbacks import FALLBACKS, RETRIED, STALLED, EasierStart, with_cost
@@ -308,21 +307,14 @@ class VelocityProfileProblem:
 
     def _precheck(self, values) -> OptimalProfile | None:
         """Refuse at once what no speed profile can meet: holding the robot at rest somewhere
-        on the path (``at_rest``) needs more torque than the limit, or more than the drive has."""
+        on the path (``at_rest``) needs more torque than the limit or the drive has, or the
+        duration is below the least time of the same case, found before (``least_time``)."""
         if "torque_limit" not in values and "drive" not in values:
             return None
-        p, out = self._rest.p, self._rest(values["gamma"], values["params"])
-        need = np.maximum(np.abs(out["M1"]), np.abs(out["M2"]))
-        k = int(np.argmax(need))
-        if "torque_limit" in values and need[k] > values["torque_limit"]:
-            msg = (f"torque limit {values['torque_limit']:g} N m is below the {need[k]:.4g} N m needed "
-                   f"to hold the robot at rest at p = {p[k]:.4g} (gravity and rolling resistance)")
-            return failure(self.nlp, "infeasible_torque_limit", msg, values, 0, 0.0, "cold")
-        if "drive" in values:
-            msg = holding_message(values["drive_params"], need[k], f"rest at p = {p[k]:.4g}")
-            if msg is not None:
-                return failure(self.nlp, "infeasible_drive", msg, values, 0, 0.0, "cold")
-        return None
+        found = holding_torque_refusal(self._rest.p, self._rest(values["gamma"], values["params"]), values)
+        if found is None and self.spec.fixed_duration and (below := self._least_time.refusal(values)):
+            found = ("infeasible_duration", below)
+        return None if found is None else failure(self.nlp, *found, values, 0, 0.0, "cold")
 
     # ------------------------------------------------------------------ model numbers
     def _path_model(self, outputs) -> PathModel:
