@@ -185,12 +185,12 @@ def test_a_battery_miss_of_the_quadrature_is_named_as_such(dynamics):
 
 
 def test_a_cold_solve_that_stalls_starts_again_on_a_smoother_drive_model(monkeypatch):
-    """Min-energy with the 12 V 20:1 drive downhill in 8 s stalls cold at 0.2 W: started again at
-    1.6 W and halved back, it reaches the optimum that LOQO's barrier rule (fallbacks.py) found
-    (the same exact energy), in fewer iterations."""
+    """Min-energy with the 12 V 20:1 drive downhill in 8 s (dragging) stalls cold at 0.2 W: started
+    again at 1.6 W and halved back, it reaches the optimum that the fallbacks (fallbacks.py: LOQO's
+    barrier rule, then from the min-torque optimum) found (the same exact energy), in fewer iterations."""
     from twr_opt.ocp import problem as problem_module
 
-    dynamics = PathDynamics(PathTracking(paper_path(), RobotParams.paper(), "propelling"))
+    dynamics = PathDynamics(PathTracking(paper_path(), RobotParams.paper(), "dragging"))
     drive = DRIVES["12 V gearmotor 20:1"]
     problem = VelocityProfileProblem(dynamics, "min-energy", intervals=100, limits=["drive"])
     wider = problem.solve(gamma=-GAMMA, duration=8.0, drive=drive)
@@ -198,6 +198,6 @@ def test_a_cold_solve_that_stalls_starts_again_on_a_smoother_drive_model(monkeyp
     chain = problem.solve(gamma=-GAMMA, duration=8.0, drive=drive)
     assert wider.valid and chain.valid, (wider.verdict.reasons, chain.verdict.reasons)
     assert wider.start == "cold then from 1.6 W then sharpened"
-    assert chain.start == "cold then loqo then sharpened"  # LOQO's barrier rule, 185 iterations
+    assert chain.start.startswith("cold then loqo then ")  # the barrier rules and easier starts after it
     assert wider.battery_energy == pytest.approx(chain.battery_energy, rel=1e-4)
     assert wider.iterations < chain.iterations

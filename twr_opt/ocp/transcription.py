@@ -132,7 +132,7 @@ class Transcription:
         if dwell is not None:
             effort = effort + ca.dot(dwell, (hold["M1"] ** 2 + hold["M2"] ** 2).T)
         torques_at_points = {"M1": out["M1"], "M2": out["M2"]}
-        battery = None
+        battery = drive_out = None
         if "drive" in limits:
             # The drive's terms at the points (for the integrals) and at rest (the waits).
             eps = par["drive_eps"]
@@ -181,7 +181,7 @@ class Transcription:
         opti.subject_to(ca.vec(col.interior_states()[1, :]) >= 0)
         if objective.fixed_duration:
             opti.subject_to(T == par["duration"])
-        self._limit_constraints(opti, par, out, columns)
+        self._limit_constraints(opti, par, out, columns, drive_out)
         # ---- the NLP, taken out of Opti so that cold and warm solvers share it
         self.nlp = {"x": opti.x, "p": opti.p, "f": opti.f, "g": opti.g}
         self.bounds = ca.Function("bounds", [opti.p], [opti.lbg, opti.ubg])
@@ -255,7 +255,9 @@ class Transcription:
                    "scale": np.r_[columns["scale"], self.node_scale[nodes]]}
         return out, columns
 
-    def _limit_constraints(self, opti, par, out, columns) -> None:
+    def _limit_constraints(self, opti, par, out, columns, drive_out: dict | None) -> None:
+        """The limits at the evaluation points; ``drive_out`` the drive's terms there (one graph
+        with the battery integral's: built twice, the NLP evaluated them twice)."""
         if "torque_limit" in self.limits:
             tau = par["torque_limit"]
             opti.subject_to(opti.bounded(-tau, ca.vec(ca.horzcat(out["M1"], out["M2"])), tau))
@@ -263,9 +265,8 @@ class Transcription:
             w = par["wheel_speed_limit"]
             opti.subject_to(opti.bounded(-w, ca.vec(ca.horzcat(out["dalpha1"], out["dalpha2"])), w))
         if "drive" in self.limits:
-            terms = _envelope(par["drive"], out, par["drive_eps"])
-            opti.subject_to(opti.bounded(-1, ca.vec(terms["current"]), 1))
-            opti.subject_to(opti.bounded(-1, ca.vec(terms["voltage"]), 1))
+            opti.subject_to(opti.bounded(-1, ca.vec(drive_out["current"]), 1))
+            opti.subject_to(opti.bounded(-1, ca.vec(drive_out["voltage"]), 1))
         cond, segments = self.conditions, columns["segment"]
         if cond.has_speed_limits:
             # H's speed dp |P'(p)| within the segment's limit, where it has one.
