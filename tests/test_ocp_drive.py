@@ -201,3 +201,21 @@ def test_a_cold_solve_that_stalls_starts_again_on_a_smoother_drive_model(monkeyp
     assert chain.start.startswith("cold then loqo then ")  # the barrier rules and easier starts after it
     assert wider.battery_energy == pytest.approx(chain.battery_energy, rel=1e-4)
     assert wider.iterations < chain.iterations
+
+
+@pytest.mark.parametrize("scheme", ["radau-3", "legendre-2", "hermite-simpson"])
+@pytest.mark.parametrize("route", ["paper", "ramp"])
+def test_the_drive_limits_hold_wherever_the_torque_limit_does(scheme, route):
+    """Current and voltage (6 rows a point) at every point the torque limit (2 rows) is imposed
+    at: the evaluation points, and the nodes and joints they miss (a route's grades change there)."""
+    from twr_opt.path.route import Route
+
+    path = paper_path() if route == "paper" else Route.from_toml(Path(__file__).parents[1] / "examples" /
+                                                                  "routes" / f"{route}.toml")
+    dynamics = PathDynamics(PathTracking(path, RobotParams.paper(), "dragging"))
+    rows = {limits: VelocityProfileProblem(dynamics, "min-torque", scheme=scheme, intervals=12,
+                                           limits=limits).nlp.nlp["g"].shape[0]
+            for limits in ((), ("torque_limit",), ("drive",))}
+    points = (rows[("torque_limit",)] - rows[()]) // 2
+    assert points > 12 * (1 if scheme == "hermite-simpson" else 2)  # more than the evaluation points' share
+    assert rows[("drive",)] - rows[()] == 6 * points

@@ -256,8 +256,9 @@ class Transcription:
         return out, columns
 
     def _limit_constraints(self, opti, par, out, columns, drive_out: dict | None) -> None:
-        """The limits at the evaluation points; ``drive_out`` the drive's terms there (one graph
-        with the battery integral's: built twice, the NLP evaluated them twice)."""
+        """The limits at the points of ``out`` (the evaluation points, then those added where
+        they miss a node or a joint); ``drive_out``: the drive's terms at the evaluation points,
+        the battery integral's (the same graph: built twice, the NLP evaluated them twice)."""
         if "torque_limit" in self.limits:
             tau = par["torque_limit"]
             opti.subject_to(opti.bounded(-tau, ca.vec(ca.horzcat(out["M1"], out["M2"])), tau))
@@ -265,8 +266,14 @@ class Transcription:
             w = par["wheel_speed_limit"]
             opti.subject_to(opti.bounded(-w, ca.vec(ca.horzcat(out["dalpha1"], out["dalpha2"])), w))
         if "drive" in self.limits:
-            opti.subject_to(opti.bounded(-1, ca.vec(drive_out["current"]), 1))
-            opti.subject_to(opti.bounded(-1, ca.vec(drive_out["voltage"]), 1))
+            n = drive_out["current"].shape[1]
+            terms = drive_out
+            if out["M1"].shape[1] > n:  # and at the points added
+                more = {k: out[k][:, n:] for k in _ENVELOPE_INPUTS}
+                added = _envelope(par["drive"], more, par["drive_eps"])
+                terms = {k: ca.horzcat(drive_out[k], added[k]) for k in ("current", "voltage")}
+            opti.subject_to(opti.bounded(-1, ca.vec(terms["current"]), 1))
+            opti.subject_to(opti.bounded(-1, ca.vec(terms["voltage"]), 1))
         cond, segments = self.conditions, columns["segment"]
         if cond.has_speed_limits:
             # H's speed dp |P'(p)| within the segment's limit, where it has one.
@@ -347,7 +354,9 @@ class Transcription:
         return {k: parts[k] for k in self.collocation.variables()}
 
 
+_ENVELOPE_INPUTS = ("dalpha1", "dalpha2", "ddalpha1", "ddalpha2", "M1", "M2")
+
+
 def _envelope(drive, out: dict, eps) -> dict:
     """The drive's smoothed terms (``drive.envelope``, ``eps`` W wide) at the points of ``out``."""
-    return envelope_terms(drive, out["dalpha1"], out["dalpha2"], out["ddalpha1"], out["ddalpha2"],
-                          out["M1"], out["M2"], eps)
+    return envelope_terms(drive, *(out[k] for k in _ENVELOPE_INPUTS), eps)
