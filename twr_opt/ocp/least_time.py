@@ -67,8 +67,10 @@ class LeastTime:
         has found the least time of the same case already and the duration is below it; else ''."""
         if not self.cone or self.vary_design:
             return ""
-        least, why = self._found.get(self._key(values), (np.nan, "x"))
-        return _below(values, least) if not why and values["duration"] < least * (1 - EXACT) else ""
+        found = self._found.get(self._key(values))
+        if found is None or found[1] or values["duration"] >= found[0] * (1 - EXACT):
+            return ""
+        return _below(values, found[0])
 
     def _least(self, values: dict) -> tuple[float, str] | None:
         """(the least time of ``values``' case (s), ''), or (NaN, why there is none) where the
