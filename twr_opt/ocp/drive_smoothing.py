@@ -22,9 +22,10 @@ The other way, a cold solve with a drive that does not converge is started
 again on a model ``WIDER`` times as smooth and brought back to the problem's
 width by halving it, warm (``from_wider``), before the barrier rules and the
 easier problems of ``fallbacks.py``. Min-energy with the 12 V 20:1 drive
-downhill (T = 8 s, hermite-simpson, N = 100), which failed cold at 0.2 and
-0.4 W: cold at 1.6 W 9 iterations (dragging) and 9 (propelling), back to
-0.2 W in 3 rounds, where the fallbacks took 515 and 185.
+downhill (T = 8 s, hermite-simpson, N = 100, dragging), which fails cold at
+0.2 W: from 1.6 W back to 0.2 W in 3 rounds, 334 iterations in all, where the
+fallbacks took more (the test). (The propelling layout failed there too until the
+NLP built the drive's terms once; it now solves cold, in 70 iterations.)
 """
 
 from __future__ import annotations

@@ -258,7 +258,7 @@ class Transcription:
     def _limit_constraints(self, opti, par, out, columns, drive_out: dict | None) -> None:
         """The limits at the points of ``out`` (the evaluation points, then those added where
         they miss a node or a joint); ``drive_out``: the drive's terms at the evaluation points,
-        the battery integral's (the same graph: built twice, the NLP evaluated them twice)."""
+        the battery integral's, shared (built again, the NLP would evaluate them twice)."""
         if "torque_limit" in self.limits:
             tau = par["torque_limit"]
             opti.subject_to(opti.bounded(-tau, ca.vec(ca.horzcat(out["M1"], out["M2"])), tau))
