@@ -24,7 +24,7 @@ width by halving it, warm (``from_wider``), before the barrier rules and the
 easier problems of ``fallbacks.py``. Min-energy with the 12 V 20:1 drive
 downhill (T = 8 s, hermite-simpson, N = 100, dragging), which fails cold at
 0.2 W: from 1.6 W back to 0.2 W in 3 rounds, 334 iterations in all, where the
-fallbacks took more (the test). (The propelling layout failed there too until the
+fallbacks took 661 to the same energy. (The propelling layout failed there too until the
 NLP built the drive's terms once; it now solves cold, in 70 iterations.)
 """
 
