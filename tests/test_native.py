@@ -126,3 +126,34 @@ def test_path_dynamics_native_equals_virtual_machine(layout):
         casadi_spline = np.asarray(dynamics.splines[name].map(n)(p[None])).ravel()
         np.testing.assert_allclose(dynamics.spline_at(name, p), casadi_spline, rtol=0, atol=1e-11,
                                    err_msg=name)
+
+
+@needs_cc
+def test_sine_and_cosine_of_one_value_come_from_one_sincos_call_with_the_same_numbers():
+    """Pairs of the value itself and of its negative (written over it, as CasADi does for
+    rotations by -beta), an unpaired sine, and a cosine taken only of the negative."""
+    import casadi as ca
+
+    from twr_opt.model import native
+
+    x, y, z = (ca.SX.sym(n) for n in "xyz")
+    outputs = [ca.cos(x) * ca.sin(-x) + ca.sin(x), ca.sin(y) + 3 * ca.cos(-y), ca.sin(z) * z]
+    f = ca.Function("trig", [x, y, z], outputs, {"cse": True})
+    source = native._source(f)
+    assert source.count("sincos(") == 2
+    assert "=sin(" in source  # z's sine, alone: as it was
+    rng = np.random.default_rng(5)
+    values = [np.r_[0.0, -0.0, 1e-300, -np.pi, rng.uniform(-1e3, 1e3, 3000), rng.normal(size=3000)]
+              for _ in range(3)]
+    fast = MappedEvaluator(f, native=True)(f.name_in(), values)
+    slow = MappedEvaluator(f, native=False)(f.name_in(), values)
+    for a, b in zip(fast, slow, strict=True):
+        np.testing.assert_array_equal(a, b)
+        assert np.array_equal(np.signbit(a), np.signbit(b))
+
+
+def test_code_without_a_pair_is_left_as_it_is():
+    from twr_opt.model.native_sincos import pair_sincos
+
+    code = "static int f(void) {\n  casadi_real a00, a01;\n  a00=sin(a01);\n  a01=cos(a00);\n}"
+    assert pair_sincos(code) == code  # the cosine is of another value

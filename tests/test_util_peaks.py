@@ -4,6 +4,7 @@ interval (``Collocation.dense_per_interval``), closer to the peak found with 401
 samples an interval than 21 plain samples are."""
 
 import math
+import shutil
 from functools import cache
 
 import numpy as np
@@ -14,7 +15,9 @@ from twr_opt.ocp import PathDynamics, VelocityProfileProblem
 from twr_opt.ocp.conic_min_time import ConicMinTime
 from twr_opt.path.geometry import paper_path
 from twr_opt.path.tracking import PathTracking
-from twr_opt.util.peaks import abs_peak, interval_peaks, peak
+from twr_opt.util import peaks_c
+from twr_opt.util.peaks import abs_peak, interval_peaks, numpy_peak, peak
+from twr_opt.util.peaks_c import native_peak
 
 
 def sampled(f, edges, m):
@@ -98,3 +101,59 @@ def test_on_optimal_profiles_closer_than_21_plain_samples(k):
     assert profile.dense_per_interval == (11 if profile.scheme == "hermite-simpson" else 7)
     assert np.all(np.abs(ours - truth) <= 4e-5 * scale), (ours - truth) / scale
     assert np.max(np.abs(ours - truth) / scale) <= np.max(np.abs(plain - truth) / scale) + 1e-9
+
+
+def _series(rng, kind, rows, n, m):
+    """Test series of several kinds: noise, smooth, tied values, flat, masked, sparse."""
+    t = np.linspace(0.0, 1.0, n)
+    if kind == "noise":
+        return rng.normal(size=(rows, n))
+    if kind == "smooth":
+        return np.sin(rng.uniform(1, 30, (rows, 1)) * t + rng.uniform(0, 6, (rows, 1)))
+    if kind == "tied":
+        return np.round(rng.normal(size=(rows, n)), 1)
+    if kind == "flat":
+        return np.ones((rows, n)) * rng.normal(size=(rows, 1))
+    if kind == "masked":
+        q = np.sin(rng.uniform(1, 30, (rows, 1)) * t)
+        q[rng.random(q.shape) < 0.2] = -np.inf
+        return q
+    q = np.full((rows, n), -np.inf)  # sparse: mostly masked
+    q[rng.random(q.shape) < 0.05] = 1.0
+    return q
+
+
+@pytest.mark.parametrize("kind", ["noise", "smooth", "tied", "flat", "masked", "sparse"])
+def test_native_peaks_equal_numpys_bit_for_bit(kind):
+    rng = np.random.default_rng(len(kind))
+    for _ in range(300):
+        m, intervals, rows = int(rng.integers(3, 13)), int(rng.integers(1, 40)), int(rng.integers(1, 6))
+        q = _series(rng, kind, rows, m * intervals, m)
+        for samples in (q, q[0], np.stack([q, -q])):  # 1-D and 3-D too
+            fast, slow = peak(samples, m), numpy_peak(samples, m)
+            assert fast[0].shape == slow[0].shape
+            np.testing.assert_array_equal(fast[0], slow[0])
+            np.testing.assert_array_equal(fast[1], slow[1])
+
+
+@pytest.mark.skipif(shutil.which("cc") is None, reason="no C compiler")
+def test_native_peaks_are_in_use_and_leave_nan_and_inf_to_numpy():
+    q = np.sin(np.linspace(0.0, 9.0, 77))
+    assert native_peak(q, 7) is not None
+    for bad in (np.nan, np.inf):
+        odd = q.copy()
+        odd[30] = bad
+        assert native_peak(odd, 7) is None
+        top, index = peak(odd, 7)
+        expected = numpy_peak(odd, 7)
+        np.testing.assert_array_equal(top, expected[0])
+        assert index == expected[1]
+
+
+def test_peaks_without_a_compiler(monkeypatch, tmp_path):
+    monkeypatch.setenv("CC", "/nonexistent/cc")
+    monkeypatch.setenv("TWR_OPT_CACHE_DIR", str(tmp_path))
+    monkeypatch.setattr(peaks_c, "_FUNCTION", [])  # asked again: it cannot compile
+    q = np.cos(np.linspace(0.0, 9.0, 77))
+    assert native_peak(q, 7) is None
+    assert peak(q, 7)[0] == numpy_peak(q, 7)[0] == pytest.approx(1.0, abs=1e-12)

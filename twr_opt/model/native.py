@@ -7,58 +7,29 @@ a loop over the samples is appended, and the result is compiled once with
 the shell's C compiler into a cache directory, keyed by a hash of the code
 and the flags, and called through ``ctypes`` on numpy buffers in place.
 
-Results equal the virtual machine's: no ``-ffast-math``, no ``-march``,
-floating-point contraction off (``-ffp-contract=off``, no fused multiply-add),
-so every operation rounds as in CasADi. ``-fno-math-errno`` only lets the
-compiler skip setting ``errno``.
-
-Anything that fails (no compiler, a compile error, a read-only cache) raises
-``NativeUnavailable``; callers fall back to the virtual machine.
-Environment: ``TWR_OPT_NATIVE`` = ``auto`` (default) | ``0`` (never compile);
-``TWR_OPT_CACHE_DIR`` overrides the cache directory
-(default ``$XDG_CACHE_HOME/twr_opt/native`` or ``~/.cache/twr_opt/native``).
+Results equal the virtual machine's: the library is built with the flags of
+``util.c_library`` (every operation rounds as in CasADi), which also says where it
+is kept, how ``TWR_OPT_NATIVE`` switches it off, and raises ``NativeUnavailable``
+for anything that fails; callers fall back to the virtual machine.
 """
 
 from __future__ import annotations
 
 import ctypes
-import hashlib
-import os
-import shutil
-import subprocess
-import tempfile
 import threading
 from pathlib import Path
 
 import casadi as ca
 import numpy as np
 
+from ..util.c_library import FLAGS, NativeUnavailable, cache_dir, library_path, native_allowed
+from .native_sincos import pair_sincos
+
 __all__ = ["NativeLoop", "NativeUnavailable", "compile_loop", "cache_dir", "native_allowed", "FLAGS"]
 
-FLAGS = ("-O3", "-fno-math-errno", "-ffp-contract=off", "-fPIC", "-shared")
 _SYMBOL = "twr_native_f"
 _LOCK = threading.Lock()
-_LOADED: dict[str, NativeLoop] = {}
-
-
-class NativeUnavailable(RuntimeError):
-    """Native evaluation cannot be set up; use the virtual machine."""
-
-
-def native_allowed() -> bool:
-    """False if ``TWR_OPT_NATIVE=0``; an unknown value is a ValueError."""
-    value = os.environ.get("TWR_OPT_NATIVE", "auto").strip().lower()
-    if value not in ("auto", "0", ""):
-        raise ValueError(f"TWR_OPT_NATIVE must be 'auto' or '0', got {value!r}")
-    return value != "0"
-
-
-def cache_dir() -> Path:
-    """Where compiled libraries are kept."""
-    if os.environ.get("TWR_OPT_CACHE_DIR"):
-        return Path(os.environ["TWR_OPT_CACHE_DIR"])
-    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
-    return Path(base) / "twr_opt" / "native"
+_LOADED: dict[Path, NativeLoop] = {}
 
 
 class NativeLoop:
@@ -124,7 +95,7 @@ CASADI_SYMBOL_EXPORT int {_SYMBOL}_loop(long long n, const casadi_real** in, con
   return 0;
 }}
 """
-    return cg.dump() + loop
+    return pair_sincos(cg.dump()) + loop
 
 
 def compile_loop(function: ca.Function) -> NativeLoop:
@@ -132,29 +103,11 @@ def compile_loop(function: ca.Function) -> NativeLoop:
 
     Raises NativeUnavailable if that is not possible.
     """
-    compiler = shutil.which(os.environ.get("CC", "cc"))
-    if compiler is None:
-        raise NativeUnavailable("no C compiler found")
-    source = _source(function)
-    key = hashlib.sha256("\0".join([source, compiler, *FLAGS]).encode()).hexdigest()[:32]
+    library = library_path(_source(function))
     with _LOCK:
-        if key in _LOADED:
-            return _LOADED[key]
-        directory = cache_dir()
-        library = directory / f"{key}.so"
-        try:
-            if not library.exists():
-                directory.mkdir(parents=True, exist_ok=True)
-                with tempfile.TemporaryDirectory(dir=directory) as tmp:
-                    c_file, so_file = Path(tmp) / f"{key}.c", Path(tmp) / f"{key}.so"
-                    c_file.write_text(source)
-                    run = subprocess.run([compiler, *FLAGS, str(c_file), "-o", str(so_file), "-lm"],
-                                         capture_output=True, text=True, timeout=120)
-                    if run.returncode != 0:
-                        raise NativeUnavailable(f"compiler failed: {run.stderr.strip()[:300]}")
-                    os.replace(so_file, library)  # atomic: parallel processes may race here
-            loop = NativeLoop(library, function.n_in(), function.n_out())
-        except (OSError, subprocess.SubprocessError) as exc:
-            raise NativeUnavailable(f"{type(exc).__name__}: {exc}") from None
-        _LOADED[key] = loop
-        return loop
+        if library not in _LOADED:
+            try:
+                _LOADED[library] = NativeLoop(library, function.n_in(), function.n_out())
+            except OSError as exc:
+                raise NativeUnavailable(f"cannot load {library.name}: {exc}") from None
+        return _LOADED[library]

@@ -106,8 +106,6 @@ class MappedEvaluator:
             self._samples += n
             if self.native is True or self._samples >= self.NATIVE_AFTER:
                 try:
-                    if not native.native_allowed():
-                        raise native.NativeUnavailable("disabled by TWR_OPT_NATIVE=0")
                     self._loop = native.compile_loop(self.function)
                     self.native_status = f"compiled: {self._loop.library}"
                 except native.NativeUnavailable as exc:

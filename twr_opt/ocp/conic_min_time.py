@@ -174,6 +174,9 @@ class ConicMinTime:
         self.p_nodes = path_nodes(dynamics.tracking.path.breakpoints, self.intervals) if nodes is None \
             else nodes
         self.widths = np.diff(self.p_nodes)
+        # The effort's node weights before the limits scale them (``_effort_weights``).
+        self._node_widths, self._length = (np.r_[self.widths, 0.0] + np.r_[0.0, self.widths]) / 2, \
+            float(np.sum(self.widths))
         self.model = PathModel(dynamics, self.p_nodes, model_outputs(self.limits), degree=1)
         # The trapezoidal NLP of the same problem: its primal vector carries the result
         # through postprocess (histories, dense check); it is never solved here.
@@ -247,8 +250,7 @@ class ConicMinTime:
         D = np.maximum(np.abs(V[cols["dalpha1"]][0]), np.abs(V[cols["dalpha2"]][0]))
         v = values["wheel_speed_limit"] / np.maximum(D, 1e-9)
         T_w = float(np.sum(self.widths / np.maximum(v[:-1], v[1:])))
-        c = (np.r_[self.widths, 0.0] + np.r_[0.0, self.widths]) / 2
-        return T_w / (2 * values["torque_limit"] ** 2 * float(np.sum(self.widths))) * c
+        return T_w / (2 * values["torque_limit"] ** 2 * self._length) * self._node_widths
 
     def _first_shares(self, V: np.ndarray, values: dict) -> np.ndarray:
         """Load shares to start the per-wheel friction from: those of the fastest motion

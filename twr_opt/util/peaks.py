@@ -16,7 +16,9 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["interval_peaks", "peak", "abs_peak"]
+from .peaks_c import native_peak
+
+__all__ = ["interval_peaks", "peak", "numpy_peak", "abs_peak"]
 
 
 def interval_peaks(samples, per_interval: int) -> tuple[np.ndarray, np.ndarray]:
@@ -57,14 +59,25 @@ def interval_peaks(samples, per_interval: int) -> tuple[np.ndarray, np.ndarray]:
         gain = rise * rise / (8.0 * down)  # the vertex over the middle sample
         # |offset| <= 1 (rise^2 <= 4 down^2); NaN and infinite (masked) gains fail the test
         gain[~((down > 0.0) & (gain <= 0.5 * down))] = -np.inf
-    peaks = np.maximum(cols.max(axis=0), (at + gain).max(axis=0))
+        peaks = np.maximum(cols.max(axis=0), (at + gain).max(axis=0))
     shape = (*lead, n // per_interval)
     return peaks.reshape(shape), (np.arange(rows.shape[0]) % shape[-1] * per_interval + j).reshape(shape)
 
 
 def peak(samples, per_interval: int) -> tuple[np.ndarray, np.ndarray]:
     """The largest value of each series over all its intervals (``interval_peaks``)
-    and the index of the largest sample of that interval: arrays of the leading shape."""
+    and the index of the largest sample of that interval: arrays of the leading shape
+    (as native code where it can be: ``util.peaks_c``, the same numbers)."""
+    q = np.asarray(samples, dtype=float)
+    if per_interval >= 3 and q.ndim and q.shape[-1] and q.shape[-1] % per_interval == 0:
+        found = native_peak(q, per_interval)
+        if found is not None:
+            return found
+    return numpy_peak(q, per_interval)
+
+
+def numpy_peak(samples, per_interval: int) -> tuple[np.ndarray, np.ndarray]:
+    """``peak`` in numpy alone (its reference, and where native code is unavailable)."""
     peaks, index = interval_peaks(samples, per_interval)
     lead = peaks.shape[:-1]
     peaks, index = peaks.reshape(-1, peaks.shape[-1]), index.reshape(-1, peaks.shape[-1])
