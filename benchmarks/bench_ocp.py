@@ -271,13 +271,16 @@ def ratios(params: RobotParams, intervals: int, repeats: int) -> None:
              ("NLP min-time, cold", lambda: nlp_time.solve(**limits)),
              ("conic min-time", lambda: conic.solve(**limits)))
     for name, call in cases:
-        results, walls, with_histories = _timed(call, repeats, histories=True)
-        solver, wall, full = (median(v) * 1e3 for v in ([r.solve_time for r in results], walls,
-                                                        with_histories))
+        # solve() alone, call after call; then each call with its histories read (the CSV's
+        # cost), in a loop of its own: that read also leaves the caches colder for the next
+        # solve, whose own ratio it would raise (by 0.01-0.05 on this machine).
+        results, walls = _timed(call, repeats)
+        solver, wall = (median(v) * 1e3 for v in ([r.solve_time for r in results], walls))
         each = median(w / r.solve_time for w, r in zip(walls, results, strict=True))
+        results, _, with_histories = _timed(call, repeats, histories=True)
+        full = median(with_histories) * 1e3 / (median(r.solve_time for r in results) * 1e3)
         print(f"   {name:<22} solver {solver:>7.1f} ms, solve() {wall:>7.1f} ms: ratio {wall / solver:.2f} "
-              f"(median of the calls' {each:.2f}); "
-              f"with histories {full:>7.1f} ms: {full / solver:.2f}")
+              f"(median of the calls' {each:.2f}); with histories read after each call: {full:.2f}")
 
 
 def main() -> int:

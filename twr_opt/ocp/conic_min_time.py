@@ -390,5 +390,8 @@ class ConicMinTime:
                 for k, v in zip(("p", "dp", "u", "h"), out, strict=True)} | {"n": opti.nx}
 
 
+_PROFILE_FIELDS = tuple(f.name for f in fields(OptimalProfile))
+
+
 def _as_min_time(profile: OptimalProfile, **extra) -> MinTimeProfile:
-    return MinTimeProfile(**({f.name: getattr(profile, f.name) for f in fields(OptimalProfile)} | extra))
+    return MinTimeProfile(**({name: getattr(profile, name) for name in _PROFILE_FIELDS} | extra))

@@ -22,6 +22,8 @@ shares ``rho`` are numbers, which the caller iterates to their fixed point.
 
 from __future__ import annotations
 
+from functools import cache
+
 import numpy as np
 from scipy import sparse
 
@@ -32,11 +34,14 @@ __all__ = ["conic_applies", "constraints", "objective", "node_output", "load_sha
            "variables", "holding_refusal", "route_conditions"]
 
 
+@cache
 def variables(N: int) -> dict[str, np.ndarray]:
-    """Positions of ``u, b, s, t`` in the primal vector of ``N`` intervals."""
+    """Positions of ``u, b, s, t`` in the primal vector of ``N`` intervals (read-only, shared)."""
     nodes = np.arange(N + 1)
-    return {"u": nodes, "b": N + 1 + nodes, "s": 2 * (N + 1) + nodes, "t": 3 * (N + 1) + np.arange(N),
-            "n": 3 * (N + 1) + N}
+    found = {"u": nodes, "b": N + 1 + nodes, "s": 2 * (N + 1) + nodes, "t": 3 * (N + 1) + np.arange(N)}
+    for positions in found.values():
+        positions.setflags(write=False)
+    return found | {"n": 3 * (N + 1) + N}
 
 
 def node_output(V: np.ndarray, columns: dict, name: str, gamma: float):
@@ -92,7 +97,8 @@ def constraints(V: np.ndarray, columns: dict, widths: np.ndarray, values: dict,
             rows.append(count[0] + d * np.arange(J) + r)
             cols.append(np.broadcast_to(np.asarray(c), (J,)))
             vals.append(np.broadcast_to(np.asarray(v, dtype=float), (J,)))
-        rhs.append(np.broadcast_to(np.asarray(b, dtype=float), (J, d)).ravel())
+        b = np.asarray(b, dtype=float)
+        rhs.append(b.ravel() if b.shape == (J, d) else np.broadcast_to(b, (J, d)).ravel())
         count[0] += J * d
 
     # ---- equalities: u_k + u_k+1 = (b_k+1 - b_k)/dp_k; rest at both ends
@@ -144,10 +150,17 @@ def constraints(V: np.ndarray, columns: dict, widths: np.ndarray, values: dict,
     # (t + y, 2 sqrt(2 dp), t - y): t y >= 2 dp, y = s_k + s_k+1
     block(N, 3, [(0, it, -1.0), (0, is_[:-1], -1.0), (0, is_[1:], -1.0),
                  (2, it, -1.0), (2, is_[:-1], 1.0), (2, is_[1:], 1.0)] if matrix else (),
-          np.column_stack([0 * w, 2 * np.sqrt(2 * w), 0 * w]))
+          _time_cone_offsets(w))
     cones.append(("soc", 3, N))
     A = _csc(*(np.concatenate(x) for x in (rows, cols, vals)), (count[0], ix["n"])) if matrix else None
     return A, np.concatenate(rhs), cones, groups
+
+
+def _time_cone_offsets(w: np.ndarray) -> np.ndarray:
+    """``(0, 2 sqrt(2 dp_k), 0)`` a row: the time cones' constant part."""
+    offsets = np.zeros((w.size, 3))
+    offsets[:, 1] = 2 * np.sqrt(2 * w)
+    return offsets
 
 
 def load_shares(V: np.ndarray, columns: dict, gamma: float, u, b) -> np.ndarray:
