@@ -260,7 +260,7 @@ def ratios(params: RobotParams, intervals: int, repeats: int) -> None:
               f"{warm_ms / cold_ms:.2f}, median of the pairs' ratios {pairs:.2f} (target <= 0.4; "
               f"iterations {counts[0]:.0f}/{counts[1]:.0f}, their ratio {counts[0] / counts[1]:.2f})")
     print(f"   N = {intervals}: the whole solve() (result, dense check and verdict) / the solver's call "
-          "(target <= 1.2); and with the histories read once")
+          "(target <= 1.2); and with the histories read after each call (in a loop of their own)")
     problem = VelocityProfileProblem(dyn, "min-torque", intervals=intervals)
     limits = {"gamma": GAMMA, "torque_limit": TORQUE, "wheel_speed_limit": WHEEL_SPEED}
     nlp_time = VelocityProfileProblem(dyn, "min-time", intervals=intervals)
