@@ -15,7 +15,7 @@ from twr_opt.ocp import PathDynamics, VelocityProfileProblem
 from twr_opt.ocp.conic_min_time import ConicMinTime
 from twr_opt.path.geometry import paper_path
 from twr_opt.path.tracking import PathTracking
-from twr_opt.util import peaks_c
+from twr_opt.util import c_library
 from twr_opt.util.peaks import abs_peak, interval_peaks, numpy_peak, peak
 from twr_opt.util.peaks_c import native_peak
 
@@ -153,7 +153,7 @@ def test_native_peaks_are_in_use_and_leave_nan_and_inf_to_numpy():
 def test_peaks_without_a_compiler(monkeypatch, tmp_path):
     monkeypatch.setenv("CC", "/nonexistent/cc")
     monkeypatch.setenv("TWR_OPT_CACHE_DIR", str(tmp_path))
-    monkeypatch.setattr(peaks_c, "_FUNCTION", [])  # asked again: it cannot compile
+    monkeypatch.setattr(c_library, "_FUNCTIONS", {})  # asked again: it cannot compile
     q = np.cos(np.linspace(0.0, 9.0, 77))
     assert native_peak(q, 7) is None
     assert peak(q, 7)[0] == numpy_peak(q, 7)[0] == pytest.approx(1.0, abs=1e-12)

@@ -26,12 +26,12 @@ from functools import cached_property
 
 import casadi as ca
 import numpy as np
-from scipy.interpolate import make_interp_spline
 
 from ..model.loads import parse_load_model
 from ..model.params import PARAM_NAMES
 from ..model.robot import MappedEvaluator, bind_params, model_functions
 from ..path.tracking import PathTracking
+from ..util.uniform_cubic import UniformCubic
 from .conditions import RouteConditions
 
 __all__ = ["PathDynamics", "ALONG_PATH_OUTPUTS", "SIGN_WIDTH"]
@@ -71,13 +71,14 @@ class PathDynamics:
         self.profile = tracking.geometry(n=samples, margin=0.02 * tracking.path.p_end)
         # Cubic not-a-knot interpolating splines of the geometric configuration; beta
         # and psi feed the dynamics, the others only the reported histories. Numbers
-        # come from scipy's (a tenth of CasADi's time on a dense check); ``splines``
+        # come from scipy's fit evaluated cell by cell on the uniform grid (``util.uniform_cubic``:
+        # a twentieth of CasADi's time on a dense check, a fifth of scipy's); ``splines``
         # are CasADi's of the same data and end conditions, for symbolic use
         # (expandable to SX), equal to them to 1e-13 rad.
-        self._splines = {name: make_interp_spline(self.profile.p, getattr(self.profile, name), k=3)
+        self._splines = {name: UniformCubic(self.profile.p, getattr(self.profile, name))
                          for name in _SPLINE_NAMES}
-        # beta and psi as one spline of two columns: one knot search for both (the same numbers).
-        self._beta_psi = make_interp_spline(self.profile.p, np.c_[self.profile.beta, self.profile.psi], k=3)
+        # beta and psi as one spline of two columns: one cell search for both (the same numbers).
+        self._beta_psi = UniformCubic(self.profile.p, np.c_[self.profile.beta, self.profile.psi])
         self._evaluators: dict[bytes, MappedEvaluator] = {}
         self._native: MappedEvaluator | None = None
         self._own_params = np.asarray(tracking.params.vector(), dtype=float).tobytes()

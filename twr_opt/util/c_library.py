@@ -26,7 +26,8 @@ import tempfile
 import threading
 from pathlib import Path
 
-__all__ = ["NativeUnavailable", "native_allowed", "cache_dir", "library_path", "load_library", "FLAGS"]
+__all__ = ["NativeUnavailable", "native_allowed", "cache_dir", "library_path", "load_library",
+           "native_function", "FLAGS"]
 
 FLAGS = ("-O3", "-fno-math-errno", "-ffp-contract=off", "-fno-semantic-interposition", "-fPIC", "-shared")
 _LOCK = threading.Lock()
@@ -94,3 +95,23 @@ def load_library(source: str) -> ctypes.CDLL:
             except OSError as exc:
                 raise NativeUnavailable(f"cannot load {library.name}: {exc}") from None
         return found
+
+
+_FUNCTIONS: dict[tuple[str, str], object] = {}
+_FUNCTIONS_LOCK = threading.Lock()  # not _LOCK: loading the library takes that one
+
+
+def native_function(source: str, name: str, restype, argtypes: list):
+    """The C function ``name`` of ``source`` with its ctypes signature, compiled and loaded
+    at the first call; None where native code is unavailable (asked once a process)."""
+    key = (source, name)
+    if key not in _FUNCTIONS:
+        with _FUNCTIONS_LOCK:
+            if key not in _FUNCTIONS:
+                try:
+                    fn = getattr(load_library(source), name)
+                    fn.restype, fn.argtypes = restype, argtypes
+                except NativeUnavailable:
+                    fn = None
+                _FUNCTIONS[key] = fn
+    return _FUNCTIONS[key]

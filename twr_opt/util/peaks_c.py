@@ -11,11 +11,10 @@ of a vertex that cannot pass the interval's largest value so far (it lies at mos
 from __future__ import annotations
 
 import ctypes
-import threading
 
 import numpy as np
 
-from .c_library import NativeUnavailable, load_library
+from .c_library import native_function
 
 __all__ = ["native_peak", "SOURCE"]
 
@@ -54,28 +53,17 @@ int twr_peak(long long R, long long n, long long m, const double* q, double* top
   return 0;
 }
 """
-_LOCK = threading.Lock()
-_FUNCTION: list = []  # [the loaded function, or None where native code is unavailable]
+_ARGUMENTS = [ctypes.c_longlong] * 3 + [ctypes.c_void_p] * 3
 
 
-def _function():
-    if not _FUNCTION:
-        with _LOCK:
-            if not _FUNCTION:
-                try:
-                    fn = load_library(SOURCE).twr_peak
-                    fn.restype = ctypes.c_int
-                    fn.argtypes = [ctypes.c_longlong] * 3 + [ctypes.c_void_p] * 3
-                except NativeUnavailable:
-                    fn = None
-                _FUNCTION.append(fn)
-    return _FUNCTION[0]
+def _native():
+    return native_function(SOURCE, "twr_peak", ctypes.c_int, _ARGUMENTS)
 
 
 def native_peak(samples: np.ndarray, per_interval: int) -> tuple[np.ndarray, np.ndarray] | None:
     """``peak(samples, per_interval)`` natively, or None where it cannot be (no compiler,
     ``TWR_OPT_NATIVE=0`` when first asked, a NaN or ``+inf`` sample)."""
-    fn = _function()
+    fn = _native()
     if fn is None:
         return None
     q = np.ascontiguousarray(samples, dtype=float)
