@@ -58,3 +58,12 @@ def test_the_evaluation_points_equal_the_dense_output_at_their_times(scheme):
     assert np.unique(points).size == points.size
     x_ref, u_ref = col.dense(states, col.point_times(h), h)
     assert np.allclose(xs, x_ref, rtol=0, atol=1e-8) and np.allclose(us, u_ref, rtol=0, atol=1e-8)
+
+
+@pytest.mark.parametrize("scheme", SCHEMES)
+def test_the_check_grid_states_are_those_at_its_points(scheme):
+    """``on_check_grid`` (broadcast on the trapezoidal grid) is ``at`` on ``check_grid``, to the bit."""
+    col, states, h = solved(scheme)
+    interval, fraction, _ = col.check_grid
+    for fast, slow in zip(col.on_check_grid(states, h), col.at(states, h, interval, fraction), strict=True):
+        np.testing.assert_array_equal(fast, slow)

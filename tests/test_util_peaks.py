@@ -16,7 +16,7 @@ from twr_opt.ocp.conic_min_time import ConicMinTime
 from twr_opt.path.geometry import paper_path
 from twr_opt.path.tracking import PathTracking
 from twr_opt.util import c_library
-from twr_opt.util.peaks import abs_peak, interval_peaks, numpy_peak, peak
+from twr_opt.util.peaks import abs_peak, interval_peaks, numpy_peak, peak, peak_rows
 from twr_opt.util.peaks_c import native_peak
 
 
@@ -157,3 +157,20 @@ def test_peaks_without_a_compiler(monkeypatch, tmp_path):
     q = np.cos(np.linspace(0.0, 9.0, 77))
     assert native_peak(q, 7) is None
     assert peak(q, 7)[0] == numpy_peak(q, 7)[0] == pytest.approx(1.0, abs=1e-12)
+
+
+def test_rows_read_in_place_equal_the_peaks_of_their_series():
+    """``peak_rows`` (signs and masks, nothing copied) against ``peak`` of the series built."""
+    rng = np.random.default_rng(9)
+    for m in (3, 7, 11):
+        x, y, load = (np.sin(rng.uniform(1, 30) * np.linspace(0.0, 1.0, 40 * m) + rng.uniform(0, 6))
+                      for _ in range(3))
+        rows = [(x, 1.0, None), (x, -1.0, None), (y, 1.0, load), (y, -1.0, load > 0)]
+        built = np.stack([x, -x, np.where(load > 0, y, -np.inf), np.where(load > 0, -y, -np.inf)])
+        fast, slow = peak_rows(rows, m), numpy_peak(built, m)
+        np.testing.assert_array_equal(fast[0], slow[0])
+        np.testing.assert_array_equal(fast[1], slow[1])
+    with pytest.raises(ValueError, match="one length"):
+        peak_rows([(x, 1.0, None), (x[:-1], 1.0, None)], 3)
+    with pytest.raises(ValueError, match="1 or -1"):
+        peak_rows([(x, 2.0, None)], 3)

@@ -25,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..util.peaks import peak
+from ..util.peaks import peak_rows, stacked
 
 __all__ = ["Finding", "Verdict", "FRICTION_CEILING", "FRICTION_TOL", "LOAD_TOL", "assumption_findings",
            "verdict_of"]
@@ -126,15 +126,11 @@ def assumption_findings(samples: Mapping, friction: float | None = None, lift_of
     wheels = [k for k in ("mu1", "mu2") if k in samples]
     if not loads and not wheels:
         return []
-    # One row a series, written in place (a result's check reads them right after its solve).
-    series = np.empty((len(loads) + len(wheels), np.size(samples[(loads + wheels)[0]])))
-    for row, name in zip(series, loads, strict=False):
-        np.negative(samples[name], out=row)
-    for row, name in zip(series[len(loads):], wheels, strict=True):
-        row[:] = -np.inf  # where a wheel lifts, mu is meaningless (reported as lift-off)
-        load = samples.get(f"N{name[2]}")
-        np.copyto(row, samples[name], where=True if load is None else np.asarray(load) > 0)
-    extreme, index = _extremes(series, per_interval)
+    # The series as rows of util.peaks.peak_rows: -N for the loads, mu where the wheel is
+    # loaded (where it lifts, mu is meaningless: reported as lift-off), -inf elsewhere.
+    rows = [(samples[name], -1.0, None) for name in loads]
+    rows += [(samples[name], 1.0, samples.get(f"N{name[2]}")) for name in wheels]
+    extreme, index = _extremes(rows, per_interval)
     found = []
     for name, least, k in zip(loads, -extreme[:len(loads)], index, strict=False):
         if least < lift_off - LOAD_TOL:
@@ -153,11 +149,12 @@ def assumption_findings(samples: Mapping, friction: float | None = None, lift_of
     return found
 
 
-def _extremes(series: np.ndarray, per_interval: int | None) -> tuple[np.ndarray, np.ndarray]:
-    """The largest of each row of ``series`` and its sample's index (refined between
-    the samples with ``per_interval``)."""
+def _extremes(rows: list, per_interval: int | None) -> tuple[np.ndarray, np.ndarray]:
+    """The largest of each series of ``rows`` (``util.peaks.peak_rows``) and its sample's
+    index (refined between the samples with ``per_interval``)."""
     if per_interval is not None:
-        return peak(series, per_interval)
+        return peak_rows(rows, per_interval)
+    series = stacked(rows)
     k = np.argmax(series, axis=1)
     return series[np.arange(series.shape[0]), k], k
 

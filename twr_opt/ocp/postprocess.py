@@ -16,7 +16,7 @@ import numpy as np
 from ..drive.electrical import electrical
 from ..drive.envelope import battery_power_at
 from ..model.validity import Finding, Verdict, assumption_findings
-from ..util.peaks import peak
+from ..util.peaks import peak_rows
 from ..util.quadrature import simpson_weights
 from .histories import motion_histories
 from .path_dynamics import PathDynamics
@@ -161,8 +161,8 @@ def profile_of(tr: Transcription, dynamics: PathDynamics, x, pvec, values: dict,
     # a joint: at one, each side has its own).
     m = col.dense_per_interval
     fine_t = dense_times(node_times, m)
-    interval, fraction, points = col.check_grid
-    xs, us = col.at(states, h, interval, fraction)
+    interval, _, points = col.check_grid
+    xs, us = col.on_check_grid(states, h)
     cond = tr.conditions
     grade = gamma
     if cond.has_grades:
@@ -174,30 +174,30 @@ def profile_of(tr: Transcription, dynamics: PathDynamics, x, pvec, values: dict,
     fine = {key: v[:n] for key, v in out.items()} | {"t": fine_t, "p": xs[0, :n], "dp": xs[1, :n],
                                                      "ddp": us[0, :n]}
     fine_p, fine_dp = fine["p"], fine["dp"]
-    # Each limit as smooth series (a signed quantity each) and its bound: the excess is the
-    # series' largest peak over the bound, the peaks refined between the samples (util.peaks).
+    # Each limit as smooth series (a signed quantity each, as ``util.peaks.peak_rows`` reads
+    # them: sign and mask, no copies) and its bound: the excess is the series' largest peak
+    # over the bound, the peaks refined between the samples (util.peaks).
     limited = {}
     if "torque_limit" in values:
-        limited["torque"] = (signed_series(fine, "M1", "M2"), values["torque_limit"])
+        limited["torque"] = (signed_rows(fine, "M1", "M2"), values["torque_limit"])
     if "wheel_speed_limit" in values:
-        limited["wheel_speed"] = (signed_series(fine, "dalpha1", "dalpha2"), values["wheel_speed_limit"])
+        limited["wheel_speed"] = (signed_rows(fine, "dalpha1", "dalpha2"), values["wheel_speed_limit"])
     if "friction" in values:  # each drive wheel on the ground
-        limited["friction"] = ([np.where(fine["N" + i] > 0, fine["mu" + i], -np.inf) for i in "12"],
-                               values["friction"])
+        limited["friction"] = ([(fine["mu" + i], 1.0, fine["N" + i]) for i in "12"], values["friction"])
     if "lift_off" in values:  # the least load under the margin: -N over -margin
-        limited["lift_off"] = ([-fine[k] for k in ("N1", "N2", "N3")], -values["lift_off"])
+        limited["lift_off"] = ([(fine[k], -1.0, None) for k in ("N1", "N2", "N3")], -values["lift_off"])
     if cond.has_speed_limits:  # H's speed on the segments with a limit of their own
         limit = cond.speed_limits[cond.segment_at(fine_p)]
         v_H = fine_dp * np.linalg.norm(dynamics.tracking.path.sample(fine_p)["dP"], axis=1)
-        limited["speed"] = ([np.where(np.isfinite(limit), v_H - limit, -np.inf)], 0.0)
+        limited["speed"] = ([(np.where(np.isfinite(limit), v_H - limit, -np.inf), 1.0, None)], 0.0)
     battery_energy = smoothed_energy = float("nan")
     drive = values.get("drive_params")
     if drive is not None:
         # The drive's exact model (no smoothing) between the nodes, and its battery energy.
         e = electrical(drive, fine_t, fine["dalpha1"], fine["dalpha2"], fine["ddalpha1"], fine["ddalpha2"],
                        fine["M1"], fine["M2"])
-        limited["current"] = (signed_series(e, "I1", "I2"), drive.current_peak)
-        limited["voltage"] = (signed_series(e, "V1", "V2"), drive.voltage)
+        limited["current"] = (signed_rows(e, "I1", "I2"), drive.current_peak)
+        limited["voltage"] = (signed_rows(e, "V1", "V2"), drive.voltage)
         # The optimiser's smoothed drive model on the same samples: tells a miss of its
         # smoothing from one of its quadrature (``judge``).
         smooth = battery_power_at(drive, *(fine[k] for k in ("dalpha1", "dalpha2", "ddalpha1", "ddalpha2")),
@@ -320,12 +320,17 @@ def signed_series(h: dict, *keys) -> list[np.ndarray]:
     return [sign * h[k] for k in keys for sign in (1.0, -1.0)]
 
 
+def signed_rows(h: dict, *keys) -> list[tuple[np.ndarray, float, None]]:
+    """``signed_series`` as rows of ``util.peaks.peak_rows``: each array read twice, not copied."""
+    return [(h[k], sign, None) for k in keys for sign in (1.0, -1.0)]
+
+
 def _excesses(limited: dict, per_interval: int) -> dict[str, float]:
-    """``{name: max(0, peak of its series - bound)}`` for ``limited`` ``{name: (series, bound)}``,
-    the peaks of every series in one pass."""
+    """``{name: max(0, peak of its series - bound)}`` for ``limited`` ``{name: (rows, bound)}``
+    (``util.peaks.peak_rows``), the peaks of every series in one pass."""
     if not limited:
         return {}
-    highest = peak(np.stack([x for series, _ in limited.values() for x in series]), per_interval)[0]
+    highest = peak_rows([row for rows, _ in limited.values() for row in rows], per_interval)[0]
     found, k = {}, 0
     for name, (series, bound) in limited.items():
         found[name] = max(0.0, float(np.max(highest[k:k + len(series)])) - bound)

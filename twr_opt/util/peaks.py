@@ -16,9 +16,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from .peaks_c import native_peak
+from .peaks_c import native_peak, native_peak_rows
 
-__all__ = ["interval_peaks", "peak", "numpy_peak", "abs_peak"]
+__all__ = ["interval_peaks", "peak", "peak_rows", "stacked", "numpy_peak", "abs_peak"]
 
 
 def interval_peaks(samples, per_interval: int) -> tuple[np.ndarray, np.ndarray]:
@@ -74,6 +74,30 @@ def peak(samples, per_interval: int) -> tuple[np.ndarray, np.ndarray]:
         if found is not None:
             return found
     return numpy_peak(q, per_interval)
+
+
+def peak_rows(rows, per_interval: int) -> tuple[np.ndarray, np.ndarray]:
+    """``peak`` of the series ``sign * x``, ``-inf`` where ``mask`` (if not None) is not
+    positive, of each ``(x, sign, mask)`` of ``rows`` (1-D arrays of one length, ``sign``
+    1 or -1): read where they lie, not copied into one array first (natively where it can be)."""
+    rows = [(np.ascontiguousarray(x, dtype=float), float(sign),
+             None if mask is None else np.ascontiguousarray(mask, dtype=float)) for x, sign, mask in rows]
+    n = rows[0][0].size if rows else 0
+    if not rows or any(x.ndim != 1 or x.size != n or (mask is not None and mask.shape != x.shape)
+                       or sign not in (1.0, -1.0) for x, sign, mask in rows):
+        raise ValueError("rows must be (x, 1 or -1, mask or None) of 1-D arrays of one length")
+    if per_interval >= 3 and n and n % per_interval == 0:
+        found = native_peak_rows(rows, per_interval)
+        if found is not None:
+            return found
+    return numpy_peak(stacked(rows), per_interval)
+
+
+def stacked(rows) -> np.ndarray:
+    """The series of ``rows`` (``peak_rows``) as one array, a row each."""
+    return np.stack([sign * np.asarray(x, dtype=float) if mask is None
+                     else np.where(np.asarray(mask) > 0, sign * np.asarray(x, dtype=float), -np.inf)
+                     for x, sign, mask in rows])
 
 
 def numpy_peak(samples, per_interval: int) -> tuple[np.ndarray, np.ndarray]:

@@ -186,6 +186,11 @@ class Collocation:
         points[apart] = k.size + np.arange(apart.size)
         return np.r_[k, self.interval[apart]], np.r_[s, self.fraction[apart]], points
 
+    def on_check_grid(self, values: dict, h_values) -> tuple[np.ndarray, np.ndarray]:
+        """``at`` the points of ``check_grid``."""
+        interval, fraction, _ = self.check_grid
+        return self.at(values, h_values, interval, fraction)
+
     def at(self, values: dict, h_values, interval, fraction) -> tuple[np.ndarray, np.ndarray]:
         """States and controls (nx, n) and (nu, n) at the ``fraction`` (0..1) of
         ``interval`` (int), arrays (n,): the interval's polynomials, no search."""

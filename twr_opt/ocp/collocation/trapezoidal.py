@@ -33,6 +33,18 @@ class Trapezoidal(Collocation):
     def integral(self, values) -> ca.MX:
         return ca.sum2(self.h * (values[:, :-1] + values[:, 1:]) / 2)
 
+    def on_check_grid(self, values: dict, h_values) -> tuple[np.ndarray, np.ndarray]:
+        # The check's grid is every interval's fractions in turn (its evaluation points are
+        # nodes, among them): ``at``'s operations, broadcast over (interval, fraction) with
+        # no gathers, after every solve.
+        X, U, s = values["X"], values["U"], np.linspace(0.0, 1.0, self.dense_per_interval)
+        f = self._f(X, U)
+        f0, f1 = f[:, :-1, None], f[:, 1:, None]
+        h = self._durations(h_values)[None, :, None]
+        xs = X[:, :-1, None] + h * (s * f0 + s**2 / 2 * (f1 - f0))
+        us = U[:, :-1, None] * (1 - s) + U[:, 1:, None] * s
+        return xs.reshape(self.nx, -1), us.reshape(self.nu, -1)
+
     def _dense_states(self, values, k, s, hk) -> np.ndarray:
         # The state's quadratic in each interval: its derivative is linear between the nodes.
         X = values["X"]
