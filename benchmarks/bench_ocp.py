@@ -271,6 +271,7 @@ def ratios(params: RobotParams, intervals: int, repeats: int) -> None:
              ("NLP min-time, cold", lambda: nlp_time.solve(**limits)),
              ("conic min-time", lambda: conic.solve(**limits)))
     for name, call in cases:
+        call()  # a case's first call builds what it keeps (the paper's guess, the solver): untimed
         # solve() alone, call after call; then each call with its histories read (the CSV's
         # cost), in a loop of its own: that read also leaves the caches colder for the next
         # solve, whose own ratio it would raise (by 0.01-0.05 on this machine).
