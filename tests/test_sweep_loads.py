@@ -45,6 +45,7 @@ def test_a_sweep_over_m4_changes_the_dynamic_loads():
         values = [r[key] for r in rows]
         assert len(set(values)) == 3 and values == sorted(values), key  # a heavier chassis loads more
     assert all(r["peak_mu1"] > 0 and r["peak_mu2"] > 0 for r in rows)
+    assert all(math.isnan(r["drive_smoothing"]) for r in rows)  # no drive: none
     # N0 follows the masses (the table's rule), though the dynamic loads do not use it.
     assert [r["N0"] for r in rows] == pytest.approx([0.5 * (3.0 + m4) * 10 for m4 in (4.0, 5.67, 8.0)])
     # The parametric re-solve of a design equals a problem built for it.
@@ -95,6 +96,8 @@ def test_gear_ratio_sweep_re_solves_one_problem_warm():
         gamma=math.pi / 24, friction=0.8, lift_off=1.0, drive=drive)
     assert by_ratio[40.0]["T"] == pytest.approx(direct.duration, rel=1e-6)
     assert by_ratio[40.0]["valid"] == direct.valid
+    # The drive model's smoothing each point's optimiser used (min-time: not narrowed), in W.
+    assert all(r["drive_smoothing"] == pytest.approx(direct.drive_eps, rel=1e-12) for r in rows)
 
 
 def test_a_sweep_on_a_route_records_its_verdicts():

@@ -41,9 +41,9 @@ _SWEEP = {
     "gear_ratio": "-", "success": "", "valid": "", "status": "", "reasons": "", "T": "s",
     "peak_M1": "N m", "peak_M2": "N m", "peak_lam1": "N", "peak_lam2": "N",
     "min_N1": "N", "min_N2": "N", "min_N3": "N", "peak_mu1": "-", "peak_mu2": "-", "N0": "N",
-    "effort": "N^2 m^2 s", "battery_energy": "J", "iterations": "", "intervals_final": "", "solve_time": "s",
-    "build_time": "s", "wall_time": "s", "cpu_time": "s", "start": "", "attempt": "", "worker": "",
-    "finished_at": "", "message": "",
+    "effort": "N^2 m^2 s", "battery_energy": "J", "drive_smoothing": "W", "iterations": "",
+    "intervals_final": "", "solve_time": "s", "build_time": "s", "wall_time": "s", "cpu_time": "s",
+    "start": "", "attempt": "", "worker": "", "finished_at": "", "message": "",
 }
 #: The unit of each objective's value (``ocp.spec.OBJECTIVES``): time-energy's weight carries
 #: s per (N^2 m^2 s), or s per J with a drive, so its value is in seconds.

@@ -14,7 +14,9 @@ An output directory holds
   ``peak_lam1``, ``peak_lam2`` (N), the least loads ``min_N1``, ``min_N2``,
   ``min_N3`` (N) and the most friction needed ``peak_mu1``, ``peak_mu2`` on
   the solution grid, the point's ``N0`` (N), ``effort`` (``int (M1^2 + M2^2) dt``),
-  ``battery_energy`` (J, with a drive), ``intervals_final`` (the grid of
+  ``battery_energy`` (J, with a drive), ``drive_smoothing`` (W, with a drive: the
+  width of the drive model's smoothing the optimiser used, the last of its narrowing
+  where it narrowed it, ``ocp.drive_smoothing``), ``intervals_final`` (the grid of
   the solution: the sweep's, or a refined mesh's),
   iterations, times (IPOPT's, the build's, the point's wall and CPU time,
   s), how it was started (``cold``, ``warm``, ``warm then cold``, either
@@ -63,8 +65,9 @@ __all__ = ["SweepStore", "columns", "OUTPUT_COLUMNS", "read_rows", "RETRIED_STAT
 
 OUTPUT_COLUMNS = ("success", "valid", "status", "reasons", "objective", "T", "peak_M1", "peak_M2",
                   "peak_lam1", "peak_lam2", "min_N1", "min_N2", "min_N3", "peak_mu1", "peak_mu2", "N0",
-                  "effort", "battery_energy", "iterations", "intervals_final", "solve_time", "build_time",
-                  "wall_time", "cpu_time", "start", "attempt", "worker", "finished_at", "message")
+                  "effort", "battery_energy", "drive_smoothing", "iterations", "intervals_final",
+                  "solve_time", "build_time", "wall_time", "cpu_time", "start", "attempt", "worker",
+                  "finished_at", "message")
 RETRIED_STATUS = "error"
 RETRIED_STATUSES = (RETRIED_STATUS, "interrupted")
 _INT = {"index", "iterations", "attempt", "intervals_final"}

@@ -151,7 +151,8 @@ def solve_point(definition: SweepDefinition, point: SweepPoint, warm: bool = Tru
     row |= {"success": False, "valid": False, "status": "", "reasons": "", "objective": math.nan,
             "T": math.nan, "peak_M1": math.nan, "peak_M2": math.nan, "peak_lam1": math.nan,
             "peak_lam2": math.nan, **dict.fromkeys(_LOADS, math.nan), "N0": inputs.params.N0,
-            "effort": math.nan, "battery_energy": math.nan, "iterations": 0, "solve_time": 0.0,
+            "effort": math.nan, "battery_energy": math.nan, "drive_smoothing": math.nan, "iterations": 0,
+            "solve_time": 0.0,
             "build_time": 0.0, "start": "", "intervals_final": definition.intervals,
             "worker": f"{socket.gethostname()}:{os.getpid()}"}
     try:
@@ -189,7 +190,8 @@ def solve_point(definition: SweepDefinition, point: SweepPoint, warm: bool = Tru
         if result.success:
             peaks, h = result.peaks, result.histories
             row |= {"objective": result.objective, "T": result.duration, "effort": result.effort,
-                    "battery_energy": result.battery_energy}
+                    "battery_energy": result.battery_energy,
+                    "drive_smoothing": result.drive_eps if result.drive is not None else math.nan}
             row |= {f"peak_{k}": peaks[k] for k in ("M1", "M2", "lam1", "lam2")}
             row |= {name: float(reduce(h[column])) for name, (column, reduce) in _LOADS.items()}
     except Exception as exc:  # any failure of a point is recorded, never raised
