@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from twr_opt import Layout, Robot, RobotParams
+from twr_opt.model import native as native_module
 from twr_opt.model.native import NativeUnavailable, compile_loop, native_allowed
 from twr_opt.model.robot import MappedEvaluator
 
@@ -129,17 +130,16 @@ def test_path_dynamics_native_equals_virtual_machine(layout):
 
 
 @needs_cc
+@pytest.mark.skipif(not native_module._GLIBC, reason="sincos is paired with the GNU C library only")
 def test_sine_and_cosine_of_one_value_come_from_one_sincos_call_with_the_same_numbers():
     """Pairs of the value itself and of its negative (written over it, as CasADi does for
     rotations by -beta), an unpaired sine, and a cosine taken only of the negative."""
     import casadi as ca
 
-    from twr_opt.model import native
-
     x, y, z = (ca.SX.sym(n) for n in "xyz")
     outputs = [ca.cos(x) * ca.sin(-x) + ca.sin(x), ca.sin(y) + 3 * ca.cos(-y), ca.sin(z) * z]
     f = ca.Function("trig", [x, y, z], outputs, {"cse": True})
-    source = native._source(f)
+    source = native_module._source(f)
     assert source.count("sincos(") == 2
     assert "=sin(" in source  # z's sine, alone: as it was
     rng = np.random.default_rng(5)

@@ -10,12 +10,15 @@ and the flags, and called through ``ctypes`` on numpy buffers in place.
 Results equal the virtual machine's: the library is built with the flags of
 ``util.c_library`` (every operation rounds as in CasADi), which also says where it
 is kept, how ``TWR_OPT_NATIVE`` switches it off, and raises ``NativeUnavailable``
-for anything that fails; callers fall back to the virtual machine.
+for anything that fails; callers fall back to the virtual machine. With the GNU C
+library, the sine and cosine of one angle come from one ``sincos`` call
+(``native_sincos``: the same numbers there); elsewhere the code is CasADi's as it is.
 """
 
 from __future__ import annotations
 
 import ctypes
+import platform
 import threading
 from pathlib import Path
 
@@ -28,6 +31,7 @@ from .native_sincos import pair_sincos
 __all__ = ["NativeLoop", "NativeUnavailable", "compile_loop", "cache_dir", "native_allowed", "FLAGS"]
 
 _SYMBOL = "twr_native_f"
+_GLIBC = platform.libc_ver()[0] == "glibc"  # whose sincos, sin and cos agree bit for bit (native_sincos)
 _LOCK = threading.Lock()
 _LOADED: dict[Path, NativeLoop] = {}
 
@@ -95,7 +99,7 @@ CASADI_SYMBOL_EXPORT int {_SYMBOL}_loop(long long n, const casadi_real** in, con
   return 0;
 }}
 """
-    return pair_sincos(cg.dump()) + loop
+    return (pair_sincos(cg.dump()) if _GLIBC else cg.dump()) + loop
 
 
 def compile_loop(function: ca.Function) -> NativeLoop:
