@@ -21,21 +21,26 @@ __all__ = ["pair_sincos"]
 _ASSIGN = re.compile(r"^  (a\d+)=(.*);$")
 _TRIG = re.compile(r"^(sin|cos)\((a\d+)\)$")
 _NEGATE = re.compile(r"^\(-(a\d+)\)$")
-_DECLARE = re.compile(r"^  casadi_real a\d+(, a\d+)*;$")
+_START = re.compile(r"^\S.*\)\s*\{$")  # a function's definition, at the line's start
+_DECLARE = re.compile(r"^  casadi_real a\d+(, a\d+)*;$")  # its variables (on one line or several)
 
 
 def pair_sincos(source: str) -> str:
     """``source`` with the sine and cosine of each value taken by one ``sincos`` call."""
     lines = source.split("\n")
     function, version = -1, {}
+    declared = {}  # function -> the line of its first declaration of variables
     negated = {}  # (function, variable, version) -> the value it is the negative of
     uses = {}  # value (function, variable, version) -> [(line, sin or cos, of its negative)]
     for k, line in enumerate(lines):
-        if _DECLARE.match(line):
+        if _START.match(line):
             function, version = function + 1, {}  # a new function: its variables start again
             continue
+        if _DECLARE.match(line):
+            declared.setdefault(function, k)
+            continue
         found = _ASSIGN.match(line)
-        if not found or function < 0:
+        if not found or function not in declared:
             continue
         target, expression = found.groups()
         trig, negation = _TRIG.match(expression), _NEGATE.match(expression)
@@ -47,28 +52,23 @@ def pair_sincos(source: str) -> str:
         version[target] = version.get(target, 0) + 1
         if negation:  # what it reads is taken before the target changes (a08=(-a08);)
             negated[(function, target, version[target])] = operand
-    paired = [taken for taken in uses.values() if {f for _, f, _ in taken} == {"sin", "cos"}]
+    paired = [(value[0], taken) for value, taken in uses.items()
+              if {name for _, name, _ in taken} == {"sin", "cos"}]
     if not paired:
         return source
-    temporaries: dict[int, list[str]] = {}
-    for n, taken in enumerate(paired):
+    temporaries: dict[int, list[str]] = {}  # the line of a function's declaration -> its temporaries
+    for n, (function, taken) in enumerate(paired):
         s, c = f"twr_s{n}", f"twr_c{n}"
-        first, _, first_negated = taken[0]
-        temporaries.setdefault(_function_of(lines, first), []).append(f"{s}, {c}")
+        temporaries.setdefault(declared[function], []).append(f"{s}, {c}")
         # sincos of what the first use reads (the value or its negative, as it is there);
         # a use of the other sign has the sine negated (odd), the cosine as it is (even).
+        first, _, first_negated = taken[0]
         call = f"  sincos({_TRIG.match(_ASSIGN.match(lines[first]).group(2)).group(2)}, &{s}, &{c});"
         for k, name, of_negative in taken:
             target = _ASSIGN.match(lines[k]).group(1)
             read = c if name == "cos" else (s if of_negative == first_negated else f"(-{s})")
             lines[k] = f"  {target}={read};"
         lines[first] = call + "\n" + lines[first]
-    declarations = [k for k, line in enumerate(lines) if _DECLARE.match(line)]
-    for index, names in temporaries.items():
-        lines[declarations[index]] += f"\n  casadi_real {', '.join(names)};"
+    for k, names in temporaries.items():
+        lines[k] += f"\n  casadi_real {', '.join(names)};"
     return "#define _GNU_SOURCE\n" + "\n".join(lines)
-
-
-def _function_of(lines: list[str], k: int) -> int:
-    """Which function (by its declaration line, in order) line ``k`` belongs to."""
-    return sum(1 for line in lines[:k] if _DECLARE.match(line)) - 1
