@@ -16,6 +16,7 @@ from twr_opt.ocp.conic_min_time import ConicMinTime
 from twr_opt.path.geometry import paper_path
 from twr_opt.path.tracking import PathTracking
 from twr_opt.util import c_library
+from twr_opt.util.c_library import native_allowed
 from twr_opt.util.peaks import abs_peak, interval_peaks, numpy_peak, peak, peak_rows
 from twr_opt.util.peaks_c import native_peak
 
@@ -136,7 +137,8 @@ def test_native_peaks_equal_numpys_bit_for_bit(kind):
             np.testing.assert_array_equal(fast[1], slow[1])
 
 
-@pytest.mark.skipif(shutil.which("cc") is None, reason="no C compiler")
+@pytest.mark.skipif(shutil.which("cc") is None or not native_allowed(),
+                    reason="no C compiler, or TWR_OPT_NATIVE=0")
 def test_native_peaks_are_in_use_and_leave_nan_and_inf_to_numpy():
     q = np.sin(np.linspace(0.0, 9.0, 77))
     assert native_peak(q, 7) is not None

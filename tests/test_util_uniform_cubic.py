@@ -7,6 +7,7 @@ import pytest
 from scipy.interpolate import make_interp_spline
 
 from twr_opt.util import uniform_cubic
+from twr_opt.util.c_library import native_allowed
 from twr_opt.util.uniform_cubic import UniformCubic
 
 
@@ -32,7 +33,8 @@ def test_equals_scipys_spline_on_the_grid_and_between(kind):
                                rtol=1e-9, atol=1e-9 * scale)
 
 
-@pytest.mark.skipif(shutil.which("cc") is None, reason="no C compiler")
+@pytest.mark.skipif(shutil.which("cc") is None or not native_allowed(),
+                    reason="no C compiler, or TWR_OPT_NATIVE=0")
 def test_native_and_numpy_give_the_same_numbers(monkeypatch):
     x = np.linspace(0.0, 1.0, 101)
     spline = UniformCubic(x, data("rough", x))
