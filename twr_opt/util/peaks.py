@@ -10,6 +10,10 @@ no parabola spans one. On the dense check of optimal
 profiles, 11 samples an interval refined this way (7 on the trapezoidal grid)
 find the peaks within 4e-5 of 401 samples, where 21 plain samples miss them by
 up to 8.5e-4 (``tests/test_util_peaks.py``).
+
+``peak`` and ``peak_rows`` (series read where they lie, with a sign and a mask) run
+as native code where a C compiler is (``util.peaks_c``: the same numbers), numpy
+(``numpy_peak``) elsewhere.
 """
 
 from __future__ import annotations

@@ -95,8 +95,7 @@ def native_peak(samples: np.ndarray, per_interval: int) -> tuple[np.ndarray, np.
 def native_peak_rows(rows: list, per_interval: int) -> tuple[np.ndarray, np.ndarray] | None:
     """``util.peaks.peak_rows`` natively, or None where it cannot be (``native_peak``).
     ``rows``: ``(x, sign, mask)`` of contiguous float arrays of one length (``peak_rows`` checks)."""
-    addresses = np.array([(x.ctypes.data, 0 if mask is None else mask.ctypes.data) for x, _, mask in rows],
-                         dtype=np.uintp).reshape(-1, 2)
+    series = np.array([x.ctypes.data for x, _, _ in rows], dtype=np.uintp)
+    masks = np.array([0 if mask is None else mask.ctypes.data for _, _, mask in rows], dtype=np.uintp)
     signs = np.array([sign for _, sign, _ in rows], dtype=float)
-    return _run(len(rows), rows[0][0].size, per_interval, np.ascontiguousarray(addresses[:, 0]), signs,
-                np.ascontiguousarray(addresses[:, 1]))
+    return _run(len(rows), rows[0][0].size, per_interval, series, signs, masks)
