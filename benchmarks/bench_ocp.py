@@ -24,7 +24,7 @@
    effort), IPOPT trapezoidal and radau-3 (cold), each as a ratio to
    TOPP-RA's solve. Targets for the conic default: 3x at N = 200, 4x at N = 400.
 5. *Ratios*: min-torque warm re-solve / cold solve (target <= 0.4) at
-   N = 100, 200 and 400; the whole ``solve()`` call (the result, its dense
+   N = 100, 200 and 400, beside IPOPT's own warm re-solve; the whole ``solve()`` call (the result, its dense
    check and verdict) / the solver's call (target <= 1.2), for the NLP
    min-torque (cold and warm), the NLP min-time and the conic min-time, and
    the same with the result's histories read once (they are computed at first use).
@@ -114,8 +114,8 @@ def min_torque(params: RobotParams, intervals: int, repeats: int, build_repeats:
               f"{cold[0].objective:>11.6f} {median(walls) * 1e3:>13.0f}")
     print(f"   targets ({DEFAULT_SCHEME}, the default): cold < 100 ms, warm < 25 ms, < 100 iterations "
           "(dgamma: pi/24 <-> pi/24 + 0.01 rad; dT: 20 <-> 20.5 s)")
-    print("   cold/warm: IPOPT's solve (OptimalProfile.solve_time); cold call: the whole solve() a user "
-          "waits for, histories and dense check included")
+    print("   cold/warm: the solver's call (OptimalProfile.solve_time: IPOPT, a warm one Newton's first); "
+          "cold call: the whole solve() a user waits for, histories and dense check included")
 
 
 def robustness(params: RobotParams, intervals: int, scheme: str) -> None:
@@ -234,31 +234,40 @@ def _alternating_warm(problem: VelocityProfileProblem, repeats: int):
     return lambda: problem.solve(gamma=GAMMA + (0.01 if next(flip) % 2 == 0 else 0.0), duration=T, warm=True)
 
 
-def _cold_and_warm(problem: VelocityProfileProblem, repeats: int) -> tuple[list, list]:
-    """Pairs: a cold solve at gamma, then a warm re-solve from it at gamma + 0.01 rad. In
-    turn, so that the machine's changing load falls alike on both (their ratio is the figure)."""
-    cold, warm = [], []
+def _cold_and_warm(problem: VelocityProfileProblem, repeats: int) -> tuple[list, list, list]:
+    """Triples: a cold solve at gamma, then a warm re-solve from it at gamma + 0.01 rad (by
+    Newton's method on the last active set, ``ocp/warm_newton.py``, where it applies), and
+    IPOPT's own warm re-solve from the same optimum (options of the caller's own keep Newton
+    out). In turn, so that the machine's changing load falls alike on all (their ratios are
+    the figures)."""
+    cold, warm, ipopt = [], [], []
     for _ in range(repeats):
         cold.append(problem.solve(gamma=GAMMA, duration=T))
         warm.append(problem.solve(gamma=GAMMA + 0.01, duration=T, warm=True))
-    return cold, warm
+        problem.solve(gamma=GAMMA, duration=T)
+        ipopt.append(problem.solve(gamma=GAMMA + 0.01, duration=T, warm=True, ipopt={"tol": 1e-9}))
+    return cold, warm, ipopt
 
 
 def ratios(params: RobotParams, intervals: int, repeats: int) -> None:
     from twr_opt.ocp.conic_min_time import ConicMinTime
+    from twr_opt.ocp.warm_newton import NEWTON_STATUS
 
     print(f"5. ratios, dragging, gamma = pi/24 (medians of {repeats})")
     dyn = PathDynamics(PathTracking(paper_path(), params, Layout.DRAGGING))
     for N in sorted({100, intervals, 400}):
-        cold, warm = _cold_and_warm(VelocityProfileProblem(dyn, "min-torque", intervals=N), repeats)
-        cold_ms, warm_ms = (median(r.solve_time for r in v) * 1e3 for v in (cold, warm))
-        counts = [median(r.iterations for r in v) for v in (warm, cold)]
+        cold, warm, ipopt = _cold_and_warm(VelocityProfileProblem(dyn, "min-torque", intervals=N), repeats)
+        cold_ms, warm_ms, ipopt_ms = (median(r.solve_time for r in v) * 1e3 for v in (cold, warm, ipopt))
+        steps = median(r.iterations for r in warm)
         pairs = median(w.solve_time / c.solve_time for w, c in zip(warm, cold, strict=True))
-        # Every IPOPT call pays a fixed cost before its first iteration, so the time ratio
-        # stays above the iterations' while an iteration costs alike warm and cold.
+        by_newton = sum(r.status == NEWTON_STATUS for r in warm)
+        iterations = [median(r.iterations for r in v) for v in (ipopt, cold)]
+        gap = max(abs(w.objective - i.objective) / i.objective for w, i in zip(warm, ipopt, strict=True))
         print(f"   N = {N}: min-torque warm re-solve / cold: {warm_ms:.1f} / {cold_ms:.1f} ms = "
-              f"{warm_ms / cold_ms:.2f}, median of the pairs' ratios {pairs:.2f} (target <= 0.4; "
-              f"iterations {counts[0]:.0f}/{counts[1]:.0f}, their ratio {counts[0] / counts[1]:.2f})")
+              f"{warm_ms / cold_ms:.2f}, median of the pairs' ratios {pairs:.2f} (target <= 0.4); "
+              f"{by_newton}/{len(warm)} by Newton, {steps:.0f} steps; IPOPT's own warm re-solve "
+              f"{ipopt_ms:.1f} ms = {ipopt_ms / cold_ms:.2f} of cold "
+              f"({iterations[0]:.0f}/{iterations[1]:.0f} iterations); objectives apart by {gap:.1e} at most")
     print(f"   N = {intervals}: the whole solve() (result, dense check and verdict) / the solver's call "
           "(target <= 1.2); and with the histories read after each call (in a loop of their own)")
     problem = VelocityProfileProblem(dyn, "min-torque", intervals=intervals)

@@ -10,7 +10,7 @@ import pytest
 
 from twr_opt import Layout, RobotParams
 from twr_opt.drive.params import DriveParams
-from twr_opt.ocp import PathDynamics, VelocityProfileProblem, problem
+from twr_opt.ocp import PathDynamics, VelocityProfileProblem, oracle, problem
 from twr_opt.path.geometry import paper_path
 from twr_opt.path.tracking import PathTracking
 
@@ -31,7 +31,7 @@ def test_plain_limits_are_expanded_and_the_drive_on_radau_is_not():
 def test_both_forms_give_the_same_optimum(monkeypatch):
     values = {"gamma": math.pi / 24, "drive": DRIVE, "friction": 0.8, "lift_off": 1.0}
     as_mx = VelocityProfileProblem(dynamics(), "min-time", scheme="radau-3", intervals=40, limits=LIMITS)
-    monkeypatch.setattr(problem, "SX_PER_VARIABLE", math.inf)
+    monkeypatch.setattr(oracle, "SX_PER_VARIABLE", math.inf)
     as_sx = VelocityProfileProblem(dynamics(), "min-time", scheme="radau-3", intervals=40, limits=LIMITS)
     assert as_sx._oracle.is_a("SXFunction") and isinstance(as_mx._oracle, ca.Function)
     a, b = as_mx.solve(**values), as_sx.solve(**values)

@@ -12,8 +12,9 @@ each result reports what that missed (``model_error``).
 The structure (objective, scheme, grid, which limits exist) is fixed when the
 problem is built; the numbers sweeps change (``gamma``, ``T``, limit values,
 weight, robot parameters) are parameters, so one problem is solved again and
-again, warm. A warm start that fails is repeated cold, and a cold solve that
-does not converge is repeated as ``fallbacks.py`` says, here and nowhere else
+again, warm (at a fixed duration by Newton's method where the active set holds,
+``warm_newton.py``). A warm start that fails is repeated cold, and a cold solve
+that does not converge is repeated as ``fallbacks.py`` says, here and nowhere else
 (``OptimalProfile.start`` says how; its iterations and time are all the attempts').
 """
 
@@ -38,12 +39,14 @@ from .drive_smoothing import SHARPEN_MAX_ITER, from_wider, sharpened
 from .fallbacks import FALLBACKS, RETRIED, STALLED, EasierStart, with_cost
 from .interrupt import StopOnInterrupt, interruptible
 from .least_time import LeastTime
+from .oracle import nlp_oracle
 from .path_dynamics import PathDynamics
 from .path_model import PathModel, check_nodes, path_nodes
 from .postprocess import diagnose, failure, profile_of
 from .result import OptimalProfile
 from .spec import auto_scheme, battery_in_objective, check_case, objective_spec, problem_limits, solve_values
 from .transcription import DRIVE_EPS, H_MIN, Transcription, model_outputs
+from .warm_newton import NEWTON_STATUS, WarmNewton, newton_applies
 from .warm_start import warm_start_options
 
 __all__ = ["VelocityProfileProblem", "IPOPT_DEFAULTS", "MAX_INTERVALS"]
@@ -54,14 +57,6 @@ IPOPT_DEFAULTS = {"print_level": 0, "sb": "yes", "tol": 1e-9, "acceptable_tol": 
                   "bound_relax_factor": 0.0, "max_iter": 300, "mu_strategy": "adaptive"}
 
 
-# IPOPT evaluates the NLP expanded to scalar operations (SX) 1.2-1.7x faster than as the
-# matrix graph (MX), but generating the derivatives of a large SX graph is slow: with the
-# drive or the traction limits on a Gauss or Hermite-Simpson grid (the per-interval
-# polynomials of many outputs: 110-220 operations per variable) a build took 2.1-6.5 s
-# against 0.8-3.1 s as MX, for a solve 1.1-1.5x slower (a refinement round, a sized drive:
-# one build, one solve). Above this many operations per variable the NLP stays MX (plain
-# limits on any grid, and any limits on the trapezoidal grid: 12-55).
-SX_PER_VARIABLE = 100
 # Degrees tried for the per-interval polynomials of the dynamics, and what they
 # must meet (PathModel.check, relative): degree 5 does at N = 200 on the paper's path.
 MODEL_DEGREES = range(4, 13)
@@ -137,8 +132,9 @@ class VelocityProfileProblem:
         self.nlp = Transcription(self.model, self.spec, self.scheme, self.limits)
         self._solvers: dict[tuple, InPlaceCall] = {}  # IPOPT, one an option set
         self._stop = StopOnInterrupt()
-        self._oracle = _oracle(self.nlp.nlp)
+        self._oracle = nlp_oracle(self.nlp.nlp)
         self._solver(IPOPT_DEFAULTS)
+        self._newton = WarmNewton(self._oracle)
         self.build_time = time.perf_counter() - t0
         self._last: dict | None = None
         self._stretched: dict[float, np.ndarray] = {}  # the paper's profile stretched to a duration
@@ -177,10 +173,11 @@ class VelocityProfileProblem:
         params : RobotParams, optional
             Another design on the same path and tracked point (``vary_design``).
         warm : bool
-            Start from the last successful solution (primal and dual); should
-            that fail, the problem is solved again cold (``result.start``
-            ``"warm then cold"``). A cold solve that does not converge is repeated
-            (``fallbacks.py``: ``"cold then loqo"``, ``"... then from min-torque"``...).
+            Start from the last successful solution (primal and dual): at a fixed duration,
+            by Newton's method on its active set first (``warm_newton.py``; status
+            ``Newton_Converged``), else by IPOPT; should that fail, the problem is solved
+            again cold (``result.start`` ``"warm then cold"``). A cold solve that does not
+            converge is repeated (``fallbacks.py``: ``"cold then loqo"``...).
         guess : OptimalProfile, optional
             Start a cold solve from this solution (another grid or scheme), sampled densely.
         ipopt : dict, optional
@@ -194,10 +191,12 @@ class VelocityProfileProblem:
             return refused
         options = dict(IPOPT_DEFAULTS) | (ipopt or {})
         start, spent = "cold", (0, 0.0)
+        # Newton's method first (warm_newton.py), but for options of the caller's own: IPOPT solves
+        newton = not ipopt and newton_applies(self.spec.fixed_duration, self._oracle)
         if warm and self._last is not None:
-            result = self._solve_once(values, options, "warm", warm=True)
+            result = self._solve_once(values, options, "warm", warm=True, newton=newton)
             if result.success:
-                return self._sharpened(values, options, result)
+                return self._sharpened(values, options, result, newton)
             start, spent = "warm then cold", (result.iterations, result.solve_time)
         chosen = {"mu_oracle", "mu_strategy"} & set(ipopt or {})  # the caller's barrier rule: kept
         fallbacks = () if chosen else FALLBACKS
@@ -206,7 +205,7 @@ class VelocityProfileProblem:
         # A duration below the least time fails whatever the barrier rule: said, not repeated.
         note = self._least_time.note(values) if self.spec.fixed_duration and not result.success else ""
         if fallbacks and not note and result.status in RETRIED and "drive" in self.limits:
-            result = from_wider(result, self._at_width(values, options, guess), values["drive_eps"])
+            result = from_wider(result, self._at_width(values, options, newton, guess), values["drive_eps"])
             start = result.start
         given = dict(gamma=gamma, duration=duration, weight=weight, torque_limit=torque_limit, drive=drive,
                      wheel_speed_limit=wheel_speed_limit, friction=friction, lift_off=lift_off, params=params,
@@ -228,31 +227,38 @@ class VelocityProfileProblem:
                                       (result.iterations, result.solve_time), watch=k + 1 < len(fallbacks))
         if note:
             return dataclasses.replace(result, message=f"{note}; {result.message}")
-        return self._sharpened(values, options, result)
+        return self._sharpened(values, options, result, newton)
 
-    def _sharpened(self, values: dict, options: dict, result: OptimalProfile) -> OptimalProfile:
+    def _sharpened(self, values: dict, options: dict, result: OptimalProfile, newton: bool) -> OptimalProfile:
         """With the battery in the objective, the smoothing narrowed where it misses."""
         if not battery_in_objective(self.spec, self.limits):
             return result
-        at_width = self._at_width(values, options)
+        at_width = self._at_width(values, options, newton)
         return sharpened(result, lambda eps, start, spent: at_width(eps, True, start, spent))
 
-    def _at_width(self, values: dict, options: dict, guess: OptimalProfile | None = None):
+    def _at_width(self, values: dict, options: dict, newton: bool, guess: OptimalProfile | None = None):
         """``solve(eps, warm, start, spent)``: a solve with the drive model's smoothing ``eps`` (W)
         wide (``drive_smoothing.py``), a warm one within ``SHARPEN_MAX_ITER``."""
         narrowing = options | {"max_iter": SHARPEN_MAX_ITER}
         return lambda eps, warm, start, spent: self._solve_once(
             values | {"drive_eps": eps}, narrowing if warm else options, start,
-            None if warm else guess, spent, watch=not warm, warm=warm)
+            None if warm else guess, spent, watch=not warm, warm=warm, newton=newton)
 
     def _solve_once(self, values: dict, options: dict, start: str, guess: OptimalProfile | None = None,
                     spent: tuple[int, float] = (0, 0.0), watch: bool = False,
-                    warm: bool = False) -> OptimalProfile:
+                    warm: bool = False, newton: bool = False) -> OptimalProfile:
         nlp = self.nlp
         numbers = values | self._design_model(values["params"])
         pvec = nlp.parameter_vector(numbers)
         lbg, ubg = nlp.bound_values(pvec)
         args = {"p": pvec, "lbg": lbg, "ubg": ubg, "lbx": nlp.lbx, "ubx": nlp.ubx}
+        if warm and newton:  # Newton's method on the last optimum's active set (warm_newton.py)
+            attempt = self._newton.solve(self._last, args)
+            spent = (spent[0] + attempt.steps, spent[1] + attempt.seconds)  # IPOPT's, should it be needed
+            if attempt.optimum is not None:
+                self._last = attempt.optimum
+                return profile_of(nlp, self.dynamics, attempt.optimum["x"], pvec, values, NEWTON_STATUS,
+                                  *spent, start)
         if warm:  # from the last optimum
             solver = self._solver(options | warm_start_options(self.spec, self.scheme))
             args |= {"x0": self._last["x"], "lam_g0": self._last["lam_g"], "lam_x0": self._last["lam_x"]}
@@ -271,7 +277,8 @@ class VelocityProfileProblem:
         if not stats.get("success", False):
             return failure(nlp, status, diagnose(nlp, self.dynamics, x, pvec, values, status), values,
                            iterations, solve_time, start)
-        self._last = {"x": x, "lam_g": sol["lam_g"].ravel(), "lam_x": sol["lam_x"].ravel()}
+        self._last = {"x": x, "lam_g": sol["lam_g"].ravel(), "lam_x": sol["lam_x"].ravel(),
+                      "g": sol["g"].ravel(), **args}
         return profile_of(nlp, self.dynamics, x, pvec, values, status, iterations, solve_time, start)
 
     def _solver(self, options: dict) -> InPlaceCall:
@@ -380,11 +387,3 @@ class VelocityProfileProblem:
             self._stretched[T] = self._guess_from(traj.t / s, traj.p, s * traj.dp, s**2 * traj.ddp, T)
         return self._stretched[T]
 
-
-def _oracle(nlp: dict) -> ca.Function:
-    """The NLP ``(x, p) -> (f, g)`` for IPOPT: expanded to scalar operations (the fastest
-    to evaluate) unless that takes more than ``SX_PER_VARIABLE`` of them per variable,
-    where generating its derivatives would cost more than the solve gains (module notes)."""
-    mx = ca.Function("velocity_profile", [nlp["x"], nlp["p"]], [nlp["f"], nlp["g"]], ["x", "p"], ["f", "g"])
-    sx = mx.expand()
-    return sx if sx.n_instructions() <= SX_PER_VARIABLE * nlp["x"].numel() else mx

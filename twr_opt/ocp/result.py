@@ -80,14 +80,16 @@ class OptimalProfile:
     Attributes
     ----------
     success : bool
-        True only when IPOPT converged to a point that meets every limit.
+        True only when the solver converged to a point that meets every limit.
     status : str
         IPOPT's return status (or the pre-check that refused the problem;
-        ``"Stopped_Cycling"``: stopped where it cycled, no other rule tried after).
+        ``"Stopped_Cycling"``: stopped where it cycled, no other rule tried after;
+        ``"Newton_Converged"``: a warm re-solve by Newton's method, ``warm_newton.py``).
     message : str
         One line for people: what was found, or which limit binds where.
     objective_name, scheme : str
     intervals, iterations : int
+        (``iterations``: IPOPT's, and the Newton steps of a warm re-solve tried first.)
     solve_time : float
         Wall time of the solve (s), the build excluded.
     objective : float

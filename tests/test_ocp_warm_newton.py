@@ -1,0 +1,125 @@
+"""The warm re-solve by Newton's method on the last active set (``ocp/warm_newton.py``):
+on small NLPs whose optima are known by hand, a bound that lets go, a bound reached and
+a root that is a maximum are refused; on the paper's path its optimum is IPOPT's, a
+longer duration only lengthens the wait, and a limit that starts to bind goes to IPOPT."""
+
+import math
+from functools import cache
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from twr_opt import Layout, RobotParams
+from twr_opt.ocp import PathDynamics, VelocityProfileProblem
+from twr_opt.ocp.warm_newton import NEWTON_STATUS, TOLERANCE, WarmNewton
+from twr_opt.path.geometry import paper_path
+from twr_opt.path.tracking import PathTracking
+
+GAMMA, T = math.pi / 24, 20.0
+
+
+def one_variable(f) -> WarmNewton:
+    """``min f(x, p)`` over one ``x`` with one constraint row ``g = x`` (its bounds open)."""
+    x, p = ca.SX.sym("x"), ca.SX.sym("p")
+    return WarmNewton(ca.Function("nlp", [x, p], [f(x, p), x], ["x", "p"], ["f", "g"]))
+
+
+def point(x, lam_x, p, lbx=-np.inf) -> dict:
+    inf = np.array([np.inf])
+    return {"x": np.array([x]), "lam_g": np.zeros(1), "lam_x": np.array([lam_x]), "g": np.array([x]),
+            "p": np.array([p]), "lbx": np.array([lbx]), "ubx": inf, "lbg": -inf, "ubg": inf}
+
+
+def at(p, lbx=-np.inf) -> dict:
+    inf = np.array([np.inf])
+    return {"p": np.array([p]), "lbx": np.array([lbx]), "ubx": inf, "lbg": -inf, "ubg": inf}
+
+
+def test_a_held_bound_stays_held_while_its_multiplier_keeps_its_sign():
+    """min (x - p)^2, x >= 0: for p < 0 the optimum is x = 0, lam_x = 2 p (CasADi's sign:
+    negative at a lower bound); at p > 0 the bound lets go, x = p."""
+    newton = one_variable(lambda x, p: (x - p) ** 2)
+    last = point(0.0, -2.0, -1.0, lbx=0.0)
+    held = newton.solve(last, at(-0.5, lbx=0.0))
+    assert held.optimum is not None
+    assert held.optimum["x"][0] == 0.0 and held.optimum["lam_x"][0] == pytest.approx(-1.0, abs=1e-12)
+    assert newton.solve(last, at(0.5, lbx=0.0)).optimum is None  # its multiplier would be +1
+
+
+def test_a_free_variable_that_would_cross_its_bound_is_refused():
+    newton = one_variable(lambda x, p: (x - p) ** 2)
+    last = point(2.0, 0.0, 2.0, lbx=0.0)
+    moved = newton.solve(last, at(1.0, lbx=0.0))
+    assert moved.optimum is not None and moved.optimum["x"][0] == pytest.approx(1.0, abs=TOLERANCE)
+    assert newton.solve(last, at(-1.0, lbx=0.0)).optimum is None  # x = -1 is below the bound
+
+
+def test_a_root_that_is_a_maximum_is_refused():
+    """min p x^2 / 2 + x^4 / 4: x = 0 is the minimum for p > 0 and a maximum for p < 0,
+    where the minima are +-sqrt(-p). From x = 0 the stationarity holds at once: only the
+    curvature (the KKT matrix's inertia) tells the maximum."""
+    newton = one_variable(lambda x, p: p * x**2 / 2 + x**4 / 4)
+    last = point(0.0, 0.0, 1.0)
+    assert newton.solve(last, at(0.5)).optimum is not None
+    assert newton.solve(last, at(-1.0)).optimum is None
+    off_centre = newton.solve(point(1.0, 0.0, -1.0), at(-1.21))
+    assert off_centre.optimum["x"][0] == pytest.approx(1.1, abs=1e-9)
+
+
+@cache
+def dynamics() -> PathDynamics:
+    return PathDynamics(PathTracking(paper_path(), RobotParams.paper(), Layout.DRAGGING))
+
+
+def test_its_optimum_is_ipopts_after_a_change_of_gamma():
+    problem = VelocityProfileProblem(dynamics(), "min-torque", intervals=60)
+    assert problem.solve(gamma=GAMMA, duration=T).success
+    warm = problem.solve(gamma=GAMMA + 0.01, duration=T, warm=True)
+    ipopt = problem.solve(gamma=GAMMA + 0.01, duration=T, warm=True, ipopt={"tol": 1e-9})
+    assert warm.status == NEWTON_STATUS and warm.success and warm.start == "warm"
+    assert ipopt.status == "Solve_Succeeded"
+    assert warm.objective == pytest.approx(ipopt.objective, rel=1e-10)
+    assert warm.dwell[0] == pytest.approx(ipopt.dwell[0], rel=1e-6)
+    assert warm.iterations <= 8
+
+
+def test_a_longer_duration_only_lengthens_the_wait():
+    """With a wait at rest in the optimum, its holding cost is linear in its length: a longer
+    duration goes all to the wait, the motion unchanged. The KKT conditions are linear in the
+    duration there, and one Newton step finds that exactly."""
+    problem = VelocityProfileProblem(dynamics(), "min-torque", intervals=60)
+    short = problem.solve(gamma=GAMMA, duration=T)
+    long = problem.solve(gamma=GAMMA, duration=T + 3.0, warm=True)
+    assert long.status == NEWTON_STATUS and long.iterations == 1
+    assert short.dwell[0] > 1.0
+    assert long.dwell[0] == pytest.approx(short.dwell[0] + 3.0, abs=1e-8)
+    moving = (short.histories["t"] >= short.dwell[0]) & (short.histories["t"] <= T - short.dwell[1])
+    np.testing.assert_allclose(np.interp(short.histories["t"][moving] + 3.0, long.histories["t"],
+                                         long.histories["M1"]), short.histories["M1"][moving], atol=1e-6)
+
+
+def test_a_limit_that_starts_to_bind_goes_to_ipopt():
+    problem = VelocityProfileProblem(dynamics(), "min-torque", intervals=60, limits=["torque_limit"])
+    loose = problem.solve(gamma=GAMMA, duration=T, torque_limit=10.0)
+    peak = max(np.abs(loose.histories["M1"]).max(), np.abs(loose.histories["M2"]).max())
+    tight = problem.solve(gamma=GAMMA, duration=T, torque_limit=0.9 * peak, warm=True)
+    cold = VelocityProfileProblem(dynamics(), "min-torque", intervals=60, limits=["torque_limit"]).solve(
+        gamma=GAMMA, duration=T, torque_limit=0.9 * peak)
+    assert tight.status == "Solve_Succeeded" and tight.success and tight.start == "warm"
+    assert tight.objective == pytest.approx(cold.objective, rel=1e-7)
+    # ...and from that optimum, with the limit binding, a small change stays Newton's.
+    again = problem.solve(gamma=GAMMA, duration=T, torque_limit=0.89 * peak, warm=True)
+    assert again.status == NEWTON_STATUS and again.success
+    assert again.objective > tight.objective
+
+
+def test_the_time_objectives_and_a_callers_options_go_to_ipopt():
+    limits = {"torque_limit": 2.0, "wheel_speed_limit": 15.0}
+    min_time = VelocityProfileProblem(dynamics(), "min-time", intervals=40)
+    assert min_time.solve(gamma=GAMMA, **limits).success
+    assert min_time.solve(gamma=GAMMA + 0.01, **limits, warm=True).status == "Solve_Succeeded"
+    min_torque = VelocityProfileProblem(dynamics(), "min-torque", intervals=40)
+    assert min_torque.solve(gamma=GAMMA, duration=T).success
+    chosen = min_torque.solve(gamma=GAMMA + 0.01, duration=T, warm=True, ipopt={"max_iter": 100})
+    assert chosen.status == "Solve_Succeeded"

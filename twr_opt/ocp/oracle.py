@@ -1,0 +1,25 @@
+"""The NLP as IPOPT evaluates it: ``(x, p) -> (f, g)``, as scalar operations (SX) or the matrix graph (MX)."""
+
+from __future__ import annotations
+
+import casadi as ca
+
+__all__ = ["nlp_oracle", "SX_PER_VARIABLE"]
+
+# IPOPT evaluates the NLP expanded to scalar operations (SX) 1.2-1.7x faster than as the
+# matrix graph (MX), but generating the derivatives of a large SX graph is slow: with the
+# drive or the traction limits on a Gauss or Hermite-Simpson grid (the per-interval
+# polynomials of many outputs: 110-220 operations per variable) a build took 2.1-6.5 s
+# against 0.8-3.1 s as MX, for a solve 1.1-1.5x slower (a refinement round, a sized drive:
+# one build, one solve). Above this many operations per variable the NLP stays MX (plain
+# limits on any grid, and any limits on the trapezoidal grid: 12-55).
+SX_PER_VARIABLE = 100
+
+
+def nlp_oracle(nlp: dict) -> ca.Function:
+    """The NLP ``(x, p) -> (f, g)`` for IPOPT: expanded to scalar operations (the fastest
+    to evaluate) unless that takes more than ``SX_PER_VARIABLE`` of them per variable,
+    where generating its derivatives would cost more than the solve gains (see its notes)."""
+    mx = ca.Function("velocity_profile", [nlp["x"], nlp["p"]], [nlp["f"], nlp["g"]], ["x", "p"], ["f", "g"])
+    sx = mx.expand()
+    return sx if sx.n_instructions() <= SX_PER_VARIABLE * nlp["x"].numel() else mx
