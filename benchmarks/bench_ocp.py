@@ -28,12 +28,15 @@
    check and verdict) / the solver's call (target <= 1.2), for the NLP
    min-torque (cold and warm), the NLP min-time and the conic min-time, and
    the same with the result's histories read once (they are computed at first use).
+6. *Warm sweep*: min-torque over 20 steps of gamma, each re-solved warm from
+   the one before, beside cold solves: how many Newton's method took
+   (``ocp/warm_newton.py``), the objectives' gap, the times.
 
 The machine's other load makes single timings noisy: every time printed is
 a median over ``--repeats`` runs (builds: over ``--build-repeats``).
 
 Run: ``python benchmarks/bench_ocp.py [--repeats N] [--intervals N] [--scheme NAME]
-[--skip-robustness] [--skip-toppra] [--skip-solvers] [--only-solvers]``.
+[--skip-robustness] [--skip-toppra] [--skip-solvers] [--only-solvers]`` (parts 4-6: the solvers).
 """
 
 from __future__ import annotations
@@ -293,6 +296,33 @@ def ratios(params: RobotParams, intervals: int, repeats: int) -> None:
               f"(median of the calls' {each:.2f}); with histories read after each call: {full:.2f}")
 
 
+def warm_sweep(params: RobotParams) -> None:
+    """A sweep of slopes, each re-solved warm from the one before, beside cold solves."""
+    from twr_opt.ocp.warm_newton import NEWTON_STATUS
+
+    slopes = np.linspace(0.0, 0.25, 21)
+    print(f"6. warm sweep: min-torque, T = {T:g} s, gamma from 0 to 0.25 rad in {slopes.size - 1} steps, "
+          "each warm from the one before, against a cold solve of the same values")
+    for layout, (scheme, N) in itertools.product(Layout, (("trapezoidal", 100), ("hermite-simpson", 60),
+                                                         ("radau-3", 50))):
+        dyn = PathDynamics(PathTracking(paper_path(), params, layout))
+        warm_problem = VelocityProfileProblem(dyn, "min-torque", scheme=scheme, intervals=N)
+        cold_problem = VelocityProfileProblem(dyn, "min-torque", scheme=scheme, intervals=N)
+        pairs = [(warm_problem.solve(gamma=g, duration=T, warm=k > 0),
+                  cold_problem.solve(gamma=g, duration=T)) for k, g in enumerate(slopes)][1:]
+        assert all(w.success and c.success for w, c in pairs)
+        valid = [sum(r.valid for r in v) for v in zip(*pairs, strict=True)]
+        gaps = [(w.objective - c.objective) / c.objective for w, c in pairs]
+        by_newton = [w for w, _ in pairs if w.status == NEWTON_STATUS]
+        print(f"   {layout.value:<11} {scheme:<16} N = {N:>3}: {len(by_newton)}/{len(pairs)} by Newton; "
+              f"warm - cold objective (relative) from {min(gaps):.1e} to {max(gaps):.1e}; warm "
+              f"{median(w.solve_time for w, _ in pairs) * 1e3:.1f} ms, cold "
+              f"{median(c.solve_time for _, c in pairs) * 1e3:.1f} ms (medians); valid {valid[0]} warm, "
+              f"{valid[1]} cold")
+    print("   (a cold solve stops up to ~4e-6 above the optimum along the wait, where it is flat; "
+          "invalid: the verdict's, the same physics warm and cold)")
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=7, help="repeats of each timed solve (median)")
@@ -301,13 +331,14 @@ def main() -> int:
     parser.add_argument("--scheme", default=DEFAULT_SCHEME, help="scheme of parts 2 and 3")
     parser.add_argument("--skip-robustness", action="store_true")
     parser.add_argument("--skip-toppra", action="store_true")
-    parser.add_argument("--skip-solvers", action="store_true", help="leave out parts 4 and 5")
-    parser.add_argument("--only-solvers", action="store_true", help="parts 4 and 5 only")
+    parser.add_argument("--skip-solvers", action="store_true", help="leave out parts 4 to 6")
+    parser.add_argument("--only-solvers", action="store_true", help="parts 4 to 6 only")
     args = parser.parse_args()
     params = RobotParams.paper()
     if args.only_solvers:
         min_time_solvers(params, args.repeats)
         ratios(params, args.intervals, args.repeats)
+        warm_sweep(params)
         return 0
     min_torque(params, args.intervals, args.repeats, args.build_repeats)
     if not args.skip_robustness:
@@ -317,6 +348,7 @@ def main() -> int:
     if not args.skip_solvers:
         min_time_solvers(params, args.repeats)
         ratios(params, args.intervals, args.repeats)
+        warm_sweep(params)
     return 0
 
 

@@ -3,6 +3,7 @@ on small NLPs whose optima are known by hand, a bound that lets go, a bound reac
 a root that is a maximum are refused; on the paper's path its optimum is IPOPT's, a
 longer duration only lengthens the wait, and a limit that starts to bind goes to IPOPT."""
 
+import dataclasses
 import math
 from functools import cache
 
@@ -123,3 +124,33 @@ def test_the_time_objectives_and_a_callers_options_go_to_ipopt():
     assert min_torque.solve(gamma=GAMMA, duration=T).success
     chosen = min_torque.solve(gamma=GAMMA + 0.01, duration=T, warm=True, ipopt={"max_iter": 100})
     assert chosen.status == "Solve_Succeeded"
+
+
+def test_another_design_re_solved_by_newton_has_ipopts_optimum():
+    """A design sweep's step (the centre of mass 5 mm further back): the same optimum as a
+    cold IPOPT solve of that design, whichever solver the warm re-solve ends with."""
+    problem = VelocityProfileProblem(dynamics(), "min-torque", intervals=60, vary_design=True)
+    assert problem.solve(gamma=GAMMA, duration=T).success
+    moved = dataclasses.replace(RobotParams.paper(), l2=RobotParams.paper().l2 + 0.005)
+    warm = problem.solve(gamma=GAMMA, duration=T, params=moved, warm=True)
+    cold = VelocityProfileProblem(dynamics(), "min-torque", intervals=60, vary_design=True).solve(
+        gamma=GAMMA, duration=T, params=moved)
+    assert warm.status == NEWTON_STATUS and warm.valid and cold.valid
+    assert warm.objective == pytest.approx(cold.objective, rel=1e-9)
+
+
+@pytest.mark.parametrize("layout", list(Layout), ids=lambda lay: lay.value)
+def test_a_sweep_of_slopes_never_ends_above_a_cold_solve(layout):
+    """Each step of a sweep re-solved warm from the one before: never above a cold solve of
+    the same values (a cold solve stops up to ~4e-6 above the optimum along the wait, where
+    it is flat: test_ocp_warm.py), and Newton's method takes all the steps but the first."""
+    dyn = PathDynamics(PathTracking(paper_path(), RobotParams.paper(), layout))
+    warm = VelocityProfileProblem(dyn, "min-torque", intervals=60)
+    cold = VelocityProfileProblem(dyn, "min-torque", intervals=60)
+    statuses = []
+    for k, gamma in enumerate(np.linspace(0.05, 0.2, 6)):
+        w, c = warm.solve(gamma=gamma, duration=T, warm=k > 0), cold.solve(gamma=gamma, duration=T)
+        assert w.valid and c.valid
+        assert w.objective <= c.objective * (1 + 1e-9)
+        statuses.append(w.status)
+    assert statuses[1:] == [NEWTON_STATUS] * 5
