@@ -39,6 +39,7 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass
 from functools import cached_property
+from typing import NamedTuple
 
 import casadi as ca
 import numpy as np
@@ -78,6 +79,18 @@ class NewtonAttempt:
     seconds: float
 
 
+class _KKT(NamedTuple):
+    """``call(x, lam_g, p) -> (grad, g, kkt)``: the Lagrangian's gradient (the bounds' terms left
+    out), the constraints and the KKT matrix's nonzeros, whose rows and columns are ``rows``,
+    ``cols``; ``nx`` variables, ``ng`` constraint rows."""
+
+    call: InPlaceCall
+    rows: np.ndarray
+    cols: np.ndarray
+    nx: int
+    ng: int
+
+
 class WarmNewton:
     """Newton's method on the KKT conditions of ``oracle``, ``(x, p) -> (f, g)``.
 
@@ -92,9 +105,8 @@ class WarmNewton:
         self._systems: dict[bytes, tuple] = {}  # by active set: its KKT matrix, which nonzeros
 
     @cached_property
-    def _kkt(self) -> InPlaceCall:
-        """``(x, lam_g, p) -> (grad, g, kkt)``: the Lagrangian's gradient (the bounds' terms
-        left out), the constraints and the KKT matrix's nonzeros; built at the first solve."""
+    def _kkt(self) -> _KKT:
+        """The KKT conditions' function and its matrix's structure, built at the first solve."""
         oracle = self._oracle
         nx, ng, npar = (oracle.nnz_in(0), oracle.nnz_out(1), oracle.nnz_in(1))
         sym = ca.SX.sym if oracle.is_a("SXFunction") else ca.MX.sym
@@ -105,11 +117,10 @@ class WarmNewton:
         kkt = ca.blockcat([[hessian, jacobian.T], [jacobian, ca.DM(ng, ng)]])
         structure = kkt.sparsity()
         values = kkt.nz[:] if isinstance(kkt, ca.MX) else ca.vertcat(*kkt.nonzeros())
-        self._rows = np.asarray(structure.row(), dtype=np.int64)
-        self._cols = np.repeat(np.arange(nx + ng), np.diff(structure.colind()))
-        self.nx, self.ng = nx, ng
-        return InPlaceCall(ca.Function("kkt", [x, lam_g, p], [grad, g, values], ["x", "lam_g", "p"],
+        call = InPlaceCall(ca.Function("kkt", [x, lam_g, p], [grad, g, values], ["x", "lam_g", "p"],
                                        ["grad", "g", "kkt"]))
+        return _KKT(call, np.asarray(structure.row(), dtype=np.int64),
+                    np.repeat(np.arange(nx + ng), np.diff(structure.colind())), nx, ng)
 
     def solve(self, last: dict, at: dict) -> NewtonAttempt:
         """The optimum at ``at`` (``p``, ``lbx``, ``ubx``, ``lbg``, ``ubg``) from ``last`` (``x``,
@@ -134,7 +145,7 @@ class WarmNewton:
         at_g, at_old = (np.where(g_hi, u, lo)[held_g] for lo, u in ((lbg, ubg), (last["lbg"], last["ubg"])))
         if not (np.all(np.isfinite(x)) and np.all(np.isfinite(at_g)) and np.all(np.isfinite(at_old))):
             return None, 0
-        corrector = _Corrector(self._kkt, *self._system(held_x, held_g), np.flatnonzero(~held_x),
+        corrector = _Corrector(self._kkt.call, *self._system(held_x, held_g), np.flatnonzero(~held_x),
                                np.flatnonzero(held_g))
         # Along the straight line from the last parameters to these, in as few parts as
         # converge: gamma up 0.01 rad at N = 200 moved the wait 0.38 s, beyond the reach of
@@ -166,11 +177,12 @@ class WarmNewton:
         which of the full matrix's nonzeros are its; once per active set."""
         key = np.packbits(np.concatenate([held_x, held_g])).tobytes()
         if key not in self._systems:
-            keep = np.concatenate([np.flatnonzero(~held_x), self.nx + np.flatnonzero(held_g)])
-            index = np.full(self.nx + self.ng, -1)
+            kkt = self._kkt
+            keep = np.concatenate([np.flatnonzero(~held_x), kkt.nx + np.flatnonzero(held_g)])
+            index = np.full(kkt.nx + kkt.ng, -1)
             index[keep] = np.arange(keep.size)
-            entries = np.flatnonzero((index[self._rows] >= 0) & (index[self._cols] >= 0))
-            matrix = BorderedBand(index[self._rows[entries]], index[self._cols[entries]], keep.size)
+            entries = np.flatnonzero((index[kkt.rows] >= 0) & (index[kkt.cols] >= 0))
+            matrix = BorderedBand(index[kkt.rows[entries]], index[kkt.cols[entries]], keep.size)
             if len(self._systems) >= _SYSTEMS_KEPT:
                 self._systems.pop(next(iter(self._systems)))
             self._systems[key] = (matrix, entries)

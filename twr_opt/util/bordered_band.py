@@ -142,16 +142,15 @@ class BorderedBand:
 
 def _parity(permutation: np.ndarray) -> float:
     """The sign of a permutation: ``(-1)`` to its length less its number of cycles."""
-    seen = np.zeros(permutation.size, dtype=bool)
-    cycles = 0
-    for start in range(permutation.size):
+    order, seen, cycles = permutation.tolist(), bytearray(permutation.size), 0
+    for start in range(len(order)):
         if not seen[start]:
             cycles += 1
             at = start
             while not seen[at]:
-                seen[at] = True
-                at = permutation[at]
-    return -1.0 if (permutation.size - cycles) % 2 else 1.0
+                seen[at] = 1
+                at = order[at]
+    return -1.0 if (len(order) - cycles) % 2 else 1.0
 
 
 def _layout(entries: tuple[np.ndarray, np.ndarray], n: int,
