@@ -28,9 +28,10 @@
    check and verdict) / the solver's call (target <= 1.2), for the NLP
    min-torque (cold and warm), the NLP min-time and the conic min-time, and
    the same with the result's histories read once (they are computed at first use).
-6. *Warm sweep*: min-torque over 20 steps of gamma, each re-solved warm from
-   the one before, beside cold solves: how many Newton's method took
-   (``ocp/warm_newton.py``), the objectives' gap, the times.
+6. *Warm sweeps*: min-torque over 20 steps of gamma, and over 15 steps of
+   the torque limit (from the free optimum's peak to 0.7 of it), each step
+   re-solved warm from the one before, beside cold solves: how many Newton's
+   method took (``ocp/warm_newton.py``), the objectives' gap, the times.
 
 The machine's other load makes single timings noisy: every time printed is
 a median over ``--repeats`` runs (builds: over ``--build-repeats``).
@@ -296,29 +297,48 @@ def ratios(params: RobotParams, intervals: int, repeats: int) -> None:
               f"(median of the calls' {each:.2f}); with histories read after each call: {full:.2f}")
 
 
-def warm_sweep(params: RobotParams) -> None:
-    """A sweep of slopes, each re-solved warm from the one before, beside cold solves."""
+def _sweep_line(label: str, pairs: list) -> None:
     from twr_opt.ocp.warm_newton import NEWTON_STATUS
 
+    # A step with no motion (a limit below the torque that holds the robot) is refused alike.
+    assert all(w.success == c.success for w, c in pairs), [(w.status, c.status) for w, c in pairs]
+    refused = sum(not c.success for _, c in pairs)
+    pairs = [(w, c) for w, c in pairs if c.success]
+    valid = [sum(r.valid for r in v) for v in zip(*pairs, strict=True)]
+    gaps = [(w.objective - c.objective) / c.objective for w, c in pairs]
+    by_newton = sum(w.status == NEWTON_STATUS for w, _ in pairs)
+    print(f"   {label}: {by_newton}/{len(pairs)} by Newton; warm - cold objective (relative) from "
+          f"{min(gaps):.1e} to {max(gaps):.1e}; warm {median(w.solve_time for w, _ in pairs) * 1e3:.1f} ms, "
+          f"cold {median(c.solve_time for _, c in pairs) * 1e3:.1f} ms (medians); valid {valid[0]} warm, "
+          f"{valid[1]} cold" + (f"; {refused} refused, warm and cold" if refused else ""))
+
+
+def warm_sweep(params: RobotParams) -> None:
+    """Sweeps whose every step is re-solved warm from the one before, beside cold solves: of the
+    slope, and of the torque limit (a motor's sizing: the limit starts to bind and tightens)."""
     slopes = np.linspace(0.0, 0.25, 21)
-    print(f"6. warm sweep: min-torque, T = {T:g} s, gamma from 0 to 0.25 rad in {slopes.size - 1} steps, "
-          "each warm from the one before, against a cold solve of the same values")
+    print(f"6. warm sweeps: min-torque, T = {T:g} s, each step warm from the one before, against a cold "
+          f"solve of the same values; gamma from 0 to 0.25 rad in {slopes.size - 1} steps")
     for layout, (scheme, N) in itertools.product(Layout, (("trapezoidal", 100), ("hermite-simpson", 60),
                                                          ("radau-3", 50))):
         dyn = PathDynamics(PathTracking(paper_path(), params, layout))
         warm_problem = VelocityProfileProblem(dyn, "min-torque", scheme=scheme, intervals=N)
         cold_problem = VelocityProfileProblem(dyn, "min-torque", scheme=scheme, intervals=N)
-        pairs = [(warm_problem.solve(gamma=g, duration=T, warm=k > 0),
-                  cold_problem.solve(gamma=g, duration=T)) for k, g in enumerate(slopes)][1:]
-        assert all(w.success and c.success for w, c in pairs)
-        valid = [sum(r.valid for r in v) for v in zip(*pairs, strict=True)]
-        gaps = [(w.objective - c.objective) / c.objective for w, c in pairs]
-        by_newton = [w for w, _ in pairs if w.status == NEWTON_STATUS]
-        print(f"   {layout.value:<11} {scheme:<16} N = {N:>3}: {len(by_newton)}/{len(pairs)} by Newton; "
-              f"warm - cold objective (relative) from {min(gaps):.1e} to {max(gaps):.1e}; warm "
-              f"{median(w.solve_time for w, _ in pairs) * 1e3:.1f} ms, cold "
-              f"{median(c.solve_time for _, c in pairs) * 1e3:.1f} ms (medians); valid {valid[0]} warm, "
-              f"{valid[1]} cold")
+        _sweep_line(f"{layout.value:<11} {scheme:<16} N = {N:>3}",
+                    [(warm_problem.solve(gamma=g, duration=T, warm=k > 0),
+                      cold_problem.solve(gamma=g, duration=T)) for k, g in enumerate(slopes)][1:])
+    shares = np.linspace(1.0, 0.7, 16)
+    print(f"   the torque limit from the free optimum's peak down to 0.7 of it in {shares.size - 1} steps, "
+          "gamma = pi/24")
+    for layout, N in itertools.product(Layout, (100, 200)):
+        dyn = PathDynamics(PathTracking(paper_path(), params, layout))
+        warm_problem, cold_problem = (VelocityProfileProblem(dyn, "min-torque", intervals=N,
+                                                             limits=["torque_limit"]) for _ in range(2))
+        free = warm_problem.solve(gamma=GAMMA, duration=T, torque_limit=1e3)
+        peak = max(np.abs(free.histories["M1"]).max(), np.abs(free.histories["M2"]).max())
+        _sweep_line(f"{layout.value:<11} trapezoidal      N = {N:>3}",
+                    [(warm_problem.solve(gamma=GAMMA, duration=T, torque_limit=f * peak, warm=True),
+                      cold_problem.solve(gamma=GAMMA, duration=T, torque_limit=f * peak)) for f in shares])
     print("   (a cold solve stops up to ~4e-6 above the optimum along the wait, where it is flat; "
           "invalid: the verdict's, the same physics warm and cold)")
 

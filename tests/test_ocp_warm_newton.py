@@ -1,7 +1,8 @@
 """The warm re-solve by Newton's method on the last active set (``ocp/warm_newton.py``):
-on small NLPs whose optima are known by hand, a bound that lets go, a bound reached and
-a root that is a maximum are refused; on the paper's path its optimum is IPOPT's, a
-longer duration only lengthens the wait, and a limit that starts to bind goes to IPOPT."""
+on small NLPs whose optima are known by hand, a bound that lets go is dropped, one
+reached is held, and a root that is a maximum is refused; on the paper's path its
+optimum is IPOPT's, a longer duration only lengthens the wait, and a limit that starts
+to bind is taken into the set (or left to IPOPT) to a cold solve's optimum."""
 
 import dataclasses
 import math
@@ -37,23 +38,25 @@ def at(p, lbx=-np.inf) -> dict:
     return {"p": np.array([p]), "lbx": np.array([lbx]), "ubx": inf, "lbg": -inf, "ubg": inf}
 
 
-def test_a_held_bound_stays_held_while_its_multiplier_keeps_its_sign():
+def test_a_held_bound_stays_held_while_its_multiplier_keeps_its_sign_and_lets_go_after():
     """min (x - p)^2, x >= 0: for p < 0 the optimum is x = 0, lam_x = 2 p (CasADi's sign:
-    negative at a lower bound); at p > 0 the bound lets go, x = p."""
+    negative at a lower bound); at p > 0 the bound lets go (the held root's multiplier
+    would be 2 p > 0), and the set without it gives x = p."""
     newton = one_variable(lambda x, p: (x - p) ** 2)
     last = point(0.0, -2.0, -1.0, lbx=0.0)
     held = newton.solve(last, at(-0.5, lbx=0.0))
-    assert held.optimum is not None
     assert held.optimum["x"][0] == 0.0 and held.optimum["lam_x"][0] == pytest.approx(-1.0, abs=1e-12)
-    assert newton.solve(last, at(0.5, lbx=0.0)).optimum is None  # its multiplier would be +1
+    let_go = newton.solve(last, at(0.5, lbx=0.0))
+    assert let_go.optimum["x"][0] == pytest.approx(0.5, abs=TOLERANCE) and let_go.optimum["lam_x"][0] == 0.0
 
 
-def test_a_free_variable_that_would_cross_its_bound_is_refused():
+def test_a_free_variable_that_would_cross_its_bound_is_held_there():
     newton = one_variable(lambda x, p: (x - p) ** 2)
     last = point(2.0, 0.0, 2.0, lbx=0.0)
     moved = newton.solve(last, at(1.0, lbx=0.0))
-    assert moved.optimum is not None and moved.optimum["x"][0] == pytest.approx(1.0, abs=TOLERANCE)
-    assert newton.solve(last, at(-1.0, lbx=0.0)).optimum is None  # x = -1 is below the bound
+    assert moved.optimum["x"][0] == pytest.approx(1.0, abs=TOLERANCE) and moved.optimum["lam_x"][0] == 0.0
+    reached = newton.solve(last, at(-1.0, lbx=0.0))  # x = -1 would be below the bound
+    assert reached.optimum["x"][0] == 0.0 and reached.optimum["lam_x"][0] == pytest.approx(-2.0, abs=1e-12)
 
 
 def test_a_root_that_is_a_maximum_is_refused():
@@ -100,15 +103,18 @@ def test_a_longer_duration_only_lengthens_the_wait():
                                          long.histories["M1"]), short.histories["M1"][moving], atol=1e-6)
 
 
-def test_a_limit_that_starts_to_bind_goes_to_ipopt():
+def test_a_limit_that_starts_to_bind_ends_at_a_cold_solves_optimum():
     problem = VelocityProfileProblem(dynamics(), "min-torque", intervals=60, limits=["torque_limit"])
     loose = problem.solve(gamma=GAMMA, duration=T, torque_limit=10.0)
     peak = max(np.abs(loose.histories["M1"]).max(), np.abs(loose.histories["M2"]).max())
     tight = problem.solve(gamma=GAMMA, duration=T, torque_limit=0.9 * peak, warm=True)
     cold = VelocityProfileProblem(dynamics(), "min-torque", intervals=60, limits=["torque_limit"]).solve(
         gamma=GAMMA, duration=T, torque_limit=0.9 * peak)
-    assert tight.status == "Solve_Succeeded" and tight.success and tight.start == "warm"
-    assert tight.objective == pytest.approx(cold.objective, rel=1e-7)
+    assert tight.success and tight.start == "warm"
+    assert tight.objective == pytest.approx(cold.objective, rel=1e-9)
+    # The same verdict (on this coarse grid the limit slips between the nodes, warm and cold).
+    assert tight.valid == cold.valid
+    assert tight.overshoot.torque == pytest.approx(cold.overshoot.torque, abs=1e-6)
     # ...and from that optimum, with the limit binding, a small change stays Newton's.
     again = problem.solve(gamma=GAMMA, duration=T, torque_limit=0.89 * peak, warm=True)
     assert again.status == NEWTON_STATUS and again.success

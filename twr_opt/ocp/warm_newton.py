@@ -30,8 +30,13 @@ The root is accepted only as a minimum of the whole NLP:
   negative curvature), 2.5e-7 above IPOPT's optimum, where one more inequality
   binds.
 
-Anything else (the active set changed, a step diverged, a singular KKT
-matrix) leaves the re-solve to IPOPT, warm as before.
+A root that reaches a bound or a limit, or lets a held one go (its multiplier
+of the other sign), is solved again from there with the set changed so (a
+primal-dual active-set step), up to ``_ACTIVE_SET_UPDATES`` times: as a torque
+limit tightens step by step in a sizing sweep, more nodes bind at each step
+(``benchmarks/bench_ocp.py`` part 6: 11-13 of 14-16 steps solved so). Anything else (a step
+diverged, a singular KKT matrix, a saddle, the updates spent) leaves the
+re-solve to IPOPT, warm as before.
 """
 
 from __future__ import annotations
@@ -59,6 +64,9 @@ _CONTRACTION = 0.5
 _ON_THE_WAY = 1e-3  # the residual where a part of the way ends (the next one starts there)
 _SHORTEST_PART = 1 / 8  # of the way from the last parameters
 _SYSTEMS_KEPT = 8  # active sets whose ordering is kept (a sweep's few)
+# A root that reaches a bound or lets one go is solved again with the set changed so, from
+# there, up to this many times (a primal-dual active-set step each).
+_ACTIVE_SET_UPDATES = 3
 
 
 def newton_applies(fixed_duration: bool, oracle: ca.Function) -> bool:
@@ -135,42 +143,62 @@ class WarmNewton:
 
     def _solve(self, last: dict, pvec, lbx, ubx, lbg, ubg) -> tuple[tuple | None, int]:
         fixed, equal = lbx == ubx, lbg == ubg
-        x_lo, x_hi = _held(last["x"], last["lam_x"], last["lbx"], last["ubx"], fixed)
-        g_lo, g_hi = _held(last["g"], last["lam_g"], last["lbg"], last["ubg"], equal)
-        held_x, held_g = x_lo | x_hi, g_lo | g_hi
-        # The held variables at their bounds and the multipliers of the rows left out at zero
-        # at once: what is left is the free variables and the held rows' multipliers.
-        x = np.where(x_hi, ubx, np.where(x_lo, lbx, last["x"]))
-        lam_g = np.where(held_g, last["lam_g"], 0.0)
-        at_g, at_old = (np.where(g_hi, u, lo)[held_g] for lo, u in ((lbg, ubg), (last["lbg"], last["ubg"])))
-        if not (np.all(np.isfinite(x)) and np.all(np.isfinite(at_g)) and np.all(np.isfinite(at_old))):
+        held = (*_held(last["x"], last["lam_x"], last["lbx"], last["ubx"], fixed),
+                *_held(last["g"], last["lam_g"], last["lbg"], last["ubg"], equal))
+        x, lam_g = _onto(held, last["x"], last["lam_g"], lbx, ubx)
+        at_old = _held_values(held, last["lbg"], last["ubg"])
+        if not (np.all(np.isfinite(x)) and np.all(np.isfinite(at_old))):
             return None, 0
-        corrector = _Corrector(self._kkt.call, *self._system(held_x, held_g), np.flatnonzero(~held_x),
-                               np.flatnonzero(held_g))
-        # Along the straight line from the last parameters to these, in as few parts as
-        # converge: gamma up 0.01 rad at N = 200 moved the wait 0.38 s, beyond the reach of
-        # Newton's method from the last optimum (no descent), but not from halfway.
+        corrector = self._corrector(held)
+        found = self._walk(corrector, x, lam_g, last["p"], pvec, at_old, _held_values(held, lbg, ubg))
+        steps = corrector.steps
+        for update in range(_ACTIVE_SET_UPDATES + 1):
+            if found is None:
+                return None, steps
+            x, lam_g, grad, g = found
+            lam_x = np.where(held[0] | held[1], -grad.ravel(), 0.0)
+            changed = _active_set_change(held, x, g.ravel(), lam_x, lam_g, lbx, ubx, lbg, ubg, fixed, equal)
+            if changed is None:  # every check passed
+                return (x, lam_g, lam_x, g.ravel()), steps
+            if update == _ACTIVE_SET_UPDATES:
+                return None, steps
+            # A bound reached or let go at the new parameters: that set, from this root.
+            held = changed
+            x, lam_g = _onto(held, x, lam_g, lbx, ubx)
+            corrector = self._corrector(held)
+            try:
+                found = corrector(x, lam_g, pvec, _held_values(held, lbg, ubg), final=True)
+            except _Saddle:
+                found = None
+            steps += corrector.steps
+        return None, steps
+
+    def _corrector(self, held: tuple) -> _Corrector:
+        held_x, held_g = held[0] | held[1], held[2] | held[3]
+        return _Corrector(self._kkt.call, *self._system(held_x, held_g), np.flatnonzero(~held_x),
+                          np.flatnonzero(held_g))
+
+    @staticmethod
+    def _walk(corrector: _Corrector, x, lam_g, p_from, p_to, at_from, at_to) -> tuple | None:
+        """The root at ``p_to`` from the one at ``p_from``: along the straight line between
+        them, in as few parts as converge (gamma up 0.01 rad at N = 200 moved the wait 0.38 s,
+        beyond the reach of Newton's method from the last optimum, but not from halfway)."""
         done, part = 0.0, 1.0
         while done < 1.0:
             to = min(1.0, done + part)
             try:
-                found = corrector(x, lam_g, (1 - to) * last["p"] + to * pvec, (1 - to) * at_old + to * at_g,
+                found = corrector(x, lam_g, (1 - to) * p_from + to * p_to, (1 - to) * at_from + to * at_to,
                                   final=to == 1.0)
             except _Saddle:
-                return None, corrector.steps
+                return None
             if found is None:
                 part /= 2
                 if part < _SHORTEST_PART:
-                    return None, corrector.steps
+                    return None
                 continue
             x, lam_g, grad, g = found
             done = to
-        g, grad = g.ravel(), grad.ravel()
-        lam_x = np.where(held_x, -grad, 0.0)
-        inside = (_strictly_inside(x, lbx, ubx, held_x) and _strictly_inside(g, lbg, ubg, held_g)
-                  and np.all(lam_x[x_lo & ~fixed] < 0) and np.all(lam_x[x_hi] > 0)
-                  and np.all(lam_g[g_lo & ~equal] < 0) and np.all(lam_g[g_hi] > 0))
-        return ((x, lam_g, lam_x, g) if inside else None), corrector.steps
+        return x, lam_g, grad, g
 
     def _system(self, held_x: np.ndarray, held_g: np.ndarray) -> tuple:
         """The KKT matrix of the free variables and the held rows, as a ``BorderedBand``, and
@@ -252,7 +280,29 @@ def _held(value, lam, lower, upper, equal) -> tuple[np.ndarray, np.ndarray]:
     return lo, hi
 
 
-def _strictly_inside(value, lower, upper, held) -> bool:
-    """Every entry not held lies strictly between its bounds."""
-    free = ~held
-    return bool(np.all(value[free] > lower[free]) and np.all(value[free] < upper[free]))
+def _onto(held: tuple, x, lam_g, lbx, ubx) -> tuple[np.ndarray, np.ndarray]:
+    """The held variables at their bounds and the multipliers of the rows left out at zero:
+    what is left to solve for is the free variables and the held rows' multipliers."""
+    x_lo, x_hi, g_lo, g_hi = held
+    return np.where(x_hi, ubx, np.where(x_lo, lbx, x)), np.where(g_lo | g_hi, lam_g, 0.0)
+
+
+def _held_values(held: tuple, lbg, ubg) -> np.ndarray:
+    """The bounds the held rows are held at."""
+    _, _, g_lo, g_hi = held
+    return np.where(g_hi, ubg, lbg)[g_lo | g_hi]
+
+
+def _active_set_change(held: tuple, x, g, lam_x, lam_g, lbx, ubx, lbg, ubg, fixed, equal) -> tuple | None:
+    """``None`` where the root is a solution of the whole NLP with this active set: every
+    variable and row not held strictly inside its bounds, every held inequality's multiplier
+    of its own sign (CasADi's: negative at a lower bound). Else the set with the bounds
+    reached added and those let go (a multiplier of the other sign, or zero) dropped."""
+    x_lo, x_hi, g_lo, g_hi = held
+    free_x, free_g = ~(x_lo | x_hi), ~(g_lo | g_hi)
+    reached = (free_x & (x <= lbx), free_x & (x >= ubx), free_g & (g <= lbg), free_g & (g >= ubg))
+    let_go = (x_lo & ~fixed & (lam_x >= 0), x_hi & (lam_x <= 0),
+              g_lo & ~equal & (lam_g >= 0), g_hi & (lam_g <= 0))
+    if not any(np.any(r) for r in reached + let_go):
+        return None
+    return tuple(h & ~go | r for h, r, go in zip(held, reached, let_go, strict=True))
