@@ -82,3 +82,21 @@ def test_a_singular_matrix_is_refused():
     matrix = BorderedBand(rows, cols, 40)
     with pytest.raises(np.linalg.LinAlgError):
         matrix.solve(np.where(rows == 5, 0.0, data), np.ones(40))
+
+
+def test_a_part_of_a_matrix_takes_its_border_from_the_whole():
+    """As an active set's KKT matrix keeps some rows of the whole: the whole's border rows
+    among them, no search of its own, the same solution and sign as numpy's."""
+    rng = np.random.default_rng(4)
+    n = 150
+    a = banded_with_border(n, 3, 2, rng)
+    whole = BorderedBand(*as_nonzeros(a)[:2], n)
+    keep = np.sort(rng.choice(n, 110, replace=False))
+    part = a[np.ix_(keep, keep)]
+    rows, cols, data = as_nonzeros(part)
+    matrix = BorderedBand(rows, cols, keep.size, border=whole.in_border[keep])
+    assert matrix.banded and matrix.border >= np.count_nonzero(whole.in_border[keep])
+    b = rng.standard_normal(keep.size)
+    x, sign = matrix.solve(data, b)
+    np.testing.assert_allclose(part @ x, b, atol=1e-9 * np.abs(part).max() * np.abs(x).max())
+    assert sign == np.linalg.slogdet(part)[0]

@@ -34,6 +34,10 @@ class BorderedBand:
         The structure: the row and the column of each nonzero, in the order of ``data``.
     n : int
         The matrix is ``n`` by ``n``.
+    border : ndarray of bool (n,), optional
+        The rows to put in the border, as another ``BorderedBand``'s ``in_border`` gives
+        them for a structure this one is part of (its rows kept): no search for them
+        (half the time at N = 100-400, bands as narrow).
 
     Attributes
     ----------
@@ -41,33 +45,40 @@ class BorderedBand:
         Whether the band path is taken (else SuperLU).
     lower, upper, border : int
         The band's sub- and super-diagonals and the border's size.
+    in_border : ndarray of bool (n,)
+        Whether each row is in the border.
     """
 
-    def __init__(self, rows, cols, n: int):
+    def __init__(self, rows, cols, n: int, border: np.ndarray | None = None):
         rows, cols = np.asarray(rows, dtype=np.int64), np.asarray(cols, dtype=np.int64)
         self.n = n
         self._rows, self._cols = rows, cols
         if n == 0:  # nothing to solve for (every variable held)
             self.banded, self.lower, self.upper, self.border = False, 0, 0, 0
+            self.in_border = np.zeros(0, dtype=bool)
             return
         pattern = sp.coo_matrix((np.ones(rows.size), (rows, cols)), shape=(n, n))
         pattern = (pattern + pattern.T).tocoo()
         off = pattern.row != pattern.col
         entries = (pattern.row[off], pattern.col[off])
-        # The border: the busiest rows, as many as make the band cheapest to factor (the total
-        # duration's row is the busiest on a fine grid, but not on a coarse one of many points).
-        busiest = np.argsort(-np.bincount(entries[0], minlength=n), kind="stable")[:_MAX_BORDER]
-        best, worse = None, 0
-        for k in range(busiest.size + 1):
-            layout = _layout(entries, n, busiest[:k])
-            if best is None or _cost(n, *layout[1:]) < _cost(n, *best[1:]):
-                best, worse = layout, 0
-            else:
-                worse += 1
-                if worse == 2:  # one more row in the border that did not help, twice: enough
-                    break
+        if border is not None:
+            best = _layout(entries, n, np.flatnonzero(border))
+        else:
+            # The border: the busiest rows, as many as make the band cheapest to factor (the
+            # total duration's row is the busiest on a fine grid, not on a coarse one).
+            busiest = np.argsort(-np.bincount(entries[0], minlength=n), kind="stable")[:_MAX_BORDER]
+            best, worse = None, 0
+            for k in range(busiest.size + 1):
+                layout = _layout(entries, n, busiest[:k])
+                if best is None or _cost(n, *layout[1:]) < _cost(n, *best[1:]):
+                    best, worse = layout, 0
+                else:
+                    worse += 1
+                    if worse == 2:  # one more row in the border that did not help, twice: enough
+                        break
         position, m, self.lower, self.upper = best
         self.border = n - m
+        self.in_border = position >= m
         self.banded = (self.border <= _MAX_BORDER and m > 0
                        and self.lower + self.upper + 1 <= _MAX_BAND_FRACTION * n)
         i, j = position[rows], position[cols]
