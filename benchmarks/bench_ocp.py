@@ -52,6 +52,7 @@ import numpy as np
 
 from twr_opt import Layout, RobotParams
 from twr_opt.ocp import DEFAULT_SCHEME, PathDynamics, Scheme, VelocityProfileProblem
+from twr_opt.ocp.warm_newton import NEWTON_STATUS
 from twr_opt.path.geometry import paper_path
 from twr_opt.path.tracking import PathTracking
 
@@ -255,8 +256,6 @@ def _cold_and_warm(problem: VelocityProfileProblem, repeats: int) -> tuple[list,
 
 def ratios(params: RobotParams, intervals: int, repeats: int) -> None:
     from twr_opt.ocp.conic_min_time import ConicMinTime
-    from twr_opt.ocp.warm_newton import NEWTON_STATUS
-
     print(f"5. ratios, dragging, gamma = pi/24 (medians of {repeats})")
     dyn = PathDynamics(PathTracking(paper_path(), params, Layout.DRAGGING))
     for N in sorted({100, intervals, 400}):
@@ -298,8 +297,6 @@ def ratios(params: RobotParams, intervals: int, repeats: int) -> None:
 
 
 def _sweep_line(label: str, pairs: list) -> None:
-    from twr_opt.ocp.warm_newton import NEWTON_STATUS
-
     # A step with no motion (a limit below the torque that holds the robot) is refused alike.
     assert all(w.success == c.success for w, c in pairs), [(w.status, c.status) for w, c in pairs]
     refused = sum(not c.success for _, c in pairs)

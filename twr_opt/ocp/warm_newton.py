@@ -132,9 +132,9 @@ class WarmNewton:
 
     def solve(self, last: dict, at: dict) -> NewtonAttempt:
         """The optimum at ``at`` (``p``, ``lbx``, ``ubx``, ``lbg``, ``ubg``) from ``last`` (``x``,
-        ``lam_g``, ``lam_x``, ``g`` and the same of its own), or none where it is not the
-        continuation of ``last`` with its active set (module notes). The first call builds the
-        KKT conditions' derivatives (0.03-0.3 s), outside the time reported."""
+        ``lam_g``, ``lam_x``, ``g`` and the same of its own), by the continuation of its active
+        set and up to ``_ACTIVE_SET_UPDATES`` changes of it, or none (module notes). The first
+        call builds the KKT conditions' derivatives (0.03-0.3 s), outside the time reported."""
         self._kkt  # noqa: B018 (built, untimed)
         t0 = time.perf_counter()
         found, steps = self._solve(last, at["p"], at["lbx"], at["ubx"], at["lbg"], at["ubg"])
@@ -203,8 +203,8 @@ class WarmNewton:
     @cached_property
     def _border(self) -> np.ndarray:
         """The border rows of the whole KKT matrix (every variable and row), found once: an
-        active set's matrix takes those it keeps, and orders its band afresh (1.1-1.9 ms at
-        N = 100-400 against 2.3-4.4 ms with a search of its own, the same bandwidths)."""
+        active set's matrix takes those it keeps, and orders its band afresh (1.1-2.4 ms at
+        N = 50-400 against 2.3-4.4 ms with a search of its own, the same bandwidths)."""
         kkt = self._kkt
         return BorderedBand(kkt.rows, kkt.cols, kkt.nx + kkt.ng).in_border
 

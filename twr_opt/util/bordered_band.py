@@ -5,9 +5,10 @@ ordered along the grid (reverse Cuthill-McKee), but for the few that couple
 every stage (a total duration, an RMS integral): the border. LAPACK's banded
 LU with partial pivoting factors the band in time linear in its size, and the
 border is eliminated through its Schur complement. A general sparse LU
-(SuperLU) fills the whole band in through the border instead: at N = 100 on
-the paper's path (707 rows, bandwidth 9, a border of one) 0.9-1.3 ms against
-about 0.1 ms. Where the structure is no band, SuperLU solves it.
+(SuperLU) fills the band in through the border instead: at N = 100 on the
+paper's path it took 0.9-1.3 ms on the whole KKT matrix (707 rows), the band
+0.1-0.2 ms on the reduced one of a warm re-solve (506 rows, bandwidth 4, a
+border of 2). Where the structure is no band, SuperLU solves it.
 """
 
 from __future__ import annotations
