@@ -71,6 +71,24 @@ def test_a_root_that_is_a_maximum_is_refused():
     assert off_centre.optimum["x"][0] == pytest.approx(1.1, abs=1e-9)
 
 
+def test_a_root_with_two_negative_curvatures_is_refused():
+    """min p |x|^2 / 2 + (x_1^4 + x_2^4) / 4 over two variables: at p < 0, x = 0 is a maximum,
+    whose KKT matrix (the Hessian p I) has a positive determinant, as a minimum's would;
+    the inertia counted (``util.second_order``) refuses it."""
+    x, p = ca.SX.sym("x", 2), ca.SX.sym("p")
+    f = p * ca.sumsqr(x) / 2 + ca.sum1(x**4) / 4
+    newton = WarmNewton(ca.Function("nlp", [x, p], [f, x], ["x", "p"], ["f", "g"]))
+    inf = np.full(2, np.inf)
+    bounds = {"lbx": -inf, "ubx": inf, "lbg": -inf, "ubg": inf}
+    last = {"x": np.zeros(2), "lam_g": np.zeros(2), "lam_x": np.zeros(2), "g": np.zeros(2),
+            "p": np.array([1.0])} | bounds
+    assert newton.solve(last, {"p": np.array([0.5])} | bounds).optimum is not None
+    assert newton.solve(last, {"p": np.array([-1.0])} | bounds).optimum is None
+    start = last | {"x": np.array([1.0, -1.0]), "g": np.array([1.0, -1.0]), "p": np.array([-1.0])}
+    found = newton.solve(start, {"p": np.array([-1.21])} | bounds).optimum
+    np.testing.assert_allclose(found["x"], [1.1, -1.1], atol=1e-9)
+
+
 @cache
 def dynamics() -> PathDynamics:
     return PathDynamics(PathTracking(paper_path(), RobotParams.paper(), Layout.DRAGGING))

@@ -22,13 +22,14 @@ The root is accepted only as a minimum of the whole NLP:
 - the KKT residual within ``TOLERANCE`` (IPOPT's tolerance);
 - every bound and limit left out strictly inside (none reached), every held
   inequality's multiplier of its own sign (none let go);
-- the KKT matrix at the root with the determinant's sign of a minimum's inertia
-  (one negative eigenvalue per held row, the Hessian positive on their null
-  space), from the factorisation: a root with an odd number of negative
-  curvatures shows there, an even number would not. A radau-3 grid at N = 50
-  on the slope has a root of the last active set that is a saddle (one
-  negative curvature), 2.5e-7 above IPOPT's optimum, where one more inequality
-  binds.
+- the KKT matrix at the root with a minimum's inertia: one negative eigenvalue
+  per held row, the Hessian positive on their null space. The determinant's
+  sign, from each step's factorisation, shows an odd number of negative
+  curvatures (on the way too: a start too far); at the root the negative
+  eigenvalues are counted (``util.second_order``), which an even number (a
+  maximum of two variables) does not pass. A radau-3 grid at N = 50 on the
+  slope has a root of the last active set that is a saddle (one negative
+  curvature), 2.5e-7 above IPOPT's optimum, where one more inequality binds.
 
 A root that reaches a bound or a limit, or lets a held one go (its multiplier
 of the other sign), is solved again from there with the set changed so (a
@@ -51,6 +52,7 @@ import numpy as np
 
 from ..util.bordered_band import BorderedBand
 from ..util.in_place import InPlaceCall
+from ..util.second_order import SecondOrderCheck
 
 __all__ = ["WarmNewton", "NewtonAttempt", "newton_applies", "NEWTON_STATUS", "TOLERANCE", "MAX_STEPS"]
 
@@ -209,8 +211,9 @@ class WarmNewton:
         return BorderedBand(kkt.rows, kkt.cols, kkt.nx + kkt.ng).in_border
 
     def _system(self, held_x: np.ndarray, held_g: np.ndarray) -> tuple:
-        """The KKT matrix of the free variables and the held rows, as a ``BorderedBand``, and
-        which of the full matrix's nonzeros are its; once per active set."""
+        """The KKT matrix of the free variables and the held rows, as a ``BorderedBand``,
+        which of the full matrix's nonzeros are its, and its ``SecondOrderCheck``; once per
+        active set."""
         key = np.packbits(np.concatenate([held_x, held_g])).tobytes()
         if key not in self._systems:
             kkt = self._kkt
@@ -218,11 +221,11 @@ class WarmNewton:
             index = np.full(kkt.nx + kkt.ng, -1)
             index[keep] = np.arange(keep.size)
             entries = np.flatnonzero((index[kkt.rows] >= 0) & (index[kkt.cols] >= 0))
-            matrix = BorderedBand(index[kkt.rows[entries]], index[kkt.cols[entries]], keep.size,
-                                  border=self._border[keep])  # the whole matrix's: no search
+            rows, cols = index[kkt.rows[entries]], index[kkt.cols[entries]]
+            matrix = BorderedBand(rows, cols, keep.size, border=self._border[keep])  # the whole's: no search
             if len(self._systems) >= _SYSTEMS_KEPT:
                 self._systems.pop(next(iter(self._systems)))
-            self._systems[key] = (matrix, entries)
+            self._systems[key] = (matrix, entries, SecondOrderCheck(matrix, rows, cols, int(np.sum(~held_x))))
         return self._systems[key]
 
 
@@ -233,12 +236,15 @@ class _Saddle(Exception):
 class _Corrector:
     """Newton's method on the KKT conditions of one active set, at given parameters."""
 
-    def __init__(self, kkt: InPlaceCall, matrix: BorderedBand, entries, free, rows):
+    def __init__(self, kkt: InPlaceCall, matrix: BorderedBand, entries, second_order: SecondOrderCheck,
+                 free, rows):
         self._kkt, self._matrix, self._entries, self._free, self._rows = kkt, matrix, entries, free, rows
         # At a strict minimum the KKT matrix has one negative eigenvalue per held row and no
         # other (the Hessian positive on the held rows' null space), so its determinant has
-        # this sign; the factorisation at each step and at the root checks it.
+        # this sign: the factorisation at each step checks it (an odd count of negative
+        # curvatures), and at the root the count itself is checked (``second_order``).
         self._inertia = (-1.0) ** rows.size
+        self._second_order = second_order
         self.steps = 0  # taken in all, on every part of the way
 
     def __call__(self, x, lam_g, pvec, at_g, final: bool):
@@ -260,8 +266,9 @@ class _Corrector:
                 return x, lam_g, grad, g
             if steps == MAX_STEPS and not converged:
                 return None
+            data = kkt.ravel()[self._entries]
             try:  # factored at the root too: its inertia is the one that counts
-                step, sign = self._matrix.solve(kkt.ravel()[self._entries], residual)
+                step, sign = self._matrix.solve(data, residual)
             except np.linalg.LinAlgError:
                 return None
             if sign != self._inertia:
@@ -272,6 +279,8 @@ class _Corrector:
                     raise _Saddle
                 return None
             if converged:
+                if not self._second_order.check(data):  # an even count of negative curvatures
+                    raise _Saddle
                 return x, lam_g, grad, g
             self.steps += 1
             x[free] -= step[:n_free]

@@ -48,15 +48,22 @@ class BorderedBand:
         The band's sub- and super-diagonals and the border's size.
     in_border : ndarray of bool (n,)
         Whether each row is in the border.
+    position, band_size : ndarray of int (n,), int
+        Where each row goes in the order factored (the band's ``band_size`` first).
+    last_schur : ndarray (border, border) or None
+        The border's Schur complement in the last ``solve`` (``util.second_order`` counts
+        its inertia), None where that solve did not take the band path.
     """
 
     def __init__(self, rows, cols, n: int, border: np.ndarray | None = None):
         rows, cols = np.asarray(rows, dtype=np.int64), np.asarray(cols, dtype=np.int64)
         self.n = n
         self._rows, self._cols = rows, cols
+        self.last_schur: np.ndarray | None = None
         if n == 0:  # nothing to solve for (every variable held)
             self.banded, self.lower, self.upper, self.border = False, 0, 0, 0
             self.in_border = np.zeros(0, dtype=bool)
+            self.position, self.band_size = np.zeros(0, dtype=np.int64), 0
             return
         pattern = sp.coo_matrix((np.ones(rows.size), (rows, cols)), shape=(n, n))
         pattern = (pattern + pattern.T).tocoo()
@@ -84,7 +91,7 @@ class BorderedBand:
                        and self.lower + self.upper + 1 <= _MAX_BAND_FRACTION * n)
         i, j = position[rows], position[cols]
         in_band = (i < m) & (j < m)
-        self._position, self._m = position, m
+        self.position, self.band_size = position, m
         # Where each nonzero goes: the band's storage (LAPACK's), the border's columns
         # (B, rows of the band), its rows (C) and its corner (D).
         # (LAPACK's storage has ``lower`` rows more on top, for the fill of its pivoting.)
@@ -102,6 +109,7 @@ class BorderedBand:
         its negative eigenvalues). Raises ``numpy.linalg.LinAlgError`` where ``A`` is singular."""
         data = np.asarray(data, dtype=float).ravel()
         rhs = np.asarray(rhs, dtype=float).ravel()
+        self.last_schur = None
         if self.n == 0:
             return np.zeros(0), 1.0
         if self.banded:
@@ -118,12 +126,12 @@ class BorderedBand:
         return factors.solve(rhs), float(sign)
 
     def _solve_banded(self, data: np.ndarray, rhs: np.ndarray) -> tuple[np.ndarray, float]:
-        m, k = self._m, self.border
+        m, k = self.band_size, self.border
         band = np.zeros((2 * self.lower + self.upper + 1, m))
         at, r, c = self._band
         band[r, c] = data[at]
         permuted = np.empty(self.n)
-        permuted[self._position] = rhs
+        permuted[self.position] = rhs
         right = np.zeros((m, k + 1))
         at, r, c = self._right
         right[r, c] = data[at]
@@ -149,7 +157,9 @@ class BorderedBand:
             sign *= np.linalg.slogdet(schur)[0]  # det A = det(band) det(Schur complement)
         else:
             x[:] = solved[:, 0]
-        return x[self._position], float(sign)
+            schur = np.zeros((0, 0))
+        self.last_schur = schur
+        return x[self.position], float(sign)
 
 
 def _parity(permutation: np.ndarray) -> float:
