@@ -248,9 +248,10 @@ def test_steep_downhill_needs_more_friction_than_a_floor_has(tmp_path):
 
 
 def test_mild_downhill_is_valid(tmp_path):
-    """gamma = -0.3 rad is within the robot's means: valid, exit 0."""
+    """gamma = -0.3 rad is within the robot's means: valid, exit 0 (on 40 intervals: on 20 the
+    optimiser's int M^2 misses the full model's by 2 % for the dragging layout, and says so)."""
     out = tmp_path / "o"
-    code, _, stderr = run(["--objective", "min-torque", "--gamma=-0.3", "--no-figures", *FAST,
+    code, _, stderr = run(["--objective", "min-torque", "--gamma=-0.3", "--no-figures", "--intervals", "40",
                            "--out", str(out)])
     assert code == 0, stderr
     assert all(c["valid"] for c in json.loads((out / "summary.json").read_text())["cases"])
@@ -496,19 +497,19 @@ def test_grids_that_would_exhaust_the_machine_are_refused_with_the_figure(tmp_pa
 
 
 def test_failed_cases_are_written_as_failures(tmp_path):
-    """A torque limit between what the two inclinations need to hold the robot:
-    gamma = 0 is solved, gamma = pi/12 is refused by the pre-check. Both are
-    written, the failure without a CSV; exit code 1."""
+    """A torque limit between what the two inclinations need to hold the robot at the
+    path's ends (0.33 N m at gamma = 0, 0.81 at pi/12): gamma = 0 is solved, gamma = pi/12
+    is refused by the pre-check. Both are written, the failure without a CSV; exit code 1."""
     out = tmp_path / "o"
     code, stdout, stderr = run(["--objective", "min-torque", "--layout", "dragging", "--gamma", "pi/12",
-                                "0", "--torque-limit", "1.0", *FAST, "--out", str(out)])
+                                "0", "--torque-limit", "0.7", *FAST, "--out", str(out)])
     assert code == 1
     summary = json.loads((out / "summary.json").read_text())
     failed, solved = summary["cases"]
     assert failed["success"] is False and failed["csv"] is None and failed["figure"] is None
     assert failed["valid"] is False and failed["reasons"][0].startswith("infeasible_torque_limit: ")
     assert failed["status"] == "infeasible_torque_limit"
-    assert "below the" in failed["message"] and "at p =" in failed["message"]
+    assert "below the" in failed["message"] and "at the start of the path (p = 0)" in failed["message"]
     assert failed["objective"] is None and failed["duration"] is None and failed["peaks"] == {}
     assert solved["success"] is True and (out / solved["csv"]).exists()
     assert sorted(p.name for p in out.iterdir()) == [

@@ -15,6 +15,7 @@ import io
 import json
 import math
 import re
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -378,3 +379,14 @@ def test_failed_solve_is_reported_not_presented(tmp_path):
     assert stdout.count("INVALID: ") == 4 and "solve failed: infeasible_torque_limit" in stdout
     md = (out / "report.md").read_text()
     assert "INVALID runs (not drawn in the figures" in md
+
+
+def test_a_route_that_grades_every_segment_is_compared_on_its_grades(tmp_path):
+    """``examples/routes/ramp.toml`` (5 deg, then level): one case, on the route's own grades
+    (the solves take no gamma: they refused one and the command stopped halfway)."""
+    out = tmp_path / "report"
+    ramp = Path(__file__).parents[1] / "examples" / "routes" / "ramp.toml"
+    code, stdout, stderr = _cli(["compare", "--quick", "--route", str(ramp), "--out", str(out)])
+    assert code == 0, stderr
+    rows = list(csv.DictReader(open(out / "comparison.csv")))
+    assert len(rows) == 6 and all(r["success"] == "True" and r["valid"] == "True" for r in rows)

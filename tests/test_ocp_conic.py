@@ -118,8 +118,8 @@ def test_refusals_name_the_limit():
     assert math.isnan(r.duration) and isinstance(r, MinTimeProfile)
     r = conic("dragging", True).solve(gamma=math.pi / 24, **LIMITS, friction=0.1)
     assert not r.success and r.status == "infeasible_friction" and "friction 0.1" in r.message
-    # the holding friction by hand at the place named: |lambda| / (N1 + N2) at rest
-    p = float(r.message.split("p = ")[1].split()[0])
+    # the holding friction by hand at the end named: |lambda| / (N1 + N2) at rest
+    p = float(r.message.split("(p = ")[1].split(")")[0])
     zero = np.zeros(1)
     out = dynamics("dragging").evaluate(np.array([p]), zero, zero, math.pi / 24, PARAMS.vector())
     if "mu1" in out:  # per wheel

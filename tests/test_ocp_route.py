@@ -105,3 +105,26 @@ def test_a_route_that_grades_every_segment_refuses_a_gamma():
     problem = VelocityProfileProblem(dynamics("ramp"), "min-torque", intervals=20)
     with pytest.raises(ValueError, match="every segment"):
         problem.solve(gamma=0.1, duration=20.0)
+
+
+@cache
+def three_grades() -> PathDynamics:
+    segments = [{"type": "line", "length": 2.0, "gamma": grade} for grade in ("10 deg", 0.0, "-10 deg")]
+    return PathDynamics(PathTracking(Route.from_dict({"start": [0.0, 0.0], "heading": "0",
+                                                      "segment": segments}), PARAMS, "dragging"))
+
+
+@pytest.mark.parametrize("scheme", ["trapezoidal", "radau-3"])
+def test_min_torque_reports_the_cost_its_motion_has_where_the_grade_changes(scheme):
+    """Up 10 deg, level, down 10 deg in 25 s: the optimum crawls where holding costs least.
+    A node at a joint is evaluated on the grade after it; the interval before it must weigh
+    it on its own grade (the trapezoidal rule did not: it reported 6.40 for a motion whose
+    torques, sampled, give 10.8). Here the reported int M^2 is the sampled one's."""
+    problem = VelocityProfileProblem(three_grades(), "min-torque", scheme=scheme, intervals=100)
+    result = problem.solve(duration=25.0)
+    assert result.success and result.valid, result.message
+    t = np.linspace(0.0, result.duration, 200_001)
+    h = result.sample(t)
+    sampled = np.trapezoid(h["M1"] ** 2 + h["M2"] ** 2, t)
+    assert result.objective == pytest.approx(sampled, rel=1e-2)
+    assert result.objective == pytest.approx(8.27, rel=1e-2)  # radau-3 at N = 400: 8.25, sampled 8.28

@@ -211,3 +211,14 @@ def test_a_route_from_ready_segments():
         Route(segments, gammas=[0.1])
     with pytest.raises(ValueError, match="end_speed"):
         Route(segments, end_speed=-0.1)
+
+
+@pytest.mark.parametrize("segments,message", [
+    ([{"type": "line", "length": 1.0}, {"type": "arc", "radius": 0.5, "angle": 1e-6}],
+     r"route.segment\[1\] \(arc\): 5e-07 m long, below the 0.001 m"),  # it took CVODES minutes
+    ([{"type": "line", "length": 1e-9}], r"route.segment\[0\] \(line\): 1e-09 m long"),
+    ([{"type": "line", "length": 1e9}], r"route: 1e\+09 m long, above the 5000 m"),  # 3.6 TiB asked
+])
+def test_a_segment_too_short_or_a_route_too_long_is_refused_at_once(segments, message):
+    with pytest.raises(ValueError, match=message):
+        Route.from_dict({"start": [0.0, 0.0], "heading": "0", "segment": segments})

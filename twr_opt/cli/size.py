@@ -103,7 +103,11 @@ def run(args) -> int:
     print(sizing_table(records))
     for s in studies or ():
         edge = " at the edge of the grid" if s.best_at_edge else ""
+        verdict = "" if s.best_valid else "; INVALID: " + "; ".join(
+            [f.message for f in s.best.verdict.findings] if s.best and s.best.success
+            else [s.best.message if s.best else "no ratio of the grid carries the robot"])
         print(f"best gear ratio, {s.layout.value}, {s.drive.name}: n = {s.best_ratio:.4g} "
-              f"({s.objective} {s.best_value:.6g} {s.unit}){edge}")
+              f"({s.objective} {s.best_value:.6g} {s.unit}, N = {s.best.intervals if s.best else '-'}){edge}"
+              f"{verdict}")
     print("passes on every layout: " + (", ".join(every_layout) if every_layout else "none"))
-    return 0 if every_layout else 1
+    return 0 if every_layout and all(s.best_valid for s in studies or ()) else 1

@@ -17,7 +17,8 @@ is 0 when every point is solved and valid, 1 when any failed or is invalid
 from __future__ import annotations
 
 from ..drive.params import DriveParams
-from ..ocp import DEFAULT_LIMITS, DEFAULT_SCHEME, OBJECTIVES, SCHEME_NAMES
+from ..ocp import DEFAULT_LIMITS, OBJECTIVES, SCHEME_NAMES
+from ..ocp.spec import AUTO_SCHEMES
 from ..path.geometry import paper_path
 from ..sweep.points import SweepDefinition
 from ..sweep.progress import format_duration, sweep_summary
@@ -83,8 +84,9 @@ def register(sub) -> None:
                         help="refined (default): each point refined from --intervals until its limits hold "
                              "between the nodes, cold; fixed: one grid per geometry, points re-solved warm "
                              "(faster; a point that breaks a limit between the nodes is invalid)")
-    parser.add_argument("--scheme", default=DEFAULT_SCHEME, metavar="NAME",
-                        help=f"collocation scheme: {', '.join(SCHEME_NAMES)} (default {DEFAULT_SCHEME})")
+    parser.add_argument("--scheme", default=None, metavar="NAME",
+                        help=f"collocation scheme: {', '.join(SCHEME_NAMES)} (default: the objective's, as "
+                        f"optimize's: {', '.join(f'{k} {v}' for k, v in AUTO_SCHEMES.items())})")
     common.add_params_option(parser)
     parser.add_argument("--scheduler", default=None, metavar="ADDRESS",
                         help="address of an existing Dask scheduler (default: an embedded LocalCluster)")
@@ -146,7 +148,8 @@ def run(args) -> int:
     report(f"{definition.objective}, {definition.size} point(s): "
            + " x ".join([f"{len(definition.layouts)} layout(s)"]
                         + [f"{len(s.values)} {s.field}" for s in definition.specs])
-           + f", {definition.scheme} N = {definition.intervals} ({definition.mesh} mesh), "
+           + f", {definition.scheme or 'the objective’s scheme'} N = {definition.intervals} "
+           f"({definition.mesh} mesh), "
            f"{definition.wheel_loads} wheel loads, "
            f"limits {', '.join(definition.problem_limits) or 'none'}")
     outcome = run_sweep(definition, args.out, scheduler=args.scheduler, workers=workers,

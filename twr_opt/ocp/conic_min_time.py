@@ -62,7 +62,7 @@ import numpy as np
 from ..model.params import RobotParams
 from ..util.checks import check_integer, check_number
 from . import conic_program as cp
-from .at_rest import RestLoads
+from .at_rest import RestLoads, end_refusal
 from .collocation import Scheme
 from .interrupt import interruptible
 from .path_dynamics import PathDynamics
@@ -185,7 +185,7 @@ class ConicMinTime:
         self._designs: dict[bytes, np.ndarray] = {}
         self._solvers: dict[tuple, list] = {}
         self._stop = _Stop()
-        self._rest = RestLoads(dynamics, self.p_nodes)
+        self._rest = RestLoads(dynamics)
         self.build_time = time.perf_counter() - t0
 
     # ------------------------------------------------------------------ solve
@@ -358,10 +358,10 @@ class ConicMinTime:
                 **solve_values(self.spec, self.limits, limit_values=limit_values)}
 
     def _precheck(self, values: dict) -> MinTimeProfile | None:
-        """Refuse what no motion can meet: holding the robot at rest somewhere on
-        the path (every motion starts and ends at rest, and a slow one passes
-        close to it) beyond the torque limit or the friction."""
-        refusal = cp.holding_refusal(self._rest.p, self._rest(values["gamma"], values["params"]), values)
+        """Refuse what no motion can meet: setting off from rest at the start or stopping
+        at the end within the torque limit, the friction and the lift-off margin (``at_rest``)."""
+        refusal = end_refusal(self._rest, self._rest(values["gamma"], values["params"]), values,
+                              ("torque_limit", "friction", "lift_off"))
         if refusal is None:
             return None
         return _as_min_time(failure(self.nlp, *refusal, values, 0, 0.0, "cold"))

@@ -27,11 +27,10 @@ from functools import cache
 import numpy as np
 from scipy import sparse
 
-from .at_rest import holding_torque_refusal
 from .conditions import RouteConditions
 
 __all__ = ["conic_applies", "constraints", "objective", "node_output", "load_shares", "cone_list",
-           "variables", "holding_refusal", "route_conditions"]
+           "variables", "route_conditions"]
 
 
 @cache
@@ -196,35 +195,6 @@ def conic_applies(path, objective: str, limits, scheme: str | None) -> bool:
     a path that asks nothing of its own (``route_conditions``), no drive."""
     return (objective == "min-time" and scheme in (None, "trapezoidal") and not route_conditions(path)
             and not set(limits or ()) & {"drive", "current_rms"})
-
-
-def holding_refusal(p: np.ndarray, out: dict, values: dict) -> tuple[str, str] | None:
-    """``(status, message)`` when holding the robot at rest somewhere on the path
-    (every motion starts and ends at rest, a slow one passes close to it) breaks a
-    limit of ``values``: the torque, the friction, the lift-off margin; else None.
-    ``out``: the loads at rest at the samples ``p`` (``PathDynamics.evaluate``)."""
-    held = holding_torque_refusal(p, out, values)
-    if held is not None:
-        return held
-    if "friction" in values:
-        if "mu1" in out:  # per wheel, as the NLP has it
-            grip = np.maximum(out["mu1"], out["mu2"])
-        else:
-            load = out["N1"] + out["N2"]
-            grip = np.where(load > 0, np.hypot(out["lam1"], out["lam2"]) / np.where(load > 0, load, 1),
-                            np.inf)
-        k = int(np.argmax(grip))
-        if grip[k] > values["friction"]:
-            return "infeasible_friction", (f"friction {values['friction']:g} is below the {grip[k]:.4g} "
-                                           f"needed to hold the robot at rest at p = {p[k]:.4g} "
-                                           "(the wheels slide)")
-    if "lift_off" in values:
-        low = np.min(np.vstack([out[n] for n in ("N1", "N2", "N3")]), axis=0)
-        k = int(np.argmin(low))
-        if low[k] < values["lift_off"]:
-            return "infeasible_lift_off", (f"lift-off margin {values['lift_off']:g} N is above the "
-                                           f"{low[k]:.4g} N a wheel carries at rest at p = {p[k]:.4g}")
-    return None
 
 
 def _csc(rows, cols, vals, shape) -> sparse.csc_matrix:

@@ -21,7 +21,7 @@ from ..util.quadrature import simpson_weights
 from .histories import motion_histories
 from .path_dynamics import PathDynamics
 from .result import LazyColumns, OptimalProfile, Overshoot
-from .spec import battery_in_objective
+from .spec import battery_in_objective, effort_in_objective
 from .transcription import DRIVE_EPS, Transcription
 
 __all__ = ["profile_of", "failure", "diagnose", "dense_times", "signed_series"]
@@ -158,7 +158,7 @@ def profile_of(tr: Transcription, dynamics: PathDynamics, x, pvec, values: dict,
     # NLP did not look, and at the evaluation points (most of them among those samples) for
     # what the NLP's torques (interpolated coefficient functions) missed of it. Each sample
     # is on the grade of its interval, as the NLP's points are (an interval never straddles
-    # a joint: at one, each side has its own).
+    # a joint: at one, each side has its own), unless it lies beyond the interval's nodes.
     m = col.dense_per_interval
     fine_t = dense_times(node_times, m)
     interval, _, points = col.check_grid
@@ -166,8 +166,16 @@ def profile_of(tr: Transcription, dynamics: PathDynamics, x, pvec, values: dict,
     cond = tr.conditions
     grade = gamma
     if cond.has_grades:
-        own = cond.grades[tr.interval_segment]
-        grade = np.where(np.isnan(own), gamma, own)[interval]
+        # A sample where the interval's polynomial runs past its nodes' p by more than a
+        # wiggle (a crawl after a joint: Hermite-Simpson's cubic ran 3.6 % of an interval
+        # back, Radau-3's 0.24 %) is where p is: past a joint, on the other segment's grade.
+        segment = tr.interval_segment[interval]
+        p_nodes = tr.model.p_nodes
+        slack = 0.01 * np.diff(p_nodes)[interval]
+        outside = (xs[0] < p_nodes[interval] - slack) | (xs[0] > p_nodes[interval + 1] + slack)
+        segment = np.where(outside, cond.segment_at(xs[0]), segment)
+        own = cond.grades[segment]
+        grade = np.where(np.isnan(own), gamma, own)
     out = dynamics.evaluate(xs[0], xs[1], us[0], grade, params, route_grades=False)
     model_error = float(max(np.max(np.abs(parts[key].ravel() - out[key][points])) for key in ("M1", "M2")))
     n = fine_t.size
@@ -191,6 +199,17 @@ def profile_of(tr: Transcription, dynamics: PathDynamics, x, pvec, values: dict,
         v_H = fine_dp * np.linalg.norm(dynamics.tracking.path.sample(fine_p)["dP"], axis=1)
         limited["speed"] = ([(np.where(np.isfinite(limit), v_H - limit, -np.inf), 1.0, None)], 0.0)
     battery_energy = smoothed_energy = float("nan")
+    weights = _simpson(m) * h[:, None]
+    # The optimiser's int M^2 against the full model's on the dense grid, where it is minimised.
+    effort = (float(parts["effort"].item()), float(np.sum(weights * np.reshape(
+        fine["M1"] ** 2 + fine["M2"] ** 2, (h.size, -1))))) if effort_in_objective(tr.objective, tr.limits) \
+        else (math.nan, math.nan)
+    held = None
+    if wait_start or wait_end:  # holding at rest at either end
+        ends = tr.model.p_nodes[[0, -1]]
+        held = dynamics.evaluate(ends, 0 * ends, 0 * ends, gamma, params)
+        effort = (effort[0], effort[1] + wait_start * (held["M1"][0] ** 2 + held["M2"][0] ** 2)
+                  + wait_end * (held["M1"][1] ** 2 + held["M2"][1] ** 2))
     drive = values.get("drive_params")
     if drive is not None:
         # The drive's exact model (no smoothing) between the nodes, and its battery energy.
@@ -202,12 +221,9 @@ def profile_of(tr: Transcription, dynamics: PathDynamics, x, pvec, values: dict,
         # smoothing from one of its quadrature (``judge``).
         smooth = battery_power_at(drive, *(fine[k] for k in ("dalpha1", "dalpha2", "ddalpha1", "ddalpha2")),
                                   fine["M1"], fine["M2"], values["drive_eps"])
-        weights = _simpson(m) * h[:, None]
         battery_energy, smoothed_energy = (float(np.sum(weights * np.reshape(P, (h.size, -1))))
                                            for P in (e["P_battery"], smooth))
-        if wait_start or wait_end:  # holding at rest at either end
-            ends = tr.model.p_nodes[[0, -1]]
-            held = dynamics.evaluate(ends, 0 * ends, 0 * ends, gamma, params)
+        if held is not None:
             zero = np.zeros(2)
             rest = electrical(drive, zero, zero, zero, zero, zero, held["M1"], held["M2"])
             held_energy = wait_start * rest["P_battery"][0] + wait_end * rest["P_battery"][1]
@@ -218,7 +234,7 @@ def profile_of(tr: Transcription, dynamics: PathDynamics, x, pvec, values: dict,
     # it steers nothing, and the result reports the exact model's.
     seen = float(parts["battery"].item()) if battery_in_objective(tr.objective, tr.limits) else math.nan
     verdict = judge(fine, m, values, overshoot, model_error, (seen, battery_energy, smoothed_energy), slowest,
-                    tr.scheme.family)
+                    tr.scheme.family, effort)
     objective = float(parts["f"].item())
     message = (f"{tr.objective.name}: objective {objective:.6g}, T = {T:.4g} s, "
                f"{iterations} iterations, {solve_time * 1e3:.0f} ms")
@@ -243,6 +259,10 @@ MODEL_ERROR_TOL = 1e-6
 # motion that draws power throughout; by 2-4 % on downhill min-energy runs, which coast near zero
 # wheel power (12 V drives, N = 100, hermite-simpson), where the finding says so.
 BATTERY_TOL = 1e-2
+# The optimiser's int M^2 dt may differ from the full model's on the dense grid by this much
+# (relative), where it is minimised: Radau-3 at N = 100 on a route of three grades, whose
+# optimum crawls through the first interval after a joint, misses it by 0.7 %.
+EFFORT_TOL = 1e-2
 # The box limits; friction and lift-off are judged as assumptions on the dense grid.
 _OVERSHOOTS = (("torque", "torque_limit", "N m", "|M_i|"),
                ("wheel_speed", "wheel_speed_limit", "rad/s", "|dalpha_i|"))
@@ -250,7 +270,7 @@ _OVERSHOOTS = (("torque", "torque_limit", "N m", "|M_i|"),
 
 def judge(fine: dict, per_interval: int, values: dict, overshoot: Overshoot, model_error: float,
           battery: tuple[float, float, float] = (math.nan,) * 3, speed_limit: float = math.inf,
-          family: str = "trapezoidal") -> Verdict:
+          family: str = "trapezoidal", effort: tuple[float, float] = (math.nan,) * 2) -> Verdict:
     """The verdict of a solved profile (``model.validity``): the model's
     assumptions on the dense grid (``per_interval`` samples an interval), the limits
     between the nodes, the model error,
@@ -277,6 +297,13 @@ def judge(fine: dict, per_interval: int, values: dict, overshoot: Overshoot, mod
         findings.append(Finding("limit between nodes", f"H's speed exceeds its segment's speed limit by "
                                 f"{overshoot.speed:.3g} m/s between the nodes", overshoot.speed, 0.0))
     findings += _battery_findings(*battery, family, values.get("drive_eps", DRIVE_EPS))
+    seen, exact = effort
+    if np.isfinite(seen) and np.isfinite(exact) and abs(seen - exact) > EFFORT_TOL * max(abs(exact), 1e-6):
+        miss = abs(seen - exact) / abs(exact)
+        findings.append(Finding("model error", f"the optimiser's int M^2 dt {seen:.4g} N^2 m^2 s misses the "
+                                f"full model's on the dense grid ({exact:.4g}) by {miss:.2%}: its quadrature "
+                                "does not resolve the torques (more intervals, or another scheme)",
+                                seen, exact))
     peak = max(float(np.max(np.abs(fine["M1"]))), float(np.max(np.abs(fine["M2"]))), 1e-9)
     if model_error > MODEL_ERROR_TOL * peak:
         findings.append(Finding("model error", f"the optimiser's torques miss the full model by "

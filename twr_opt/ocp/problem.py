@@ -33,7 +33,7 @@ from ..model.params import RobotParams
 from ..path.inverse_kinematics import inverse_kinematics
 from ..util.checks import check_integer
 from ..util.in_place import InPlaceCall
-from .at_rest import RestLoads, holding_torque_refusal
+from .at_rest import RestLoads, end_refusal
 from .collocation import DEFAULT_SCHEME, Scheme
 from .drive_smoothing import SHARPEN_MAX_ITER, from_wider, sharpened
 from .fallbacks import FALLBACKS, RETRIED, STALLED, EasierStart, with_cost
@@ -127,7 +127,7 @@ class VelocityProfileProblem:
         self.p_nodes = path_nodes(dynamics.tracking.path.breakpoints, self.intervals) if nodes is None \
             else nodes
         self._designs: dict[bytes, dict] = {}
-        self._rest = RestLoads(dynamics, self.p_nodes)
+        self._rest = RestLoads(dynamics)
         self.model = self._path_model(model_outputs(self.limits))
         self.nlp = Transcription(self.model, self.spec, self.scheme, self.limits)
         self._solvers: dict[tuple, InPlaceCall] = {}  # IPOPT, one an option set
@@ -313,12 +313,12 @@ class VelocityProfileProblem:
         return values
 
     def _precheck(self, values) -> OptimalProfile | None:
-        """Refuse at once what no speed profile can meet: holding the robot at rest somewhere
-        on the path (``at_rest``) needs more torque than the limit or the drive has, or the
-        duration is below the least time of the same case, found before (``least_time``)."""
+        """Refuse at once what no speed profile can meet: setting off from rest or stopping
+        at an end within the torque limit or the drive (``at_rest``), or a duration below the
+        least time of the same case, found before (``least_time``)."""
         if "torque_limit" not in values and "drive" not in values:
             return None
-        found = holding_torque_refusal(self._rest.p, self._rest(values["gamma"], values["params"]), values)
+        found = end_refusal(self._rest, self._rest(values["gamma"], values["params"]), values)
         if found is None and self.spec.fixed_duration and (below := self._least_time.refusal(values)):
             found = ("infeasible_duration", below)
         return None if found is None else failure(self.nlp, *found, values, 0, 0.0, "cold")

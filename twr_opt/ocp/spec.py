@@ -104,6 +104,12 @@ def battery_in_objective(objective: Objective, limits: Iterable[str]) -> bool:
     return objective.battery or (objective.weighted and "drive" in limits)
 
 
+def effort_in_objective(objective: Objective, limits: Iterable[str]) -> bool:
+    """``int (M1^2 + M2^2) dt`` is (part of) what ``objective`` minimises: min-torque, and
+    time-energy without a drive."""
+    return objective.name == "min-torque" or (objective.weighted and "drive" not in limits)
+
+
 def auto_scheme(objective: str, scheme: str | None) -> str:
     """``scheme`` where one is given, else the objective's ``AUTO_SCHEMES``."""
     return AUTO_SCHEMES[objective_spec(objective).name] if scheme is None else scheme

@@ -125,7 +125,17 @@ class Transcription:
         # What each column of ``out`` is, for the per-segment limits: segment, speed, |P'|.
         columns = {"segment": self.interval_segment[col.interval], "dp": col.x[1, :],
                    "scale": self._point_scale(col.interval, col.fraction)}
-        effort = col.integral(out["M1"] ** 2 + out["M2"] ** 2)
+        sides = self._joint_sides(par)
+
+        def integral(at_points, term):
+            """``col.integral`` of ``at_points``, a node shared at a joint where the grade
+            changes on the grade of each interval it closes and opens (``term`` of its outputs)."""
+            total = col.integral(at_points)
+            for weight, before, after in sides:
+                total = total + weight * (term(before) - term(after))
+            return total
+
+        effort = integral(out["M1"] ** 2 + out["M2"] ** 2, lambda o: o["M1"] ** 2 + o["M2"] ** 2)
         ends = self.interval_segment[[0, -1]]
         hold = model.at_nodes(par["node_model"], np.array([0, N]), 0.0, 0.0,
                               cond.grade_rows(ends, par["gamma"]))
@@ -139,13 +149,14 @@ class Transcription:
             drive_out = _envelope(par["drive"], out, eps)
             zero = np.zeros(2)
             rest = envelope_terms(par["drive"], zero, zero, zero, zero, hold["M1"], hold["M2"], eps)
-            battery = col.integral(drive_out["battery_power"])
+            battery = integral(drive_out["battery_power"],
+                               lambda o: _envelope(par["drive"], o, eps)["battery_power"])
             if dwell is not None:
                 battery = battery + ca.dot(dwell, rest["battery_power"].T)
             if "current_rms" in limits:
                 rated = par["drive"][DRIVE_FIELDS.index("current_continuous")]
                 for i in ("I1", "I2"):
-                    heat = col.integral(drive_out[i] ** 2)
+                    heat = integral(drive_out[i] ** 2, lambda o, i=i: _envelope(par["drive"], o, eps)[i] ** 2)
                     if dwell is not None:
                         heat = heat + ca.dot(dwell, (rest[i] ** 2).T)
                     opti.subject_to(heat <= rated**2 * T)
@@ -225,6 +236,27 @@ class Transcription:
                                                    u[0, inner], at(inner))))
         order = np.argsort(np.concatenate([np.asarray(i, dtype=int) for i, _ in parts])).tolist()
         return {k: ca.horzcat(*[o[k] for _, o in parts])[:, order] for k in parts[0][1]}
+
+    def _joint_sides(self, par) -> list[tuple]:
+        """``(weight, outputs before, outputs after)`` at each node where the grade changes and
+        the quadrature shares the node between its intervals (``Collocation.closing_weight``):
+        the node is an evaluation point on the grade after it, and the interval before
+        weighs it by ``weight`` on its own (else a slow last interval before a downhill
+        joint would count its end's torque as the downhill one)."""
+        col, cond, p_nodes = self.collocation, self.conditions, self.model.p_nodes
+        sides = []
+        for k in range(1, cond.grades.size if cond.has_grades else 0):
+            j = int(np.argmin(np.abs(p_nodes - cond.breakpoints[k])))
+            before, after = (int(self.interval_segment[i]) for i in (j - 1, min(j, col.N - 1)))
+            a, b = cond.grades[before], cond.grades[after]
+            weight = col.closing_weight(j - 1) if 0 < j < col.N else None
+            if weight is None or before == after or (np.isnan(a) and np.isnan(b)) or a == b:
+                continue
+            at = [self.model.at_nodes(par["node_model"], np.array([j]), col.X[1, j], col.U[0, j],
+                                      cond.grade_rows(np.array([segment]), par["gamma"]))
+                  for segment in (before, after)]
+            sides.append((weight, *at))
+        return sides
 
     def _point_scale(self, interval, fraction) -> np.ndarray:
         """|P'(p)| at evaluation points: the node's at a node, the larger of the

@@ -33,10 +33,16 @@ from .route_file import RouteSpec, SegmentSpec, parse_route
 from .smoothing import SplineFit, fit_waypoints
 from .tracking import NotTrackableError, Trackability, check_trackable
 
-__all__ = ["Route", "read_csv_points", "DEFAULT_TRACK_OFFSET", "CSV_TOLERANCE"]
+__all__ = ["Route", "read_csv_points", "DEFAULT_TRACK_OFFSET", "CSV_TOLERANCE", "MIN_SEGMENT_LENGTH",
+           "MAX_ROUTE_LENGTH"]
 
 DEFAULT_TRACK_OFFSET = RobotParams.paper().l5  # m, d = l5 of the paper's robot
 CSV_TOLERANCE = 0.01  # m: a planner's export is fitted within 1 cm
+# A segment's least length (m): the heading's integration steps a quarter of the shortest
+# segment at most, and a 5e-7 m arc took it minutes (CVODES), a 1e-9 m line failed in it.
+MIN_SEGMENT_LENGTH = 1e-3
+# A route's greatest length (m): its profile is sampled every 2 mm (10 km: 1.3 GB, 13 s).
+MAX_ROUTE_LENGTH = 5000.0
 
 
 def _end(segment: Segment) -> np.ndarray:
@@ -136,6 +142,15 @@ class Route(Path):
         self.source = copy.deepcopy(source) if source is not None else {}
         self.segment_lengths = tuple(_segment_length(s) for s in self.segments)
         self.length = float(sum(self.segment_lengths))
+        for k, length in enumerate(self.segment_lengths):
+            if not length >= MIN_SEGMENT_LENGTH:
+                raise ValueError(f"route.segment[{k}] ({self.kinds[k]}): {length:.3g} m long, below the "
+                                 f"{MIN_SEGMENT_LENGTH:g} m a segment needs (the heading's integration steps "
+                                 "a quarter of the shortest segment): join it to a neighbour")
+        if not self.length <= MAX_ROUTE_LENGTH:
+            raise ValueError(f"route: {self.length:.4g} m long, above the {MAX_ROUTE_LENGTH:g} m one route "
+                             "may have (its profile takes about 130 MB a km): cut it into legs "
+                             "(start_speed, end_speed)")
         self.curvature_max, self.curvature_max_p = self._peak_curvature()
         self.trackability: Trackability | None = None
         self.spec = {"type": "route", **self.as_dict()}

@@ -31,6 +31,8 @@ import math
 import time
 from dataclasses import dataclass, field
 
+import numpy as np
+
 from ..model.layout import Layout
 from ..model.loads import parse_load_model
 from ..model.params import RobotParams
@@ -338,17 +340,24 @@ def run_comparison(params: RobotParams | None = None, settings: CompareSettings 
                       unlimited)
 
 
+def _solve_gamma(dynamics: PathDynamics, gamma: float) -> float | None:
+    """The ``gamma`` a solve takes: none on a route that sets every segment's grade (its
+    grades are the case's, and a solve refuses a gamma it would ignore)."""
+    return None if np.all(np.isfinite(dynamics.conditions.grades)) else gamma
+
+
 def _min_torque(problems: dict, dynamics: PathDynamics, case: CaseResult, s: CompareSettings, label: str,
                 progress: Progress) -> ProfileRun:
     """Solved without the traction limits, judged against them; solved again with them if it fails."""
-    result = problems["min-torque"].solve(gamma=case.gamma, warm=True, duration=case.duration)
+    gamma = _solve_gamma(dynamics, case.gamma)
+    result = problems["min-torque"].solve(gamma=gamma, warm=True, duration=case.duration)
     note = ""
     if result.success and not judged(result, s.friction, s.lift_off).valid:
         if "traction" not in problems:
             problems["traction"] = VelocityProfileProblem(dynamics, "min-torque", scheme=s.scheme,
                                                           intervals=s.intervals,
                                                           limits=("friction", "lift_off"))
-        result = problems["traction"].solve(gamma=case.gamma, duration=case.duration, friction=s.friction,
+        result = problems["traction"].solve(gamma=gamma, duration=case.duration, friction=s.friction,
                                             lift_off=s.lift_off)
         note = "solved again with the traction limits (without them it breaks one)"
     run = _run(case.layout, case.gamma, "min-torque", result, s, note)
@@ -359,7 +368,7 @@ def _min_torque(problems: dict, dynamics: PathDynamics, case: CaseResult, s: Com
 def _min_time(dynamics: PathDynamics, gamma: float, s: CompareSettings, label: str, progress: Progress,
               traction: bool) -> ProfileRun:
     limits = {"friction": s.friction, "lift_off": s.lift_off} if traction else {}
-    result, solves = fastest(dynamics, gamma, s.torque_limit, s.wheel_speed_limit,
+    result, solves = fastest(dynamics, _solve_gamma(dynamics, gamma), s.torque_limit, s.wheel_speed_limit,
                              intervals=s.min_time_intervals, **limits)
     name = "min-time" if traction else "min-time (no traction limits)"
     note = f"{solves} solve(s), N = {result.intervals}"

@@ -7,6 +7,12 @@ section search on the bracket around the best grid point (each evaluation a
 warm re-solve), to a relative tolerance in ``n``: the objective as a function
 of ``n`` is smooth where the binding limit does not change, and the bracket
 holds its minimum when the grid resolves it (the figure shows whether it does).
+
+The grid and the search are one grid of ``intervals`` (a screening: each value
+with its verdict, ``valid``); the best ratio is solved again on a mesh refined
+until the drive's limits hold between the nodes (``refined_mesh.refine_case``),
+and that profile, with its verdict, is the study's ``best`` (on one grid of 100
+intervals the best ratio's current broke its limit between the nodes by 3.5 %).
 """
 
 from __future__ import annotations
@@ -27,6 +33,7 @@ from ..path.geometry import Path
 from ..path.tracking import PathTracking
 from ..util.checks import check_number
 from ..util.progress import Progress, quiet
+from .refined_mesh import refine_case
 
 __all__ = ["GearRatioStudy", "gear_ratio_study", "GEAR_OBJECTIVES"]
 
@@ -50,10 +57,13 @@ class GearRatioStudy:
         The optimum at each ratio: T (s) or battery energy (J); NaN where the
         drive cannot carry the robot at that ratio (``statuses`` says why).
     statuses : tuple of str
+    valid : tuple of bool
+        Whether each grid point's profile passed its verdict (on the grid's one mesh).
     best_ratio, best_value : float
-        The refined best ratio and its optimum (NaN if no ratio worked).
+        The refined best ratio and its optimum on the refined mesh (NaN if no ratio worked).
     best : OptimalProfile or None
-        The optimal profile at ``best_ratio``.
+        The optimal profile at ``best_ratio``, on the refined mesh: ``best.valid``,
+        ``best.verdict`` say whether it can be trusted.
     """
 
     drive: DriveParams
@@ -62,6 +72,7 @@ class GearRatioStudy:
     ratios: np.ndarray
     values: np.ndarray
     statuses: tuple[str, ...]
+    valid: tuple[bool, ...]
     best_ratio: float
     best_value: float
     best: OptimalProfile | None
@@ -70,6 +81,11 @@ class GearRatioStudy:
     def unit(self) -> str:
         """The objective's unit (s or J)."""
         return GEAR_OBJECTIVES[self.objective][1]
+
+    @property
+    def best_valid(self) -> bool:
+        """The best ratio's profile passed its verdict."""
+        return self.best is not None and self.best.valid
 
     @property
     def best_at_edge(self) -> bool:
@@ -85,8 +101,10 @@ class GearRatioStudy:
         return {"drive": self.drive.name, "layout": self.layout.value, "objective": self.objective,
                 "unit": self.unit, "gear_ratios": [float(n) for n in self.ratios],
                 "values": [num(v) for v in self.values], "statuses": list(self.statuses),
-                "best_gear_ratio": num(self.best_ratio), "best_value": num(self.best_value),
-                "best_at_edge_of_grid": self.best_at_edge}
+                "valid": list(self.valid), "best_gear_ratio": num(self.best_ratio),
+                "best_value": num(self.best_value), "best_at_edge_of_grid": self.best_at_edge,
+                "best_valid": self.best_valid, "best_intervals": self.best.intervals if self.best else None,
+                "best_reasons": [f.message for f in self.best.verdict.findings] if self.best else []}
 
 
 def _value(objective: str, result: OptimalProfile) -> float:
@@ -138,9 +156,10 @@ def gear_ratio_study(params: RobotParams, path: Path, layout: Layout | str, driv
                     if results[-1].success else results[-1].status))
     grid = np.array([_value(objective, r) for r in results])
     statuses = tuple(r.status if r.success else f"{r.status}: {r.message}" for r in results)
+    valid = tuple(bool(r.success and r.valid) for r in results)
     if not np.any(np.isfinite(grid)):
         nan = float("nan")
-        return GearRatioStudy(drive, layout, objective, ratios, grid, statuses, nan, nan, None)
+        return GearRatioStudy(drive, layout, objective, ratios, grid, statuses, valid, nan, nan, None)
     k = int(np.nanargmin(grid))
     lo, hi = ratios[max(k - 1, 0)], ratios[min(k + 1, ratios.size - 1)]
     best_n, best = ratios[k], results[k]
@@ -165,7 +184,13 @@ def gear_ratio_study(params: RobotParams, path: Path, layout: Layout | str, driv
     for n, (v, r) in cache.items():
         if v < _value(objective, best) or not best.success:
             best_n, best = n, r
+    # The best ratio on a mesh refined until its limits hold between the nodes.
+    at_best = values | {"drive": dataclasses.replace(drive, gear_ratio=float(best_n))}
+    best, _ = refine_case(dynamics, objective, tuple(limits), at_best, intervals=intervals,
+                          label=f"{layout.value}, {drive.name}, best n: ", progress=progress)
     best_value = _value(objective, best)
     progress(f"{layout.value}, {drive.name}: best n = {best_n:.5g} ({best_value:.6g} "
-             f"{GEAR_OBJECTIVES[objective][1]})")
-    return GearRatioStudy(drive, layout, objective, ratios, grid, statuses, float(best_n), best_value, best)
+             f"{GEAR_OBJECTIVES[objective][1]}, N = {best.intervals}, "
+             f"{'valid' if best.success and best.valid else 'INVALID'})")
+    return GearRatioStudy(drive, layout, objective, ratios, grid, statuses, valid, float(best_n), best_value,
+                          best)

@@ -47,7 +47,7 @@ from ..drive.params import DriveParams
 from ..model.layout import Layout
 from ..model.loads import parse_load_model
 from ..model.params import PARAM_NAMES, RobotParams
-from ..ocp import DEFAULT_SCHEME, OBJECTIVES, Scheme
+from ..ocp import OBJECTIVES, Scheme
 from ..ocp.path_model import path_nodes
 from ..ocp.problem import MAX_INTERVALS
 from ..ocp.spec import DEFAULT_TRACTION, objective_spec, problem_limits, with_default_limits
@@ -137,7 +137,9 @@ class SweepDefinition:
         The base design.
     fixed : dict
         The fixed values of the ``INPUT_FIELDS`` (None: default or absent).
-    scheme : str
+    scheme : str or None
+        The collocation scheme; None: the objective's, as ``optimize`` takes it (``ocp.spec.AUTO_SCHEMES``;
+        min-time on the cone program where it applies).
     intervals : int
     wheel_loads : {"dynamic", "paper"}
     route : Path or None
@@ -157,7 +159,7 @@ class SweepDefinition:
     specs: tuple[VarySpec, ...]
     params: RobotParams
     fixed: dict = field(default_factory=dict)
-    scheme: str = DEFAULT_SCHEME
+    scheme: str | None = None
     intervals: int = 100
     wheel_loads: str = "dynamic"
     route: Path | None = None
@@ -167,7 +169,7 @@ class SweepDefinition:
 
     @classmethod
     def create(cls, objective: str, specs, layouts=tuple(Layout), params: RobotParams | None = None,
-               scheme: str = DEFAULT_SCHEME, intervals: int = 100, wheel_loads: str = "dynamic",
+               scheme: str | None = None, intervals: int = 100, wheel_loads: str = "dynamic",
                route: Path | None = None, drive: DriveParams | None = None, rms_current: bool = False,
                no_default: tuple[str, ...] = (), mesh: str = "refined", **fixed) -> SweepDefinition:
         """Check everything and fill in the defaults; ValueError on any fault.
@@ -190,7 +192,8 @@ class SweepDefinition:
         layouts = tuple(dict.fromkeys(Layout.parse(x) for x in layouts))
         if not layouts:
             raise ValueError("a sweep needs at least one layout")
-        scheme = Scheme.parse(scheme).name
+        # None: the objective's, as optimize takes it (min-time: the cone program where it applies).
+        scheme = None if scheme is None else Scheme.parse(scheme).name
         intervals = check_integer("intervals", intervals, minimum=2)
         if intervals > MAX_INTERVALS:
             raise ValueError(f"intervals must be an integer <= {MAX_INTERVALS} (beyond, the build alone "

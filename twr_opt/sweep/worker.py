@@ -43,7 +43,7 @@ from datetime import UTC, datetime
 import numpy as np
 
 from ..ocp import PathDynamics, VelocityProfileProblem
-from ..ocp.spec import objective_spec, solve_values
+from ..ocp.spec import auto_scheme, objective_spec, solve_values
 from ..path.inverse_kinematics import inverse_kinematics
 from ..path.tracking import PathTracking
 from ..studies.optimization import grades_everywhere
@@ -102,7 +102,8 @@ def _entry(definition: SweepDefinition, inputs: PointInputs) -> tuple[_Entry, fl
         if definition.mesh == "refined":
             entry = _Entry(None, None, dynamics, inverse_kinematics(tracking, n=2001)[0].duration)
         else:
-            problem = VelocityProfileProblem(dynamics, definition.objective, scheme=definition.scheme,
+            scheme = auto_scheme(definition.objective, definition.scheme)
+            problem = VelocityProfileProblem(dynamics, definition.objective, scheme=scheme,
                                              intervals=definition.intervals, limits=definition.problem_limits,
                                              vary_design=definition.vary_design)
             entry = _Entry(problem, None, paper_duration=float(problem.paper_guess[0]))

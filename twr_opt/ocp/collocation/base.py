@@ -121,6 +121,12 @@ class Collocation:
         """``int L dt`` from ``L`` at the evaluation points (1 x M)."""
         raise NotImplementedError
 
+    def closing_weight(self, k: int):
+        """The weight ``integral`` gives node ``k + 1`` for interval ``k``, where that node is
+        an evaluation point shared with interval ``k + 1`` (whose conditions it is evaluated
+        on); None where interval ``k`` has no such point of its own to share."""
+        return None
+
     def _dense_states(self, values: dict, k: np.ndarray, s: np.ndarray, hk: np.ndarray) -> np.ndarray:
         """States at fraction ``s`` of intervals ``k`` from the numeric variables ``values``."""
         raise NotImplementedError

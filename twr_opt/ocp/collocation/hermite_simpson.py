@@ -53,6 +53,9 @@ class HermiteSimpson(Collocation):
     def integral(self, values) -> ca.MX:
         return ca.sum2(self.h * (values[:, 0:-1:2] + 4 * values[:, 1::2] + values[:, 2::2]) / 6)
 
+    def closing_weight(self, k: int):
+        return self.h[k] / 6
+
     def _dense_states(self, values, k, s, hk) -> np.ndarray:
         X = values["X"]
         f = self._f(X, values["U"])

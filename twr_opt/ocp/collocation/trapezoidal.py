@@ -33,6 +33,9 @@ class Trapezoidal(Collocation):
     def integral(self, values) -> ca.MX:
         return ca.sum2(self.h * (values[:, :-1] + values[:, 1:]) / 2)
 
+    def closing_weight(self, k: int):
+        return self.h[k] / 2
+
     def on_check_grid(self, values: dict, h_values) -> tuple[np.ndarray, np.ndarray]:
         # The check's grid is every interval's fractions in turn (its evaluation points are
         # nodes, among them): ``at``'s operations, broadcast over (interval, fraction) with
