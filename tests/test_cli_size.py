@@ -94,10 +94,14 @@ def test_gear_ratio_grid_and_refined_best(tmp_path):
     assert code == 0
     (study,) = json.loads((out / "summary.json").read_text())["gear_ratio"]
     values = [v for v in study["values"] if v is not None]
-    assert study["best_value"] <= min(values) + 1e-9  # the refinement never does worse than the grid
+    assert study["search_value"] <= min(values) + 1e-9  # the search never does worse than the grid
     assert 40 < study["best_gear_ratio"] < 80 and not study["best_at_edge_of_grid"]
+    # The best ratio solved again on a refined mesh: valid (limits held between the nodes),
+    # within a percent of its value on the grid's one mesh.
+    assert study["best_valid"] and study["best_reasons"] == [] and study["best_intervals"] > 0
+    assert study["best_value"] == pytest.approx(study["search_value"], rel=1e-2)
     rows = (out / "gear_ratio.csv").read_text().splitlines()
-    assert rows[0] == "layout,drive,gear_ratio,objective,value,unit,status" and len(rows) == 1 + 9
+    assert rows[0] == "layout,drive,gear_ratio,objective,value,unit,status,valid" and len(rows) == 1 + 9
 
 
 def test_refined_gear_ratio_is_a_local_minimum():
@@ -118,7 +122,7 @@ def test_refined_gear_ratio_is_a_local_minimum():
     for factor in (0.99, 1.01):
         near = problem.solve(gamma=np.pi / 24,
                              drive=dataclasses.replace(drive, gear_ratio=study.best_ratio * factor))
-        assert near.success and near.duration >= study.best_value - 1e-6
+        assert near.success and near.duration >= study.search_value - 1e-6
 
 
 def test_compare_report_gains_a_drives_section(tmp_path):

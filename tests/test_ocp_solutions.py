@@ -11,6 +11,7 @@ dense samples, and the torques are recomputed by ``Robot.inverse_dynamics``.
 """
 
 import math
+import re
 from functools import cache
 
 import numpy as np
@@ -259,3 +260,24 @@ def test_boundary_conditions_and_limits(objective, layout, scheme):
     assert result.overshoot.torque >= 0 and result.overshoot.wheel_speed >= 0
     expected = result.duration + (0.1 * result.effort if objective == "time-energy" else 0)
     assert result.objective == pytest.approx(expected, rel=1e-9)
+
+
+def test_bad_inputs_are_named_not_passed_to_casadi():
+    """Wrong types and empty or non-finite samples: a ValueError that says what is wrong (they
+    escaped as CasADi's assertions, an AttributeError or a RuntimeError of IPOPT's)."""
+    dyn = PathDynamics(PathTracking(paper_path(), RobotParams.paper(), "dragging"))
+    problem = VelocityProfileProblem(dyn, "min-torque", intervals=30)
+    result = problem.solve(gamma=0.1, duration=20.0)
+    robot = Robot(RobotParams.paper(), "dragging")
+    for call, message in (
+            (lambda: problem.solve(gamma=0.1, duration=20.0, ipopt={"bogus_option": 1}),
+             "IPOPT refuses the options {'bogus_option': 1}: No such IPOPT option: bogus_option"),
+            (lambda: problem.solve(gamma=0.1, duration=20.0, ipopt=5), "ipopt must be a dict"),
+            (lambda: problem.solve(gamma=0.1, duration=20.0, guess=5), "guess must be an OptimalProfile"),
+            (lambda: result.sample([]), "non-empty"), (lambda: result.sample([np.nan]), "finite"),
+            (lambda: robot.inverse_dynamics(*[np.zeros(0)] * 5, gamma=0.0), "no samples"),
+            (lambda: robot.inverse_dynamics(*[np.zeros(1)] * 5, gamma=2.0), r"gamma must lie in \(-pi/2"),
+            (lambda: VelocityProfileProblem(dyn, "min-torque", limits="torque_limit"), "the string")):
+        with pytest.raises(ValueError, match=re.escape(message) if "IPOPT" in message else message):
+            call()
+    assert problem.solve(gamma=0.1, duration=20.0, warm=True).success  # and nothing of it stuck

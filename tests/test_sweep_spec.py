@@ -112,6 +112,15 @@ def test_defaults_follow_optimize():
         define("min-torque", "l2=0,0.1", scheme="euler")
 
 
+def test_without_a_scheme_each_objective_takes_its_own_as_optimize_does():
+    """None: the worker takes ``ocp.spec.auto_scheme`` (min-energy on hermite-simpson: on the
+    trapezoidal grid 2 of 3 points of a level straight missed the battery energy by 3 %)."""
+    assert define("min-time", "gamma=0,0.1").scheme is None
+    assert define("min-torque", "l2=0,0.1", scheme="Radau-3").scheme == "radau-3"
+    from twr_opt.ocp.spec import auto_scheme
+    assert auto_scheme("min-energy", None) == "hermite-simpson" and auto_scheme("min-time", None) == "radau-3"
+
+
 def test_full_grid_with_stable_unique_ids():
     d = define("min-torque", "l2=0.0:0.14:15", "gamma=0,0.1309")
     points = d.points()

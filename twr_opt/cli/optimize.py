@@ -139,7 +139,11 @@ def run(args) -> int:
     clock = time.perf_counter()
     out_dir, params, progress = common.prepare(args, "optimize")
     settings = _settings(args, params)
-    check_case(params, settings)  # path, tracked point, the paper profile's phases
+    given = settings.paper.take_off
+    settings = check_case(params, settings)  # path, tracked point, the paper profile's phases
+    if settings.paper.take_off != given:
+        progress(f"the route is shorter than the reference motion's ramps: take-off and braking "
+                 f"{settings.paper.take_off:.3g} s each")
     n = "refined from the default grid" if settings.intervals is None and settings.mesh == "refined" else \
         f"N = {settings.intervals or 100}" + (" (first grid, refined)" if settings.mesh == "refined" else "")
     progress(f"{settings.objective}: {len(settings.paper.layouts)} layout(s) x "

@@ -145,6 +145,8 @@ def _as_samples(names, values) -> tuple[list[np.ndarray], int, bool]:
     if len(lengths) > 1:
         raise ValueError(f"array inputs must have equal lengths, got {sorted(lengths)}")
     n = lengths.pop() if lengths else 1
+    if n == 0:
+        raise ValueError(f"no samples: the inputs ({', '.join(names)}) are empty arrays")
     scalar = all(a.ndim == 0 for a in arrays)
     return arrays, n, scalar
 
@@ -239,6 +241,11 @@ class Robot:
         return f"Robot({self.layout.value}, wheel_loads={self.wheel_loads!r})"
 
     def _call(self, name: str, names, values):
+        if "gamma" in names:
+            gamma = np.asarray(values[list(names).index("gamma")], dtype=float)
+            if np.any(np.abs(gamma) >= math.pi / 2):  # NaN passes here: the evaluator names it
+                worst = float(gamma.flat[np.argmax(np.abs(gamma))])
+                raise ValueError(f"gamma must lie in (-pi/2, pi/2) rad, got {worst:g}")
         return self._evaluator(name)(names, values)
 
     def inverse_dynamics(self, beta, dbeta, ddbeta, dalpha, ddalpha, gamma, psi=0.0) -> InverseDynamics:

@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import re
+
 import casadi as ca
 
-__all__ = ["nlp_oracle", "SX_PER_VARIABLE"]
+__all__ = ["nlp_oracle", "ipopt_solver", "SX_PER_VARIABLE"]
 
 # IPOPT evaluates the NLP expanded to scalar operations (SX) 1.2-1.7x faster than as the
 # matrix graph (MX), but generating the derivatives of a large SX graph is slow: with the
@@ -23,3 +25,14 @@ def nlp_oracle(nlp: dict) -> ca.Function:
     mx = ca.Function("velocity_profile", [nlp["x"], nlp["p"]], [nlp["f"], nlp["g"]], ["x", "p"], ["f", "g"])
     sx = mx.expand()
     return sx if sx.n_instructions() <= SX_PER_VARIABLE * nlp["x"].numel() else mx
+
+
+def ipopt_solver(oracle: ca.Function, settings: dict, own: dict) -> ca.Function:
+    """``nlpsol`` of ``oracle`` by IPOPT with ``settings``; ValueError where IPOPT refuses one of
+    its options (``own``: the caller's, named in it), not CasADi's RuntimeError."""
+    try:
+        return ca.nlpsol("velocity_profile", "ipopt", oracle, settings)
+    except RuntimeError as exc:
+        last = [line for line in str(exc).splitlines() if line.strip()][-1:] or [str(exc)]
+        reason = re.sub(r"^.*?\.cpp:\d+:\s*", "", last[0]).strip()  # CasADi's source place
+        raise ValueError(f"IPOPT refuses the options {own}: {reason}") from None

@@ -25,7 +25,6 @@ import time
 from collections.abc import Iterable
 from functools import cached_property
 
-import casadi as ca
 import numpy as np
 
 from ..drive.params import DriveParams
@@ -39,7 +38,7 @@ from .drive_smoothing import SHARPEN_MAX_ITER, from_wider, sharpened
 from .fallbacks import FALLBACKS, RETRIED, STALLED, EasierStart, with_cost
 from .interrupt import StopOnInterrupt, interruptible
 from .least_time import LeastTime
-from .oracle import nlp_oracle
+from .oracle import ipopt_solver, nlp_oracle
 from .path_dynamics import PathDynamics
 from .path_model import PathModel, check_nodes, path_nodes
 from .postprocess import diagnose, failure, profile_of
@@ -184,6 +183,10 @@ class VelocityProfileProblem:
             IPOPT options on top of the defaults (a new combination builds a new solver);
             a ``mu_oracle`` or ``mu_strategy`` of its own keeps that rule (no repeat with another).
         """
+        if ipopt is not None and not (isinstance(ipopt, dict) and all(isinstance(k, str) for k in ipopt)):
+            raise ValueError(f"ipopt must be a dict of IPOPT options by name, got {ipopt!r}")
+        if guess is not None and not isinstance(guess, OptimalProfile):
+            raise ValueError(f"guess must be an OptimalProfile (a result), got {type(guess).__name__}")
         values = self._check_values(gamma, duration, weight, torque_limit, wheel_speed_limit,
                                     friction, lift_off, drive, params)
         refused = self._precheck(values)
@@ -288,7 +291,8 @@ class VelocityProfileProblem:
             if self._solvers:  # other IPOPT options, the same NLP: the first solver's derivatives
                 first = next(iter(self._solvers.values())).function
                 settings["cache"] = {name: first.get_function(name) for name in first.get_function()}
-            solver = ca.nlpsol("velocity_profile", "ipopt", self._oracle, settings)
+            own = {k: v for k, v in options.items() if IPOPT_DEFAULTS.get(k, None) != v}
+            solver = ipopt_solver(self._oracle, settings, own)
             self._solvers[key] = InPlaceCall(solver, stats=True)
         return self._solvers[key]
 
@@ -356,8 +360,11 @@ class VelocityProfileProblem:
     # ------------------------------------------------------------------ guess
     @cached_property
     def paper_guess(self):
-        """The paper's profile (take-off, 0.3 m/s, braking): ``(duration, Trajectory)``."""
-        traj, _ = inverse_kinematics(self.dynamics.tracking, n=2001)
+        """The paper's profile (take-off, 0.3 m/s, braking): ``(duration, Trajectory)``; on a
+        route too short for its 1 s ramps (0.3 m), ramps that take half of it."""
+        tracking = self.dynamics.tracking
+        ramp = min(1.0, 0.5 * float(tracking.geometry(n=2001).s_A[-1]) / 0.3)
+        traj, _ = inverse_kinematics(tracking, take_off=ramp, braking=ramp, n=2001)
         return traj.duration, traj
 
     def _guess_from(self, t, p, dp, ddp, T: float) -> np.ndarray:

@@ -186,10 +186,13 @@ class OptimalProfile:
 
     def sample(self, t) -> dict[str, np.ndarray]:
         """Every history column at the times ``t`` (s), from the collocation polynomials
-        (at rest during the waits, ``dwell``)."""
+        (at rest during the waits, ``dwell``, and before 0 and after ``duration``, at the ends)."""
         if not self.success or self._sampler is None:
             raise ValueError(f"no solution to sample: {self.message}")
-        return self._sampler(np.asarray(t, dtype=float))
+        t = np.asarray(t, dtype=float)
+        if t.ndim > 1 or t.size == 0 or not np.all(np.isfinite(t)):
+            raise ValueError(f"t must be finite times (s), a number or a non-empty 1-D array, got {t!r}")
+        return self._sampler(t)
 
     @property
     def peaks(self) -> dict[str, float]:

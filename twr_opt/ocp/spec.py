@@ -125,6 +125,8 @@ def objective_spec(name: str) -> Objective:
 def problem_limits(objective: Objective, limits: Iterable[str] | None = None) -> tuple[str, ...]:
     """The limits a problem is built with: ``limits`` (names of ``LIMITS``), by
     default those the objective requires; a required one missing is refused."""
+    if isinstance(limits, str):  # iterated, it would be its letters
+        raise ValueError(f"limits must be a list of names, e.g. [{limits!r}], got the string {limits!r}")
     names = objective.required_limits if limits is None else tuple(dict.fromkeys(limits))
     for name in names:
         if name not in LIMITS:

@@ -61,6 +61,8 @@ class GearRatioStudy:
         Whether each grid point's profile passed its verdict (on the grid's one mesh).
     best_ratio, best_value : float
         The refined best ratio and its optimum on the refined mesh (NaN if no ratio worked).
+    search_value : float
+        The optimum at ``best_ratio`` on the grid's mesh, where the search compared it.
     best : OptimalProfile or None
         The optimal profile at ``best_ratio``, on the refined mesh: ``best.valid``,
         ``best.verdict`` say whether it can be trusted.
@@ -76,6 +78,7 @@ class GearRatioStudy:
     best_ratio: float
     best_value: float
     best: OptimalProfile | None
+    search_value: float = float("nan")
 
     @property
     def unit(self) -> str:
@@ -102,7 +105,8 @@ class GearRatioStudy:
                 "unit": self.unit, "gear_ratios": [float(n) for n in self.ratios],
                 "values": [num(v) for v in self.values], "statuses": list(self.statuses),
                 "valid": list(self.valid), "best_gear_ratio": num(self.best_ratio),
-                "best_value": num(self.best_value), "best_at_edge_of_grid": self.best_at_edge,
+                "best_value": num(self.best_value), "search_value": num(self.search_value),
+                "best_at_edge_of_grid": self.best_at_edge,
                 "best_valid": self.best_valid, "best_intervals": self.best.intervals if self.best else None,
                 "best_reasons": [f.message for f in self.best.verdict.findings] if self.best else []}
 
@@ -184,6 +188,7 @@ def gear_ratio_study(params: RobotParams, path: Path, layout: Layout | str, driv
     for n, (v, r) in cache.items():
         if v < _value(objective, best) or not best.success:
             best_n, best = n, r
+    search_value = _value(objective, best)
     # The best ratio on a mesh refined until its limits hold between the nodes.
     at_best = values | {"drive": dataclasses.replace(drive, gear_ratio=float(best_n))}
     best, _ = refine_case(dynamics, objective, tuple(limits), at_best, intervals=intervals,
@@ -193,4 +198,4 @@ def gear_ratio_study(params: RobotParams, path: Path, layout: Layout | str, driv
              f"{GEAR_OBJECTIVES[objective][1]}, N = {best.intervals}, "
              f"{'valid' if best.success and best.valid else 'INVALID'})")
     return GearRatioStudy(drive, layout, objective, ratios, grid, statuses, valid, float(best_n), best_value,
-                          best)
+                          best, search_value)

@@ -27,6 +27,7 @@ reference of the comparison and the figures; its duration is the default
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from dataclasses import dataclass, field, fields
@@ -269,13 +270,20 @@ def paper_reference(dynamics: PathDynamics, paper: CaseResult, params: RobotPara
             "peaks": {k: float(np.max(np.abs(h[k]))) for k in ("M1", "M2", "lam1", "lam2")}}
 
 
-def check_case(params: RobotParams, settings: OptimizeSettings) -> PhaseProfile:
-    """ValueError unless the paper's profile (the reference) fits the path: the path,
-    the tracked point and the phases (take-off, braking shorter than the run)."""
+def check_case(params: RobotParams, settings: OptimizeSettings) -> OptimizeSettings:
+    """``settings`` whose paper's profile (the reference) fits the path, ValueError where the
+    path or the tracked point do not: on a route shorter than the profile's take-off and
+    braking (0.3 m at 0.3 m/s), ramps that take half the run (the reference only, which the
+    optimal profiles are compared with and start from)."""
     p = settings.paper
     tracking = PathTracking(settings.path(), params, p.layouts[0], p.track_offset)
     distance = float(tracking.geometry(n=max(p.samples, 2001)).s_A[-1])
-    return PhaseProfile(distance, p.speed, p.take_off, p.braking)
+    if 0.5 * p.speed * (p.take_off + p.braking) > distance:
+        ramp = 0.5 * distance / p.speed
+        settings = dataclasses.replace(settings, paper=dataclasses.replace(p, take_off=ramp, braking=ramp))
+    p = settings.paper
+    PhaseProfile(distance, p.speed, p.take_off, p.braking)
+    return settings
 
 
 def solve_layout(params: RobotParams, layout: Layout, settings: OptimizeSettings,
