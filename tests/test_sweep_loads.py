@@ -16,6 +16,7 @@ import pytest
 from twr_opt.drive.params import DriveParams
 from twr_opt.model.params import RobotParams
 from twr_opt.ocp import OptimalProfile, PathDynamics, VelocityProfileProblem
+from twr_opt.ocp.spec import auto_scheme
 from twr_opt.path.geometry import paper_path
 from twr_opt.path.route import Route
 from twr_opt.path.tracking import PathTracking
@@ -91,7 +92,7 @@ def test_gear_ratio_sweep_re_solves_one_problem_warm():
     assert all(r["torque_limit"] is None for r in rows)  # the drive's envelope, not the boxes
     # The file's own ratio, by a problem built for it alone.
     dyn = PathDynamics(PathTracking(paper_path(), RobotParams.paper(), "dragging"))
-    direct = VelocityProfileProblem(dyn, "min-time", intervals=N,
+    direct = VelocityProfileProblem(dyn, "min-time", intervals=N, scheme=auto_scheme("min-time", None),
                                     limits=["friction", "lift_off", "drive"]).solve(
         gamma=math.pi / 24, friction=0.8, lift_off=1.0, drive=drive)
     assert by_ratio[40.0]["T"] == pytest.approx(direct.duration, rel=1e-6)
@@ -124,7 +125,7 @@ def test_refined_mesh_makes_min_time_points_valid():
     trapezoidal NLP's zig-zag): invalid. Refined per point, the limits hold and the
     points are valid, on finer grids than the sweep's."""
     specs = ("gamma=0,pi/24",)
-    _, fixed = solve("min-time", *specs, layouts=["dragging"])
+    _, fixed = solve("min-time", *specs, layouts=["dragging"], scheme="trapezoidal")
     assert all(r["success"] for r in fixed)
     assert not any(r["valid"] for r in fixed) and all("limit between nodes" in r["reasons"] for r in fixed)
     assert {r["intervals_final"] for r in fixed} == {N}

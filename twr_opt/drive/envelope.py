@@ -263,7 +263,8 @@ def holding_message(drive: DriveParams, M_hold, where: str, continuous: bool = F
     current = M / (drive.gear_ratio * drive.efficiency * drive.torque_constant)
     voltage = drive.resistance * current
     head = (f"drive {drive.name!r} cannot hold the robot at {where}: holding |M| = {M:.4g} N m "
-            f"at a wheel needs {current:.4g} A and {voltage:.4g} V")
+            f"at a wheel (gravity on the slope, and the rolling resistance the wheels meet as they set "
+            f"off) needs {current:.4g} A and {voltage:.4g} V")
     if current > drive.current_peak:
         return f"{head}, above current_peak = {drive.current_peak:g} A"
     if voltage > drive.voltage:

@@ -243,7 +243,8 @@ class Robot:
     def _call(self, name: str, names, values):
         if "gamma" in names:
             gamma = np.asarray(values[list(names).index("gamma")], dtype=float)
-            if np.any(np.abs(gamma) >= math.pi / 2):  # NaN passes here: the evaluator names it
+            gamma = gamma[np.isfinite(gamma)]  # NaN and inf: the evaluator names them
+            if np.any(np.abs(gamma) >= math.pi / 2):
                 worst = float(gamma.flat[np.argmax(np.abs(gamma))])
                 raise ValueError(f"gamma must lie in (-pi/2, pi/2) rad, got {worst:g}")
         return self._evaluator(name)(names, values)

@@ -174,6 +174,8 @@ def gear_ratio_study(params: RobotParams, path: Path, layout: Layout | str, driv
         if n not in cache:
             r = solve(n)
             cache[n] = (_value(objective, r) if r.success else math.inf, r)
+            progress(f"{layout.value}, {drive.name}, search n = {n:.5g}: "
+                     + (f"{cache[n][0]:.6g} {GEAR_OBJECTIVES[objective][1]}" if r.success else r.status))
         return cache[n][0]
 
     a, b = lo, hi
