@@ -24,7 +24,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.polynomial import Polynomial
 
 from ..drive.envelope import holding_message
 from .path_dynamics import PathDynamics
@@ -56,6 +55,16 @@ class RestLoads:
         end = _End(dynamics.p_end, -1.0, f"the end of the path (p = {dynamics.p_end:.4g})")
         self.ends = [e for e, speed in ((start, cond.start_speed), (end, cond.end_speed)) if speed == 0.0]
         self._last: tuple | None = None
+        self.last_refusal: tuple | None = None  # (key, end_refusal's answer) of the last limits asked
+
+    @property
+    def loads_key(self) -> tuple | None:
+        """The slope and design of the loads kept (``last_loads``)."""
+        return None if self._last is None else self._last[0]
+
+    @property
+    def last_loads(self) -> list[dict] | None:
+        return None if self._last is None else self._last[1]
 
     def __call__(self, gamma: float, params: np.ndarray) -> list[dict[str, np.ndarray]]:
         """Per end: ``PathDynamics.evaluate`` at rest at ``ddp = _AT``, on ``gamma`` (rad)."""
@@ -74,23 +83,36 @@ def end_refusal(rest: RestLoads, out: list[dict], values: dict,
     """``(status, message)`` where at an end at rest no acceleration of the allowed sign meets
     the limits of ``values`` among ``checked`` (``torque_limit``, ``drive_params``,
     ``friction``, ``lift_off``) together; else None. ``out``: ``rest``'s loads."""
+    names = [name for name in checked if name in values]
+    if not names:
+        return None
+    # The same loads and limits (a re-solve, a sweep's other parameter): the same answer.
+    asked = tuple((n, values[n].vector().tobytes() if n == "drive_params" else values[n]) for n in names)
+    key = (rest.loads_key, asked) if out is rest.last_loads else None
+    if key is not None and rest.last_refusal is not None and rest.last_refusal[0] == key:
+        return rest.last_refusal[1]
+    found = _refusal(rest, out, values, names)
+    rest.last_refusal = (key, found)
+    return found
+
+
+def _refusal(rest: RestLoads, out: list[dict], values: dict, names: list[str]) -> tuple[str, str] | None:
     for end, loads in zip(rest.ends, out, strict=True):
-        lines = {k: _line(v) for k, v in loads.items()}
-        if any(line is None for k, line in lines.items() if k in _USED):
+        lines = {k: _line(loads[k]) for k in _USED if k in loads}
+        if any(line is None for line in lines.values()):
             continue  # not affine: nothing refused
-        limits = [limit for name in checked if name in values
-                  for limit in _limits(name, values, lines, end.where)]
-        if not limits:
+        limits = [limit for name in names for limit in _limits(name, values, lines, end.where)]
+        if all(limit.holds(np.zeros(1))[0] for limit in limits):
+            continue  # held at rest: the common case, no roots needed
+        trial = _trial_points(np.concatenate([limit.roots() for limit in limits]), end.sign)
+        held = np.array([limit.holds(trial) for limit in limits])
+        if np.any(np.all(held, axis=0)):
             continue
-        roots = np.concatenate([limit.roots for limit in limits])
-        trial = _trial_points(roots, end.sign)
-        if any(np.all([limit.holds(trial) for limit in limits], axis=0)):
-            continue
-        alone = [limit for limit in limits if not np.any(limit.holds(trial))]
+        alone = [limit for limit, row in zip(limits, held, strict=True) if not np.any(row)]
         if alone:
-            return alone[0].status, alone[0].message
-        names = " and ".join(dict.fromkeys(limit.what for limit in limits))
-        return limits[0].status, (f"no acceleration from rest at {end.where} meets the {names} at once: "
+            return alone[0].status, alone[0].message()
+        what = " and ".join(dict.fromkeys(limit.what for limit in limits))
+        return limits[0].status, (f"no acceleration from rest at {end.where} meets the {what} at once: "
                                   f"each alone is met, not together")
     return None
 
@@ -101,60 +123,91 @@ _USED = ("M1", "M2", "N1", "N2", "N3", "F_long1", "F_long2", "lam_perp", "lam1",
 @dataclass(frozen=True)
 class _Limit:
     """One limit at one end: where it holds (``holds(ddp) -> bool array``), the roots of
-    its edges, and how it refuses."""
+    its edges (``roots()``), and how it refuses (``message()``); the last two when asked."""
 
     what: str
     status: str
-    message: str
-    roots: np.ndarray
+    message: object
+    roots: object
     holds: object
 
 
-def _line(values: np.ndarray) -> Polynomial | None:
-    """The load at ``_AT`` as a polynomial of degree 1 in ``ddp``, None where it is not one."""
-    values = np.asarray(values, dtype=float)
-    if not np.all(np.isfinite(values)):
+# Polynomials in ddp as coefficient arrays, the constant first.
+def _line(values: np.ndarray) -> np.ndarray | None:
+    """The load at ``_AT`` (-1, 0, 1, 2) as ``[value at 0, slope]``, None where it is not affine."""
+    v = np.asarray(values, dtype=float)
+    line = np.array([v[1], 0.5 * (v[2] - v[0])])
+    scale = _AFFINE_TOL * (float(np.max(np.abs(v))) + 1.0)
+    if not (np.all(np.isfinite(v)) and abs(v[0] - line[0] + line[1]) <= scale
+            and abs(v[3] - line[0] - 2 * line[1]) <= scale):
         return None
-    line = Polynomial.fit(_AT, values, 1).convert()
-    scale = float(np.max(np.abs(values))) + 1.0
-    return line if np.max(np.abs(line(_AT) - values)) <= _AFFINE_TOL * scale else None
+    return line
+
+
+def _at(c: np.ndarray, x) -> np.ndarray:
+    return np.polyval(c[::-1], x)
+
+
+def _times(*factors: np.ndarray) -> np.ndarray:
+    product = np.ones(1)
+    for c in factors:
+        product = np.convolve(product, c)
+    return product
+
+
+def _real_roots(c: np.ndarray) -> np.ndarray:
+    """The real roots of ``c`` (its negligible leading coefficients dropped)."""
+    c = np.trim_zeros(np.where(np.abs(c) > 1e-14 * (np.max(np.abs(c)) + 1e-300), c, 0.0), "b")
+    if c.size < 2:
+        return np.zeros(0)
+    if c.size == 2:  # a line: no eigenvalues needed
+        return np.array([-c[0] / c[1]])
+    roots = np.roots(c[::-1])
+    return np.real(roots[np.abs(np.imag(roots)) <= 1e-9 * (np.abs(roots) + 1.0)])
 
 
 def _limits(name: str, values: dict, lines: dict, where: str) -> list[_Limit]:
+    at_rest = {k: float(c[0]) for k, c in lines.items()}
     if name in ("torque_limit", "drive_params"):
-        need = max(abs(lines["M1"](0.0)), abs(lines["M2"](0.0)))
+        need = max(abs(at_rest["M1"]), abs(at_rest["M2"]))
         if name == "torque_limit":
-            bound, status = values["torque_limit"], "infeasible_torque_limit"
-            message = (f"torque limit {bound:g} N m is below the {need:.4g} N m needed to hold the robot at "
-                       f"rest at {where} (gravity and rolling resistance), and no acceleration from "
-                       "rest there lowers it")
-            what = "torque limit"
+            bound = values["torque_limit"]
+
+            def message():
+                return (f"torque limit {bound:g} N m is below the {need:.4g} N m needed to hold the robot at "
+                        f"rest at {where} (gravity and rolling resistance), and no acceleration from "
+                        "rest there lowers it")
+            status, what = "infeasible_torque_limit", "torque limit"
         else:
             drive = values["drive_params"]
             bound = _holding_capacity(drive)
-            message = f"{holding_message(drive, need, 'rest at ' + where) or 'the drive'}"
+
+            def message():
+                return holding_message(drive, need, "rest at " + where) or "the drive"
             status, what = "infeasible_drive", "drive"
         return [_abs_within(lines[k], bound, status, message, what) for k in ("M1", "M2")]
     if name == "lift_off":
         margin = values["lift_off"]
         return [_at_least(lines[k], margin, "infeasible_lift_off",
-                          f"lift-off margin {margin:g} N is above the {lines[k](0.0):.4g} N "
+                          lambda k=k: f"lift-off margin {margin:g} N is above the {at_rest[k]:.4g} N "
                           f"{'the caster' if k == 'N3' else 'a wheel'} carries at rest at {where}, and no "
                           "acceleration from rest there raises it", "lift-off margin")
                 for k in ("N1", "N2", "N3")]
     if name == "friction":
-        mu, load = values["friction"], lines["N1"](0.0) + lines["N2"](0.0)
-        need = max(np.hypot(lines[f"F_long{i}"](0.0), lines[f"N{i}"](0.0) * lines["lam_perp"](0.0) / load)
-                   / lines[f"N{i}"](0.0) for i in (1, 2)) if "F_long1" in lines else \
-            np.hypot(lines["lam1"](0.0), lines["lam2"](0.0)) / load
-        message = (f"friction {mu:g} is below the {need:.4g} needed to hold the robot at rest at {where} "
-                   "(the wheels slide), and no acceleration from rest there lowers it")
-        if "F_long1" in lines:  # per wheel, as the NLP has it (model.loads.traction)
-            load = lines["N1"] + lines["N2"]
+        mu, load = values["friction"], lines["N1"] + lines["N2"]
+        per_wheel = "F_long1" in lines
+
+        def message():
+            total = at_rest["N1"] + at_rest["N2"]
+            need = max(np.hypot(at_rest[f"F_long{i}"], at_rest[f"N{i}"] * at_rest["lam_perp"] / total)
+                       / at_rest[f"N{i}"] for i in (1, 2)) if per_wheel else \
+                np.hypot(at_rest["lam1"], at_rest["lam2"]) / total
+            return (f"friction {mu:g} is below the {need:.4g} needed to hold the robot at rest at {where} "
+                    "(the wheels slide), and no acceleration from rest there lowers it")
+        if per_wheel:  # per wheel, as the NLP has it (model.loads.traction)
             # |F_i| <= mu N_i, F_i = (F_long_i, N_i lam_perp / load): times the load, with both positive.
-            return [_grip(lines[f"F_long{i}"] * load, lines[f"N{i}"] * lines["lam_perp"],
-                          lines[f"N{i}"] * load, mu, message, (lines[f"N{i}"], load)) for i in (1, 2)]
-        load = lines["N1"] + lines["N2"]
+            return [_grip(_times(lines[f"F_long{i}"], load), _times(lines[f"N{i}"], lines["lam_perp"]),
+                          _times(lines[f"N{i}"], load), mu, message, (lines[f"N{i}"], load)) for i in (1, 2)]
         return [_grip(lines["lam1"], lines["lam2"], load, mu, message, (load,))]
     return []
 
@@ -165,32 +218,36 @@ def _holding_capacity(drive) -> float:
     return current * drive.gear_ratio * drive.efficiency * drive.torque_constant
 
 
-def _abs_within(line: Polynomial, bound: float, status: str, message: str, what: str) -> _Limit:
+def _abs_within(line: np.ndarray, bound: float, status: str, message, what: str) -> _Limit:
     """``|line(ddp)| <= bound``."""
-    roots = np.concatenate([(line - bound).roots(), (line + bound).roots()]) if line.degree() else np.zeros(0)
-    return _Limit(what, status, message, np.real(roots),
-                  lambda x: np.abs(line(x)) <= bound * (1 + _LIMIT_TOL))
+    b, a = line
+    roots = np.array([(bound - b) / a, (-bound - b) / a]) if a != 0 else np.zeros(0)
+    top = bound * (1 + _LIMIT_TOL)
+    return _Limit(what, status, message, lambda: roots, lambda x: np.abs(b + a * x) <= top)
 
 
-def _at_least(line: Polynomial, bound: float, status: str, message: str, what: str) -> _Limit:
+def _at_least(line: np.ndarray, bound: float, status: str, message, what: str) -> _Limit:
     """``line(ddp) >= bound``."""
-    roots = (line - bound).roots() if line.degree() else np.zeros(0)
-    return _Limit(what, status, message, np.real(roots),
-                  lambda x: line(x) >= bound - _LIMIT_TOL * (abs(bound) + 1.0))
+    b, a = line
+    roots = np.array([(bound - b) / a]) if a != 0 else np.zeros(0)
+    slack = _LIMIT_TOL * (abs(bound) + 1.0)
+    return _Limit(what, status, message, lambda: roots, lambda x: b + a * x >= bound - slack)
 
 
-def _grip(along: Polynomial, across: Polynomial, load: Polynomial, mu: float, message: str,
-          positive: tuple[Polynomial, ...]) -> _Limit:
+def _grip(along: np.ndarray, across: np.ndarray, load: np.ndarray, mu: float, message,
+          positive: tuple[np.ndarray, ...]) -> _Limit:
     """``hypot(along, across) <= mu load`` with every ``positive`` > 0 (polynomials in ``ddp``)."""
-    edge = mu**2 * load**2 - along**2 - across**2
-    roots = np.concatenate([q.roots() for q in (edge, *positive) if q.degree()] or [np.zeros(0)])
-    real = np.real(roots[np.abs(np.imag(roots)) <= 1e-9 * (np.abs(roots) + 1.0)])
+    def roots():
+        terms = (mu**2 * _times(load, load), -_times(along, along), -_times(across, across))
+        size = max(t.size for t in terms)
+        edge = sum(np.pad(t, (0, size - t.size)) for t in terms)
+        return np.concatenate([_real_roots(c) for c in (edge, *positive)])
 
     def holds(x):
-        loaded = np.all([q(x) > 0 for q in positive], axis=0)
-        return loaded & (np.hypot(along(x), across(x)) <= mu * load(x) * (1 + _LIMIT_TOL))
+        loaded = np.all([_at(q, x) > 0 for q in positive], axis=0)
+        return loaded & (np.hypot(_at(along, x), _at(across, x)) <= mu * _at(load, x) * (1 + _LIMIT_TOL))
 
-    return _Limit("friction", "infeasible_friction", message, real, holds)
+    return _Limit("friction", "infeasible_friction", message, roots, holds)
 
 
 def _trial_points(roots: np.ndarray, sign: float) -> np.ndarray:
