@@ -14,14 +14,16 @@ The suite: both layouts; the paper's path (and with amplitude 0.5 m, with
 routes (examples/routes; a route with grades of its own at gamma = 0); per robot and path:
 
 - min-time (2 N m, 15 rad/s) at gamma = 0, pi/24 and 0.9 of the steepest
-  slope holding allows (the torque at rest, found by bisection);
+  slope holding anywhere on the path allows (the torque at rest, found by bisection);
 - a tight torque limit (1.15 times the holding torque at pi/24), a tight
   wheel-speed limit (4 rad/s), friction 0.5 and 1.1 times the friction
   holding needs (at least 0.1), on pi/24;
 - min-torque on pi/24 at T = 1.05, 1.5 and 4 times the least time (with the
   torque and wheel-speed limits);
-- infeasible: the slope 1.05 times the steepest (torque), friction 0.9 times
-  what holding needs, min-torque at 0.95 times the least time;
+- infeasible: a torque limit 0.95 times and friction 0.9 times what holding the
+  robot at the start needs (uphill, setting off only adds to it; a slope beyond
+  what holding anywhere allows is no such instance: a motion may cross the steep
+  stretch with speed, and did), min-torque at 0.95 times the least time;
 - with the 12 V 60:1 gearmotor of examples/drives (its envelope, friction 0.8,
   no lift-off within 1 N), on the paper's path and its variants with d = l5:
   time-energy at w = 0.01 and 0.1 per J on level ground (where IPOPT's
@@ -73,9 +75,11 @@ class Instance:
     expect: str = "solve"
 
 
-def _holding(dyn: PathDynamics, gamma: float) -> tuple[float, float]:
-    """Torque (N m) and friction coefficient holding the robot at rest needs, the worst along the path."""
-    p = np.linspace(0.0, dyn.p_end, 401)
+def _holding(dyn: PathDynamics, gamma: float, start: bool = False) -> tuple[float, float]:
+    """Torque (N m) and friction coefficient holding the robot at rest needs, the worst along the
+    path, or at its start (``start``: where every motion sets off from rest; between the ends it
+    may pass a steeper stretch with speed)."""
+    p = np.array([0.0]) if start else np.linspace(0.0, dyn.p_end, 401)
     out = dyn.evaluate(p, 0 * p, 0 * p, gamma, dyn.tracking.params.vector())
     torque = float(np.max(np.maximum(np.abs(out["M1"]), np.abs(out["M2"]))))
     if "mu1" in out:  # per wheel
@@ -85,7 +89,8 @@ def _holding(dyn: PathDynamics, gamma: float) -> tuple[float, float]:
 
 
 def steepest(dyn: PathDynamics, torque: float = TORQUE) -> float:
-    """The steepest slope (rad) at which the torque limit still holds the robot at rest (bisection)."""
+    """The steepest slope (rad) at which the torque limit still holds the robot at rest anywhere
+    on the path (bisection)."""
     lo, hi = 0.0, 1.5
     for _ in range(40):
         mid = (lo + hi) / 2
@@ -119,7 +124,9 @@ def instances(dyn: PathDynamics, robot: str, quick: bool = False) -> list[Instan
     own_grades = "grades" in route_conditions(dyn.tracking.path)
     slope = 0.0 if own_grades else math.pi / 24
     g_max = steepest(dyn)
-    hold_torque, hold_mu = _holding(dyn, slope)
+    hold_torque, hold_mu = _holding(dyn, slope)  # the worst on the path: 1.15 and 1.1 times it are feasible
+    # At the start, uphill, setting off only adds to what holding needs: 0.95 of it sets off no motion.
+    start_torque, start_mu = _holding(dyn, slope, start=True)
     least = solve_refined(dyn, "min-time", **_given(dyn, {"gamma": slope}), **BOX)  # the default way
     T = least.duration if least.success else least.final.duration
     out = [
@@ -141,10 +148,11 @@ def instances(dyn: PathDynamics, robot: str, quick: bool = False) -> list[Instan
                  tuple(BOX)),
         Instance("min-torque T=4 T*", robot, "min-torque", {"gamma": slope, "duration": 4 * T} | BOX,
                  tuple(BOX)),
-        Instance(f"infeasible: slope 1.05 max ({1.05 * g_max:.3f})", robot, "min-time",
-                 {"gamma": 1.05 * g_max} | BOX, expect="torque limit"),
-        Instance(f"infeasible: friction {0.9 * hold_mu:.3f} (0.9 x holding)", robot, "min-time",
-                 {"gamma": slope, "friction": 0.9 * hold_mu} | BOX, WITH_FRICTION, expect="friction"),
+        Instance(f"infeasible: torque {0.95 * start_torque:.3f} (0.95 x holding at the start)", robot,
+                 "min-time", {"gamma": slope, "torque_limit": 0.95 * start_torque,
+                              "wheel_speed_limit": WHEEL_SPEED}, expect="torque limit"),
+        Instance(f"infeasible: friction {0.9 * start_mu:.3f} (0.9 x holding at the start)", robot, "min-time",
+                 {"gamma": slope, "friction": 0.9 * start_mu} | BOX, WITH_FRICTION, expect="friction"),
         Instance("infeasible: min-torque T=0.95 T*", robot, "min-torque",
                  {"gamma": slope, "duration": 0.95 * T} | BOX, tuple(BOX), expect="torque|wheel speed"),
     ]
@@ -154,12 +162,12 @@ def instances(dyn: PathDynamics, robot: str, quick: bool = False) -> list[Instan
                          {"gamma": 0.0, "weight": w} | traction, WITH_DRIVE) for w in (0.01, 0.1)]
         out.append(Instance("min-time drive 60:1 gamma=pi/24", robot, "min-time",
                             {"gamma": slope} | traction, WITH_DRIVE))
-    if hold_mu < 0.05:  # level ground: holding needs no friction, and none is no instance
-        out = [i for i in out if "x holding" not in i.name]
+    if start_mu < 0.05:  # level ground: holding needs no friction, and none is no instance
+        out = [i for i in out if "friction" not in i.name or "x holding" not in i.name]
     if own_grades:  # no slopes of ours
         out = [i for i in out if "max" not in i.name and "gamma=" not in i.name]
     if quick:
-        keep = ("min-time gamma=pi/24", "min-time friction 0.5", "min-torque T=1.05", "infeasible: slope",
+        keep = ("min-time gamma=pi/24", "min-time friction 0.5", "min-torque T=1.05", "infeasible: torque",
                 "time-energy drive 60:1 w=0.1")
         return [i for i in out if i.name.startswith(keep)]
     return out
