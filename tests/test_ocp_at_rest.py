@@ -12,6 +12,7 @@ from twr_opt import PathDynamics, PathTracking, RobotParams, Route, VelocityProf
 from twr_opt.ocp.at_rest import RestLoads, end_refusal
 
 PARAMS = RobotParams.paper()
+AT_REST = {"gamma": 0.0, "params": PARAMS.vector()}  # the routes grade every segment themselves
 
 
 @cache
@@ -46,8 +47,7 @@ def test_downhill_the_stop_refuses_not_the_start():
     dyn = route_dynamics(-0.3, -0.3, -0.3)
     brake = holding_torque(dyn, 0.0)
     rest = RestLoads(dyn)
-    loads = rest(0.0, PARAMS.vector())
-    refusal = end_refusal(rest, loads, {"torque_limit": 0.8 * brake})
+    refusal = end_refusal(rest, AT_REST | {"torque_limit": 0.8 * brake})
     assert refusal is not None and refusal[0] == "infeasible_torque_limit"
     assert "the end of the path" in refusal[1] and f"{brake:.4g} N m" in refusal[1]
     # Without the stop at rest (an end speed of the route's own), nothing is refused.
@@ -55,14 +55,13 @@ def test_downhill_the_stop_refuses_not_the_start():
         {"type": "line", "length": 4.3, "gamma": -0.3}]})
     moving = RestLoads(PathDynamics(PathTracking(route, PARAMS, "dragging")))
     assert [end.where for end in moving.ends] == ["the start of the path (p = 0)"]
-    assert end_refusal(moving, moving(0.0, PARAMS.vector()), {"torque_limit": 0.8 * brake}) is None
+    assert end_refusal(moving, AT_REST | {"torque_limit": 0.8 * brake}) is None
 
 
 def test_uphill_the_start_refuses_at_the_holding_torque():
     dyn = route_dynamics(0.2, 0.2, 0.2)
     need = holding_torque(dyn, 0.0)
     rest = RestLoads(dyn)
-    loads = rest(0.0, PARAMS.vector())
-    assert end_refusal(rest, loads, {"torque_limit": need * (1 + 1e-6)}) is None
-    refusal = end_refusal(rest, loads, {"torque_limit": need * (1 - 1e-6)})
+    assert end_refusal(rest, AT_REST | {"torque_limit": need * (1 + 1e-6)}) is None
+    refusal = end_refusal(rest, AT_REST | {"torque_limit": need * (1 - 1e-6)})
     assert refusal is not None and "the start of the path (p = 0)" in refusal[1]

@@ -55,16 +55,7 @@ class RestLoads:
         end = _End(dynamics.p_end, -1.0, f"the end of the path (p = {dynamics.p_end:.4g})")
         self.ends = [e for e, speed in ((start, cond.start_speed), (end, cond.end_speed)) if speed == 0.0]
         self._last: tuple | None = None
-        self.last_refusal: tuple | None = None  # (key, end_refusal's answer) of the last limits asked
-
-    @property
-    def loads_key(self) -> tuple | None:
-        """The slope and design of the loads kept (``last_loads``)."""
-        return None if self._last is None else self._last[0]
-
-    @property
-    def last_loads(self) -> list[dict] | None:
-        return None if self._last is None else self._last[1]
+        self.last_refusal: tuple | None = None  # (what was asked, end_refusal's answer)
 
     def __call__(self, gamma: float, params: np.ndarray) -> list[dict[str, np.ndarray]]:
         """Per end: ``PathDynamics.evaluate`` at rest at ``ddp = _AT``, on ``gamma`` (rad)."""
@@ -78,22 +69,20 @@ class RestLoads:
         return self._last[1]
 
 
-def end_refusal(rest: RestLoads, out: list[dict], values: dict,
+def end_refusal(rest: RestLoads, values: dict,
                 checked: tuple[str, ...] = ("torque_limit", "drive_params")) -> tuple[str, str] | None:
     """``(status, message)`` where at an end at rest no acceleration of the allowed sign meets
     the limits of ``values`` among ``checked`` (``torque_limit``, ``drive_params``,
-    ``friction``, ``lift_off``) together; else None. ``out``: ``rest``'s loads."""
+    ``friction``, ``lift_off``) together, on its ``gamma`` for its ``params``; else None."""
     names = [name for name in checked if name in values]
     if not names:
         return None
-    # The same loads and limits (a re-solve, a sweep's other parameter): the same answer.
-    asked = tuple((n, values[n].vector().tobytes() if n == "drive_params" else values[n]) for n in names)
-    key = (rest.loads_key, asked) if out is rest.last_loads else None
-    if key is not None and rest.last_refusal is not None and rest.last_refusal[0] == key:
-        return rest.last_refusal[1]
-    found = _refusal(rest, out, values, names)
-    rest.last_refusal = (key, found)
-    return found
+    # The same slope, design and limits (a re-solve, a sweep's other parameter): the same answer.
+    key = (float(values["gamma"]), np.asarray(values["params"], dtype=float).tobytes(),
+           tuple((n, values[n].vector().tobytes() if n == "drive_params" else values[n]) for n in names))
+    if rest.last_refusal is None or rest.last_refusal[0] != key:
+        rest.last_refusal = (key, _refusal(rest, rest(values["gamma"], values["params"]), values, names))
+    return rest.last_refusal[1]
 
 
 def _refusal(rest: RestLoads, out: list[dict], values: dict, names: list[str]) -> tuple[str, str] | None:

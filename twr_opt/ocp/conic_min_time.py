@@ -360,8 +360,7 @@ class ConicMinTime:
     def _precheck(self, values: dict) -> MinTimeProfile | None:
         """Refuse what no motion can meet: setting off from rest at the start or stopping
         at the end within the torque limit, the friction and the lift-off margin (``at_rest``)."""
-        refusal = end_refusal(self._rest, self._rest(values["gamma"], values["params"]), values,
-                              ("torque_limit", "friction", "lift_off"))
+        refusal = end_refusal(self._rest, values, ("torque_limit", "friction", "lift_off"))
         if refusal is None:
             return None
         return _as_min_time(failure(self.nlp, *refusal, values, 0, 0.0, "cold"))

@@ -322,7 +322,7 @@ class VelocityProfileProblem:
         least time of the same case, found before (``least_time``)."""
         if "torque_limit" not in values and "drive" not in values:
             return None
-        found = end_refusal(self._rest, self._rest(values["gamma"], values["params"]), values)
+        found = end_refusal(self._rest, values)
         if found is None and self.spec.fixed_duration and (below := self._least_time.refusal(values)):
             found = ("infeasible_duration", below)
         return None if found is None else failure(self.nlp, *found, values, 0, 0.0, "cold")
