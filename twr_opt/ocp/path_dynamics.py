@@ -82,6 +82,7 @@ class PathDynamics:
         self._evaluators: dict[bytes, MappedEvaluator] = {}
         self._native: MappedEvaluator | None = None
         self._own_params = np.asarray(tracking.params.vector(), dtype=float).tobytes()
+        self._held: dict[tuple, dict] = {}  # (slope, design, ends): the loads holding the robot there
 
     @property
     def p_end(self) -> float:
@@ -214,6 +215,22 @@ class PathDynamics:
             out = self._evaluator(params)(_INPUTS, arrays)
         named = zip(ALONG_PATH_OUTPUTS, out, strict=True)
         return {"beta": beta, "psi": psi} | {k: np.asarray(v).ravel() for k, v in named}
+
+    def holding(self, ends, gamma: float, params: np.ndarray) -> dict[str, np.ndarray]:
+        """``evaluate`` at rest at the places ``ends`` (a route's segments with grades of their
+        own on them): the loads that hold the robot still there, kept for the latest few
+        slopes, designs and places asked (a result with a wait at an end reads them; a sweep or
+        a warm re-solve goes back and forth between a few)."""
+        ends = np.asarray(ends, dtype=float)
+        key = (float(gamma), np.asarray(params, dtype=float).tobytes(), ends.tobytes())
+        found = self._held.get(key)
+        if found is None:
+            found = self._held[key] = self.evaluate(ends, 0.0 * ends, 0.0 * ends, gamma, params)
+            for v in found.values():  # shared by the results that read them
+                v.flags.writeable = False
+            if len(self._held) > 8:
+                self._held.pop(next(iter(self._held)))
+        return found
 
     def _native_evaluator(self) -> MappedEvaluator | None:
         """``function`` as native code, every robot parameter a scalar input (so

@@ -175,6 +175,11 @@ class Collocation:
         return self._dense_states(values, k, s, hk), self._controls(values["U"], k, s)
 
     @cached_property
+    def check_fractions(self) -> np.ndarray:
+        """The fractions of an interval the dense check samples, its ends included."""
+        return np.linspace(0.0, 1.0, self.dense_per_interval)
+
+    @cached_property
     def check_grid(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Where a result is checked (``ocp.postprocess``): ``(interval, fraction, points)``.
 
@@ -182,8 +187,7 @@ class Collocation:
         ends included, then the evaluation points that fall between them (none where
         the points are nodes or midpoints); ``points`` (M,) is where each evaluation
         point is among them, for one ``at`` call and one evaluation of the model."""
-        m = self.dense_per_interval
-        fractions = np.linspace(0.0, 1.0, m)
+        m, fractions = self.dense_per_interval, self.check_fractions
         k, s = np.repeat(np.arange(self.N), m), np.tile(fractions, self.N)
         j = np.minimum(np.searchsorted(fractions, self.fraction), m - 1)
         on_grid = fractions[j] == self.fraction
@@ -215,7 +219,8 @@ class Collocation:
                 for name, var in self.variables().items()}
 
     def _durations(self, h_values) -> np.ndarray:
-        return np.broadcast_to(np.asarray(h_values, dtype=float).ravel(), (self.N,))
+        h = np.asarray(h_values, dtype=float).ravel()
+        return h if h.size == self.N else np.broadcast_to(h, (self.N,))  # one per interval, or one for all
 
     def _f(self, X, U) -> np.ndarray:
         n = X.shape[1]

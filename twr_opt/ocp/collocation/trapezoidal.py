@@ -40,7 +40,7 @@ class Trapezoidal(Collocation):
         # The check's grid is every interval's fractions in turn (its evaluation points are
         # nodes, among them): ``at``'s operations, broadcast over (interval, fraction) with
         # no gathers, after every solve.
-        X, U, s = values["X"], values["U"], np.linspace(0.0, 1.0, self.dense_per_interval)
+        X, U, s = values["X"], values["U"], self.check_fractions
         f = self._f(X, U)
         f0, f1 = f[:, :-1, None], f[:, 1:, None]
         h = self._durations(h_values)[None, :, None]
