@@ -161,7 +161,7 @@ class ConicMinTime:
                              "use VelocityProfileProblem")
         asks = cp.route_conditions(dynamics.tracking.path)
         if asks:
-            raise ValueError(f"the conic min-time models no route conditions yet (this route sets "
+            raise ValueError(f"the conic min-time models no route conditions yet (this route has "
                              f"{', '.join(asks)}): use VelocityProfileProblem")
         if nodes is not None:
             nodes = check_nodes(nodes, dynamics.tracking.path.breakpoints)

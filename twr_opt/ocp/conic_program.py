@@ -184,10 +184,14 @@ def cone_list(spec, clarabel) -> list:
 
 def route_conditions(path) -> list[str]:
     """What a route asks of the motion beyond the robot's limits (per-segment grades,
-    speed limits, frictions; moving ends), by name; empty for a plain path."""
+    speed limits, frictions; moving ends), and curvature jumps, whose torques jump at a
+    node (the cone program has one output per node, the NLP one per side), by name;
+    empty for a plain path."""
     c = RouteConditions.of(path)
     return [name for asks, name in ((c.has_grades, "grades"), (c.has_speed_limits, "speed limits"),
-                                    (c.has_frictions, "frictions"), (c.moving_ends, "moving ends")) if asks]
+                                    (c.has_frictions, "frictions"), (c.moving_ends, "moving ends"),
+                                    (bool(getattr(path, "curvature_jumps", ())), "curvature jumps"))
+            if asks]
 
 
 def conic_applies(path, objective: str, limits, scheme: str | None) -> bool:

@@ -105,6 +105,14 @@ class PathModel:
         self.degree = int(degree)
         self.outputs = tuple(outputs)
         self.widths = np.diff(self.p_nodes)
+        # The inner nodes where the path's curvature jumps: the coefficients jump there too
+        # (the heading's second derivative does), and the node's own values (``node_values``)
+        # are the segment's after it; ``before_values`` are the segment's before it.
+        scale = max(1.0, float(abs(self.p_nodes[-1])))
+        jumps = [jump.p for jump in getattr(dynamics.tracking.path, "curvature_jumps", ())]
+        self.jump_nodes = np.array([j for j in range(1, self.N)
+                                    if any(abs(self.p_nodes[j] - p) <= 1e-12 * scale for p in jumps)],
+                                   dtype=int)
         # Chebyshev points inside the interval, not at its ends: where the curvature
         # jumps at a joint the coefficients jump too, and a node belongs to one side.
         # (The nodes themselves use node_values, exact.)
@@ -129,6 +137,12 @@ class PathModel:
     def node_values(self, params: np.ndarray) -> np.ndarray:
         """The coefficient functions at the nodes, exactly: ``(n_columns, N+1)``."""
         return self.basis(self.p_nodes, params).T
+
+    def before_values(self, params: np.ndarray) -> np.ndarray:
+        """The coefficient functions at ``jump_nodes`` on the segment before each, exactly
+        (at the largest float below the joint: the path takes a joint's own p as the
+        segment after it): ``(n_columns, len(jump_nodes))``."""
+        return self.basis(np.nextafter(self.p_nodes[self.jump_nodes], -np.inf), params).T
 
     def polynomials(self, params: np.ndarray) -> np.ndarray:
         """Monomial coefficients in ``s`` of every interval: ``(rows, N)``."""

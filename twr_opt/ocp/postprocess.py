@@ -176,7 +176,8 @@ def profile_of(tr: Transcription, dynamics: PathDynamics, x, pvec, values: dict,
         segment = np.where(outside, cond.segment_at(xs[0]), segment)
         own = cond.grades[segment]
         grade = np.where(np.isnan(own), gamma, own)
-    out = dynamics.evaluate(xs[0], xs[1], us[0], grade, params, route_grades=False)
+    p_model = _jump_sides(xs[0], interval, tr.model.p_nodes, tr.model.jump_nodes)
+    out = dynamics.evaluate(p_model, xs[1], us[0], grade, params, route_grades=False)
     model_error = float(max(np.max(np.abs(parts[key].ravel() - out[key][points])) for key in ("M1", "M2")))
     n = fine_t.size
     fine = {key: v[:n] for key, v in out.items()} | {"t": fine_t, "p": xs[0, :n], "dp": xs[1, :n],
@@ -206,8 +207,7 @@ def profile_of(tr: Transcription, dynamics: PathDynamics, x, pvec, values: dict,
         else (math.nan, math.nan)
     held = None
     if wait_start or wait_end:  # holding at rest at either end
-        ends = tr.model.p_nodes[[0, -1]]
-        held = dynamics.evaluate(ends, 0 * ends, 0 * ends, gamma, params)
+        held = dynamics.holding(tr.model.p_nodes[[0, -1]], gamma, params)
         effort = (effort[0], effort[1] + wait_start * (held["M1"][0] ** 2 + held["M2"][0] ** 2)
                   + wait_end * (held["M1"][1] ** 2 + held["M2"][1] ** 2))
     drive = values.get("drive_params")
@@ -340,6 +340,23 @@ def _battery_findings(seen: float, exact: float, smoothed: float, family: str, e
                + (", or hermite-simpson)" if family == "trapezoidal" else ")"))
     return [Finding("model error", f"the optimiser's battery energy {seen:.4g} J misses the drive's exact "
                     f"model ({exact:.4g} J) by {abs(seen - exact) / abs(exact):.2%}: {why}", seen, exact)]
+
+
+def _jump_sides(p: np.ndarray, interval: np.ndarray, p_nodes: np.ndarray, jump_nodes) -> np.ndarray:
+    """``p`` of the check's samples (of ``interval``) as the full model takes them where the
+    curvature jumps at a node: a sample at the node, or past it by a wiggle (1 % of its
+    interval), is taken there from its own interval's side, as the NLP takes the node (the
+    path takes a joint's own ``p`` as the segment after it). Elsewhere ``p`` itself."""
+    if not len(jump_nodes):
+        return p
+    p, slack = p.copy(), 0.01 * np.diff(p_nodes)[interval]
+    for j in jump_nodes:
+        at = p_nodes[j]
+        closing = (interval == j - 1) & (p >= at) & (p <= at + slack)
+        p[closing] = np.nextafter(at, -np.inf)
+        opening = (interval == j) & (p < at) & (p >= at - slack)
+        p[opening] = at
+    return p
 
 
 def signed_series(h: dict, *keys) -> list[np.ndarray]:

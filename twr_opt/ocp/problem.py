@@ -352,6 +352,8 @@ class VelocityProfileProblem:
             if len(self._designs) >= _DESIGNS_KEPT:
                 self._designs.pop(next(iter(self._designs)))
             numbers = {"node_model": self.model.node_values(params)}
+            if self.model.jump_nodes.size:  # the segment before each curvature jump
+                numbers["joint_model"] = self.model.before_values(params)
             if self.scheme.has_interior_points:
                 numbers["model"] = self.model.polynomials(params) if polynomials is None else polynomials
             self._designs[key] = numbers

@@ -32,6 +32,7 @@ from ..drive.params import DRIVE_FIELDS
 from ..util.in_place import InPlaceCall
 from .collocation import Scheme, make_collocation
 from .conditions import RouteConditions
+from .joints import JointSides
 from .path_model import PathModel
 from .spec import Objective
 
@@ -100,6 +101,8 @@ class Transcription:
         self.node_scale = np.linalg.norm(model.dynamics.tracking.path.sample(p_nodes)["dP"], axis=1)
         # ---- parameters (declaration order = order in opti.p)
         par = {"gamma": opti.parameter(), "node_model": opti.parameter(model.n_columns, N + 1)}
+        if model.jump_nodes.size:  # the outputs before each curvature jump (``joints.py``)
+            par["joint_model"] = opti.parameter(model.n_columns, model.jump_nodes.size)
         if scheme.has_interior_points:
             par["model"] = opti.parameter(model.rows, N)
         if objective.fixed_duration:
@@ -121,11 +124,12 @@ class Transcription:
         x, u = ca.SX.sym("x", 2), ca.SX.sym("u", 1)
         ode = ca.Function("path_ode", [x, u], [ca.vertcat(x[1], u)], ["x", "u"], ["xdot"])
         col = self.collocation = make_collocation(opti, scheme, N, ode, h)
+        self.joints = JointSides(model, cond, self.interval_segment, col)
         out = self._outputs(par, col.interval, col.fraction, col.x, col.u)
         # What each column of ``out`` is, for the per-segment limits: segment, speed, |P'|.
         columns = {"segment": self.interval_segment[col.interval], "dp": col.x[1, :],
                    "scale": self._point_scale(col.interval, col.fraction)}
-        sides = self._joint_sides(par)
+        sides = self.joints.quadrature_sides(par)
 
         def integral(at_points, term):
             """``col.integral`` of ``at_points``, a node shared at a joint where the grade
@@ -168,12 +172,10 @@ class Transcription:
             nodes = np.arange(xb.shape[1])
             out, columns = self._more_columns(out, columns, par, nodes, xb[1, :], ub[0, :],
                                               self.interval_segment[np.minimum(nodes, N - 1)])
-        for k, before in cond.joint_changes():
-            j = int(np.argmin(np.abs(p_nodes - cond.breakpoints[k])))
-            boundary = extra is not None and j < extra[0].shape[1]  # among the nodes added above
-            for segment in sorted({before, before + 1} - self._segments_at_node(j, boundary)):
-                out, columns = self._more_columns(out, columns, par, np.array([j]), col.X[1, j], col.U[0, j],
-                                                  np.array([segment]))
+        # (and where the curvature jumps: the outputs do, ``joints.py``)
+        for j, segment in self.joints.missing_sides(extra[0].shape[1] if extra is not None else 0):
+            out, columns = self._more_columns(out, columns, par, np.array([j]), col.X[1, j], col.U[0, j],
+                                              np.array([segment]))
         # ---- objective (with a drive, the energy is the battery's)
         energy = battery if battery is not None else effort
         if objective.name == "min-torque":
@@ -229,34 +231,16 @@ class Transcription:
         def at(k):  # the grade row at some of the points
             return grade if grade.numel() == 1 else grade[:, k]
 
-        parts = [(nodes, self.model.at_nodes(par["node_model"], interval[nodes] + (fraction[nodes] == 1.0),
-                                             x[1, nodes], u[0, nodes], at(nodes)))]
+        # a node as its interval sees it: the one it opens, or closes (``joints.py``)
+        seen = self.joints.columns(interval[nodes] + (fraction[nodes] == 1.0),
+                                   self.interval_segment[interval[nodes]])
+        parts = [(nodes, self.model.at_nodes(self.joints.table(par), seen, x[1, nodes], u[0, nodes],
+                                             at(nodes)))]
         if inner:
             parts.append((inner, self.model.inside(par["model"], interval[inner], x[0, inner], x[1, inner],
                                                    u[0, inner], at(inner))))
         order = np.argsort(np.concatenate([np.asarray(i, dtype=int) for i, _ in parts])).tolist()
         return {k: ca.horzcat(*[o[k] for _, o in parts])[:, order] for k in parts[0][1]}
-
-    def _joint_sides(self, par) -> list[tuple]:
-        """``(weight, outputs before, outputs after)`` at each node where the grade changes and
-        the quadrature shares the node between its intervals (``Collocation.closing_weight``):
-        the node is an evaluation point on the grade after it, and the interval before
-        weighs it by ``weight`` on its own (else a slow last interval before a downhill
-        joint would count its end's torque as the downhill one)."""
-        col, cond, p_nodes = self.collocation, self.conditions, self.model.p_nodes
-        sides = []
-        for k in range(1, cond.grades.size if cond.has_grades else 0):
-            j = int(np.argmin(np.abs(p_nodes - cond.breakpoints[k])))
-            before, after = (int(self.interval_segment[i]) for i in (j - 1, min(j, col.N - 1)))
-            a, b = cond.grades[before], cond.grades[after]
-            weight = col.closing_weight(j - 1) if 0 < j < col.N else None
-            if weight is None or before == after or (np.isnan(a) and np.isnan(b)) or a == b:
-                continue
-            at = [self.model.at_nodes(par["node_model"], np.array([j]), col.X[1, j], col.U[0, j],
-                                      cond.grade_rows(np.array([segment]), par["gamma"]))
-                  for segment in (before, after)]
-            sides.append((weight, *at))
-        return sides
 
     def _point_scale(self, interval, fraction) -> np.ndarray:
         """|P'(p)| at evaluation points: the node's at a node, the larger of the
@@ -265,23 +249,10 @@ class Transcription:
         inside = np.maximum(s[interval], s[interval + 1])
         return np.where(fraction == 0.0, s[interval], np.where(fraction == 1.0, s[interval + 1], inside))
 
-    def _segments_at_node(self, j: int, with_nodes: bool) -> set[int]:
-        """The segments whose conditions the limits already meet at node ``j``: those of
-        the evaluation points there (an interval's first point opens it, a Radau
-        interval's last closes the one before) and, ``with_nodes``, of the node's own
-        columns (the interval it opens)."""
-        col, N = self.collocation, self.collocation.N
-        at = ((col.interval == j) & (col.fraction == 0.0)) | ((col.interval == j - 1) & (col.fraction == 1.0))
-        covered = {int(s) for s in self.interval_segment[col.interval[at]]}
-        if with_nodes:
-            covered.add(int(self.interval_segment[min(j, N - 1)]))
-        return covered
-
     def _more_columns(self, out, columns, par, nodes, dp, ddp, segments):
         """``out`` and ``columns`` with the outputs at ``nodes`` (speeds ``dp``, accelerations
         ``ddp``) on the grades of ``segments`` appended."""
-        more = self.model.at_nodes(par["node_model"], nodes, dp, ddp,
-                                   self.conditions.grade_rows(segments, par["gamma"]))
+        more = self.joints.outputs(par, nodes, segments, dp, ddp)
         out = {k: ca.horzcat(out[k], more[k]) for k in out}
         columns = {"segment": np.r_[columns["segment"], segments], "dp": ca.horzcat(columns["dp"], dp),
                    "scale": np.r_[columns["scale"], self.node_scale[nodes]]}

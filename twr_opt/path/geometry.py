@@ -5,7 +5,7 @@ path parameter ``p`` in ``[0, p_end]``; tangents, curvature and every
 derivative follow by AD. Each segment has its own local parameter; the chain
 shifts it so that ``p`` runs on across joints. Joining checks continuity:
 a gap or a heading jump is a ``ValueError``; a curvature jump is kept in
-``Path.curvature_jumps`` (it makes the torques impulsive) and reported.
+``Path.curvature_jumps`` (the torques jump there) and reported.
 """
 
 from __future__ import annotations
@@ -167,7 +167,7 @@ class CurvatureJump:
 
     def __str__(self) -> str:
         return (f"curvature jumps from {self.before:.4g} to {self.after:.4g} 1/m at p = {self.p:.4g}: "
-                "the torques there are impulses")
+                "the torques jump there")
 
 
 def _local_geometry(segment: Segment, s: float) -> tuple[np.ndarray, np.ndarray, float]:

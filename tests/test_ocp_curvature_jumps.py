@@ -1,0 +1,86 @@
+"""Routes whose curvature jumps at a joint (a line into an arc): the torques jump there too,
+and the optimiser takes the node from both sides."""
+
+from functools import cache
+
+import numpy as np
+import pytest
+
+from twr_opt import RobotParams
+from twr_opt.ocp import PathDynamics, VelocityProfileProblem
+from twr_opt.ocp.conic_min_time import ConicMinTime
+from twr_opt.ocp.conic_program import conic_applies
+from twr_opt.ocp.path_model import AFFINE_OUTPUTS, SPEED_OUTPUTS, PathModel, path_nodes
+from twr_opt.path.route import Route
+from twr_opt.path.tracking import PathTracking
+
+PARAMS = RobotParams.paper()
+# A 90 deg turn of radius 0.3 m between straights, joined with no clothoids: the curvature
+# jumps from 0 to 3.33 1/m and back.
+CORNER = {"start": [0.0, 0.0], "heading": 0.0,
+          "segment": [{"type": "line", "length": 1.5}, {"type": "arc", "radius": 0.3, "angle": "pi/2"},
+                      {"type": "line", "length": 1.5}]}
+
+
+@cache
+def dynamics(layout: str = "dragging") -> PathDynamics:
+    return PathDynamics(PathTracking(Route.from_dict(CORNER), PARAMS, layout))
+
+
+def test_the_model_has_the_values_before_each_jump():
+    """At a jump node the node's own values are the segment's after it; ``before_values`` are
+    the limit from before it (the full model just below the joint), and they differ."""
+    dyn = dynamics()
+    model = PathModel(dyn, path_nodes(dyn.tracking.path.breakpoints, 50), AFFINE_OUTPUTS + SPEED_OUTPUTS)
+    jumps = [jump.p for jump in dyn.tracking.path.curvature_jumps]
+    np.testing.assert_allclose(model.p_nodes[model.jump_nodes], jumps, rtol=0, atol=1e-12)
+    params = PARAMS.vector()
+    before, own = model.before_values(params), model.node_values(params)[:, model.jump_nodes]
+    for i, j in enumerate(model.jump_nodes):
+        approach = model.basis(model.p_nodes[j] - np.array([1e-6, 1e-8]), params)
+        # the coefficient functions are smooth within a segment: the gap shrinks with the distance
+        assert np.max(np.abs(before[:, i] - approach[1])) < 0.02 * np.max(np.abs(before[:, i] - approach[0]))
+        assert np.max(np.abs(before[:, i] - own[:, i])) > 1.0  # the jump itself
+
+
+def test_no_jump_nodes_on_a_path_with_continuous_curvature():
+    dyn = PathDynamics(PathTracking(Route.from_dict(CORNER | {"segment": CORNER["segment"][:1]}), PARAMS,
+                                    "dragging"))
+    model = PathModel(dyn, path_nodes(dyn.tracking.path.breakpoints, 20), ("M1", "M2"))
+    assert model.jump_nodes.size == 0
+
+
+@pytest.mark.parametrize("layout", ["dragging", "propelling"])
+def test_min_time_holds_the_torque_limit_on_both_sides_of_a_jump(layout):
+    """With the torque limit binding at the end of the arc, the node there held the limit
+    on the line's side only: the arc's end ran 0.14 N m (dragging) and 0.18 N m (propelling)
+    over 1.2 N m, whatever the grid. Now both sides hold it between the nodes."""
+    limits = {"torque_limit": 1.2, "wheel_speed_limit": 15.0}
+    problem = VelocityProfileProblem(dynamics(layout), "min-time", scheme="radau-3", intervals=100,
+                                     limits=list(limits))
+    result = problem.solve(**limits)
+    assert result.success
+    assert result.overshoot.torque <= 1e-3 * limits["torque_limit"], result.overshoot
+    assert result.model_error <= 1e-6
+
+
+@pytest.mark.parametrize("scheme", ["trapezoidal", "hermite-simpson"])
+def test_min_torque_weighs_a_jump_node_on_each_side(scheme):
+    """The quadratures that share a node between two intervals weigh it, for the interval
+    before, on the segment before: the trapezoidal int M^2 at N = 100 missed the converged
+    value by 1.1 % (and its own dense check by 1.01 %, invalid), now by 0.14 %."""
+    converged = VelocityProfileProblem(dynamics(), "min-torque", scheme="radau-3", intervals=300)
+    reference = converged.solve(duration=8.0)
+    problem = VelocityProfileProblem(dynamics(), "min-torque", scheme=scheme, intervals=100)
+    result = problem.solve(duration=8.0)
+    assert reference.valid and result.valid, result.verdict.reasons
+    assert abs(result.objective - reference.objective) <= 3e-3 * reference.objective
+
+
+def test_the_cone_program_leaves_jumps_to_the_nlp():
+    """Its one output per node cannot take a jump from both sides: it refuses, naming the jumps,
+    and the automatic choice of solver takes the NLP."""
+    path = dynamics().tracking.path
+    assert not conic_applies(path, "min-time", ("torque_limit", "wheel_speed_limit"), None)
+    with pytest.raises(ValueError, match="curvature jumps"):
+        ConicMinTime(dynamics(), intervals=50)
