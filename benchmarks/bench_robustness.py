@@ -11,7 +11,9 @@ limit that binds.
 
 The suite: both layouts; the paper's path (and with amplitude 0.5 m, with
 1 m lead-in and lead-out), d in {l3, l5}; the corridor corner and the S-bend
-routes (examples/routes; a route with grades of its own at gamma = 0); per robot and path:
+routes (examples/routes; a route with grades of its own at gamma = 0), and a sharp
+corner (a line into a 0.3 m arc and out, no clothoids: the curvature and the torques
+jump at its joints); per robot and path:
 
 - min-time (2 N m, 15 rad/s) at gamma = 0, pi/24 and 0.9 of the steepest
   slope holding anywhere on the path allows (the torque at rest, found by bisection);
@@ -54,6 +56,9 @@ from twr_opt.path.route import Route
 from twr_opt.path.tracking import PathTracking
 
 ROUTES = Path(__file__).resolve().parent.parent / "examples" / "routes"
+SHARP_CORNER = {"start": [0.0, 0.0], "heading": 0.0,
+                "segment": [{"type": "line", "length": 1.5}, {"type": "arc", "radius": 0.3, "angle": "pi/2"},
+                            {"type": "line", "length": 1.5}]}
 DRIVE = Path(__file__).resolve().parent.parent / "examples" / "drives" / "gearmotor_12v_60to1.toml"
 WITH_DRIVE = ("friction", "lift_off", "drive")
 TORQUE, WHEEL_SPEED = 2.0, 15.0
@@ -116,6 +121,9 @@ def robots(quick: bool = False) -> dict[str, PathDynamics]:
                 continue
             out[f"{layout.value} {route}"] = PathDynamics(
                 PathTracking(Route.from_toml(ROUTES / f"{route}.toml"), params, layout, params.l5))
+        if not quick:
+            out[f"{layout.value} sharp corner"] = PathDynamics(
+                PathTracking(Route.from_dict(SHARP_CORNER), params, layout, params.l5))
     return out
 
 
@@ -156,7 +164,7 @@ def instances(dyn: PathDynamics, robot: str, quick: bool = False) -> list[Instan
         Instance("infeasible: min-torque T=0.95 T*", robot, "min-torque",
                  {"gamma": slope, "duration": 0.95 * T} | BOX, tuple(BOX), expect="torque|wheel speed"),
     ]
-    if "d=l5" in robot and "corner" not in robot and "bend" not in robot:  # the paper's path and its variants
+    if "d=l5" in robot:  # the paper's path and its variants
         traction = {"drive": DriveParams.from_toml(DRIVE), "friction": 0.8, "lift_off": 1.0}
         out += [Instance(f"time-energy drive 60:1 w={w:g} gamma=0", robot, "time-energy",
                          {"gamma": 0.0, "weight": w} | traction, WITH_DRIVE) for w in (0.01, 0.1)]
