@@ -10,7 +10,7 @@ from twr_opt.ocp.drive_smoothing import (
     needs_sharpening,
     sharpened,
 )
-from twr_opt.ocp.postprocess import BATTERY_TOL
+from twr_opt.ocp.judge import BATTERY_TOL
 from twr_opt.ocp.result import OptimalProfile
 
 SOLVED = OptimalProfile(success=True, status="Solve_Succeeded", message="", objective_name="min-energy",

@@ -3,8 +3,9 @@
 ``spec`` says what each objective needs; ``path_dynamics`` and
 ``path_model`` give the robot on its path (the latter as numbers for the
 NLP); ``collocation`` transcribes (one class per scheme family);
-``transcription`` builds the NLP; ``problem`` solves it (warm, then cold);
-``postprocess`` turns a solution into an ``OptimalProfile``;
+``transcription`` builds the NLP (``joints`` the nodes at the path's joints);
+``problem`` solves it (warm, then cold); ``postprocess`` turns a solution into an
+``OptimalProfile``, ``judge`` gives its verdict;
 ``topp_reference`` runs TOPP-RA on the same model for comparison.
 """
 

@@ -24,7 +24,12 @@ import numpy as np
 
 from ..path.geometry import Path
 
-__all__ = ["RouteConditions"]
+__all__ = ["RouteConditions", "ROUTE_ONLY_FRICTION"]
+
+# Where only some of a route's segments set a friction limit, the NLP gives the others this
+# one: no limit in effect (a wheel needs friction 1e3 only at a vanishing load); the checks
+# and the results take it for none.
+ROUTE_ONLY_FRICTION = 1e3
 
 
 def _per_segment(values, n: int) -> np.ndarray:
@@ -96,6 +101,14 @@ class RouteConditions:
         """``gamma`` (rad) at each ``p`` (numbers): the segment's own, else ``gamma``."""
         own = self.grades[self.segment_at(p)]
         return np.where(np.isnan(own), float(gamma), own)
+
+    def friction_limits(self, segments, friction: float | None) -> np.ndarray:
+        """The friction limit on each of ``segments``: the segment's own where it sets one,
+        else ``friction`` (the solve's); NaN where there is none (``friction`` None or
+        ``ROUTE_ONLY_FRICTION``)."""
+        solve = np.nan if friction is None or friction >= ROUTE_ONLY_FRICTION else float(friction)
+        own = self.frictions[np.asarray(segments, dtype=int)]
+        return np.where(np.isnan(own), solve, own)
 
     def grade_rows(self, segments, gamma):
         """The grade at points of the given ``segments`` (int array) as a row: the

@@ -34,7 +34,7 @@ import dataclasses
 import math
 from collections.abc import Callable
 
-from .postprocess import BATTERY_TOL
+from .judge import BATTERY_TOL
 from .result import OptimalProfile
 
 __all__ = ["SHARPEN_ROUNDS", "SHARPEN_MAX_ITER", "SHARPEN_TARGET", "WIDER", "needs_sharpening", "sharpened",

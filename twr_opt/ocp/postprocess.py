@@ -15,14 +15,15 @@ import numpy as np
 
 from ..drive.electrical import electrical
 from ..drive.envelope import battery_power_at
-from ..model.validity import Finding, Verdict, assumption_findings
 from ..util.peaks import peak_rows
 from ..util.quadrature import simpson_weights
+from .conditions import ROUTE_ONLY_FRICTION
 from .histories import motion_histories
+from .judge import judge
 from .path_dynamics import PathDynamics
 from .result import LazyColumns, OptimalProfile, Overshoot
 from .spec import battery_in_objective, effort_in_objective
-from .transcription import DRIVE_EPS, Transcription
+from .transcription import Transcription
 
 __all__ = ["profile_of", "failure", "diagnose", "dense_times", "signed_series"]
 
@@ -61,8 +62,10 @@ _NOT_LIMITS = ("gamma", "params", "drive", "drive_params", "drive_eps")
 
 
 def limits_of(values: dict) -> dict:
-    """The limits, weight and duration of a solve as the result reports them."""
-    return {k: v for k, v in values.items() if k not in _NOT_LIMITS}
+    """The limits, weight and duration of a solve as the result reports them (no friction
+    where only a route's segments set one: ``ROUTE_ONLY_FRICTION`` is none)."""
+    return {k: v for k, v in values.items() if k not in _NOT_LIMITS
+            and not (k == "friction" and v >= ROUTE_ONLY_FRICTION)}
 
 
 def failure(tr: Transcription, status: str, message: str, values: dict, iterations: int,
@@ -83,12 +86,18 @@ def diagnose(tr: Transcription, dynamics: PathDynamics, x, pvec, values: dict, s
     xs, us = col.dense(tr.states(parts), motion_t, h)
     t = motion_t + max(float(np.ravel(parts["dwell"])[0]), 0.0)  # after the wait at the start
     out = dynamics.evaluate(xs[0], xs[1], us[0], values["gamma"], values["params"])
+    cond = tr.conditions
+    frictions = cond.friction_limits(cond.segment_at(xs[0]), values.get("friction")) \
+        if cond.has_frictions else values.get("friction")
     worst = [(ratio, f"{text} at t = {t[k]:.4g} s, p = {xs[0, k]:.4g}")
-             for ratio, text, k in _iterate_limits(out, values, t)]
+             for ratio, text, k in _iterate_limits(out, values, t, frictions)]
     found = ("IPOPT found no motion within the limits (locally infeasible)"
              if status == "Infeasible_Problem_Detected" else "the solver did not converge")
-    found += f" (T = {h.sum():.4g} s" + (", fixed: it may be below the least time; min-time finds that)"
-                                          if tr.objective.fixed_duration else ")")
+    if tr.objective.fixed_duration:  # the duration asked (the last iterate need not meet it)
+        found += (f" (T = {values['duration']:.4g} s, fixed: it may be below the least time; "
+                  "min-time finds that)")
+    else:
+        found += f" (T = {h.sum():.4g} s at the last iterate)"
     if not worst:
         return found
     worst.sort(key=lambda w: -w[0])
@@ -96,21 +105,26 @@ def diagnose(tr: Transcription, dynamics: PathDynamics, x, pvec, values: dict, s
     return f"{found}; at the last iterate: " + "; ".join(binding)
 
 
-def _iterate_limits(out: dict, values: dict, t) -> list[tuple[float, str, int]]:
+def _iterate_limits(out: dict, values: dict, t, frictions=None) -> list[tuple[float, str, int]]:
     """Each limit of ``values`` at the samples of ``out``: (its worst use relative to the
-    limit, what and how much, the sample), the drive's current and voltage with a drive."""
+    limit, what and how much, the sample), the drive's current and voltage with a drive;
+    ``frictions`` the friction limit, one or per sample (NaN: none there)."""
     found = []
 
     def use(what, unit, value, limit):
-        k = int(np.argmax(value))
-        found.append((value[k] / limit, f"{what} {value[k]:.4g}{unit} (limit {limit:g}{unit})", k))
+        limit = np.broadcast_to(np.asarray(limit, dtype=float), value.shape)
+        with np.errstate(invalid="ignore"):
+            ratio = np.where(np.isfinite(limit), value / limit, -np.inf)
+        k = int(np.argmax(ratio))
+        if np.isfinite(ratio[k]):
+            found.append((ratio[k], f"{what} {value[k]:.4g}{unit} (limit {limit[k]:g}{unit})", k))
 
     for name, keys, unit, what in (("torque_limit", ("M1", "M2"), " N m", "torque"),
                                    ("wheel_speed_limit", ("dalpha1", "dalpha2"), " rad/s", "wheel speed")):
         if name in values:
             use(what, unit, np.maximum(np.abs(out[keys[0]]), np.abs(out[keys[1]])), values[name])
-    if "friction" in values and "mu1" in out:
-        use("friction needed", "", np.maximum(out["mu1"], out["mu2"]), values["friction"])
+    if frictions is not None and "mu1" in out:
+        use("friction needed", "", np.maximum(out["mu1"], out["mu2"]), frictions)
     drive = values.get("drive_params")
     if drive is not None:
         e = electrical(drive, t, out["dalpha1"], out["dalpha2"], out["ddalpha1"], out["ddalpha2"],
@@ -164,16 +178,17 @@ def profile_of(tr: Transcription, dynamics: PathDynamics, x, pvec, values: dict,
     interval, _, points = col.check_grid
     xs, us = col.on_check_grid(states, h)
     cond = tr.conditions
-    grade = gamma
-    if cond.has_grades:
+    grade, segment = gamma, None
+    if cond.has_grades or cond.has_frictions:
         # A sample where the interval's polynomial runs past its nodes' p by more than a
         # wiggle (a crawl after a joint: Hermite-Simpson's cubic ran 3.6 % of an interval
-        # back, Radau-3's 0.24 %) is where p is: past a joint, on the other segment's grade.
+        # back, Radau-3's 0.24 %) is where p is: past a joint, on the other segment.
         segment = tr.interval_segment[interval]
         p_nodes = tr.model.p_nodes
         slack = 0.01 * np.diff(p_nodes)[interval]
         outside = (xs[0] < p_nodes[interval] - slack) | (xs[0] > p_nodes[interval + 1] + slack)
         segment = np.where(outside, cond.segment_at(xs[0]), segment)
+    if cond.has_grades:
         own = cond.grades[segment]
         grade = np.where(np.isnan(own), gamma, own)
     p_model = _jump_sides(xs[0], interval, tr.model.p_nodes, tr.model.jump_nodes)
@@ -191,7 +206,13 @@ def profile_of(tr: Transcription, dynamics: PathDynamics, x, pvec, values: dict,
         limited["torque"] = (signed_rows(fine, "M1", "M2"), values["torque_limit"])
     if "wheel_speed_limit" in values:
         limited["wheel_speed"] = (signed_rows(fine, "dalpha1", "dalpha2"), values["wheel_speed_limit"])
-    if "friction" in values:  # each drive wheel on the ground
+    # The friction limit: the solve's, or per sample where a route's segments set their own (NaN: none).
+    frictions = cond.friction_limits(segment[:n], values.get("friction")) if cond.has_frictions else None
+    if frictions is not None:  # each loaded drive wheel: what it needs over the limit where it is
+        need = [np.where((fine["N" + i] > 0) & np.isfinite(frictions), fine["mu" + i] - frictions, -np.inf)
+                for i in "12"]
+        limited["friction"] = ([(x, 1.0, None) for x in need], 0.0)
+    elif "friction" in values:  # each drive wheel on the ground
         limited["friction"] = ([(fine["mu" + i], 1.0, fine["N" + i]) for i in "12"], values["friction"])
     if "lift_off" in values:  # the least load under the margin: -N over -margin
         limited["lift_off"] = ([(fine[k], -1.0, None) for k in ("N1", "N2", "N3")], -values["lift_off"])
@@ -234,7 +255,7 @@ def profile_of(tr: Transcription, dynamics: PathDynamics, x, pvec, values: dict,
     # it steers nothing, and the result reports the exact model's.
     seen = float(parts["battery"].item()) if battery_in_objective(tr.objective, tr.limits) else math.nan
     verdict = judge(fine, m, values, overshoot, model_error, (seen, battery_energy, smoothed_energy), slowest,
-                    tr.scheme.family, effort)
+                    tr.scheme.family, effort, frictions)
     objective = float(parts["f"].item())
     message = (f"{tr.objective.name}: objective {objective:.6g}, T = {T:.4g} s, "
                f"{iterations} iterations, {solve_time * 1e3:.0f} ms")
@@ -247,99 +268,6 @@ def profile_of(tr: Transcription, dynamics: PathDynamics, x, pvec, values: dict,
                           drive_eps=values.get("drive_eps", math.nan), verdict=verdict, dense=fine,
                           dense_per_interval=m,
                           **_header(tr, values, iterations, solve_time, start))
-
-
-# A limit may be exceeded between the nodes by this much (relative to it) and the
-# result still count as holding it; the NLP's torques may miss the full model's by
-# MODEL_ERROR_TOL (relative to the peak torque).
-BETWEEN_NODES_TOL = 1e-3
-MODEL_ERROR_TOL = 1e-6
-# The optimiser's battery energy (its quadrature of the smoothed power) may differ from the exact
-# model's on the dense grid by this much (relative). The smoothing overstates it by ~0.1 % on a
-# motion that draws power throughout; by 2-4 % on downhill min-energy runs, which coast near zero
-# wheel power (12 V drives, N = 100, hermite-simpson), where the finding says so.
-BATTERY_TOL = 1e-2
-# The optimiser's int M^2 dt may differ from the full model's on the dense grid by this much
-# (relative), where it is minimised: Radau-3 at N = 100 on a route of three grades, whose
-# optimum crawls through the first interval after a joint, misses it by 0.7 %.
-EFFORT_TOL = 1e-2
-# The box limits; friction and lift-off are judged as assumptions on the dense grid.
-_OVERSHOOTS = (("torque", "torque_limit", "N m", "|M_i|"),
-               ("wheel_speed", "wheel_speed_limit", "rad/s", "|dalpha_i|"))
-
-
-def judge(fine: dict, per_interval: int, values: dict, overshoot: Overshoot, model_error: float,
-          battery: tuple[float, float, float] = (math.nan,) * 3, speed_limit: float = math.inf,
-          family: str = "trapezoidal", effort: tuple[float, float] = (math.nan,) * 2) -> Verdict:
-    """The verdict of a solved profile (``model.validity``): the model's
-    assumptions on the dense grid (``per_interval`` samples an interval), the limits
-    between the nodes, the model error,
-    and with a drive the optimiser's battery energy against the exact model's
-    (``battery``: the optimiser's, the exact model's and the smoothed model's on the
-    dense grid, J; ``family`` the scheme's); ``speed_limit`` (m/s) the slowest of a
-    route's segment speed limits, the scale of their tolerance."""
-    findings = assumption_findings(fine, values.get("friction"), values.get("lift_off", 0.0),
-                                   per_interval=per_interval)
-    for field, name, unit, what in _OVERSHOOTS:
-        excess = getattr(overshoot, field)
-        if name in values and excess > BETWEEN_NODES_TOL * values[name]:
-            findings.append(Finding("limit between nodes", f"{what} exceeds {name} = {values[name]:g} {unit} "
-                                    f"by {excess:.3g} {unit} between the collocation nodes (refine the grid: "
-                                    "more intervals, or another scheme)", excess, values[name]))
-    drive = values.get("drive_params")
-    if drive is not None:
-        for field, rating, unit in (("current", drive.current_peak, "A"), ("voltage", drive.voltage, "V")):
-            excess = getattr(overshoot, field)
-            if excess > BETWEEN_NODES_TOL * rating:
-                findings.append(Finding("limit between nodes", f"the drive's {field} exceeds its {rating:g} "
-                                        f"{unit} by {excess:.3g} {unit} between the nodes", excess, rating))
-    if overshoot.speed > BETWEEN_NODES_TOL * speed_limit:  # m/s: relative to the slowest segment limit
-        findings.append(Finding("limit between nodes", f"H's speed exceeds its segment's speed limit by "
-                                f"{overshoot.speed:.3g} m/s between the nodes", overshoot.speed, 0.0))
-    findings += _battery_findings(*battery, family, values.get("drive_eps", DRIVE_EPS))
-    seen, exact = effort
-    if np.isfinite(seen) and np.isfinite(exact) and abs(seen - exact) > EFFORT_TOL * max(abs(exact), 1e-6):
-        miss = abs(seen - exact) / abs(exact)
-        findings.append(Finding("model error", f"the optimiser's int M^2 dt {seen:.4g} N^2 m^2 s misses the "
-                                f"full model's on the dense grid ({exact:.4g}) by {miss:.2%}: its quadrature "
-                                "does not resolve the torques (more intervals, or another scheme)",
-                                seen, exact))
-    peak = max(float(np.max(np.abs(fine["M1"]))), float(np.max(np.abs(fine["M2"]))), 1e-9)
-    if model_error > MODEL_ERROR_TOL * peak:
-        findings.append(Finding("model error", f"the optimiser's torques miss the full model by "
-                                f"{model_error:.3g} N m", model_error, MODEL_ERROR_TOL * peak))
-    return Verdict(tuple(findings), ("lift-off", "friction", "limits between nodes", "model error"))
-
-
-def _battery_miss(seen: float, exact: float) -> bool:
-    """The optimiser's battery energy ``seen`` misses the exact model's by more than ``BATTERY_TOL``."""
-    return bool(np.isfinite(seen) and np.isfinite(exact)
-                and abs(seen - exact) > BATTERY_TOL * max(abs(exact), 1.0))
-
-
-def _smoothing_misses(seen: float, exact: float, smoothed: float) -> bool:
-    """A battery miss (``_battery_miss``) that the smoothing of the drive model explains:
-    that model on the dense grid (``smoothed``) is as far from the exact one as ``seen``
-    is from it, not a quadrature that misses its own model."""
-    return _battery_miss(seen, exact) and bool(np.isfinite(smoothed)) \
-        and abs(smoothed - exact) >= abs(seen - smoothed)
-
-
-def _battery_findings(seen: float, exact: float, smoothed: float, family: str, eps: float) -> list[Finding]:
-    """The optimiser's battery energy ``seen`` against the exact model's, and why it misses:
-    the smoothing of its drive model (``eps`` W wide; ``smoothed``, that model on the dense
-    grid, is as far off) or its quadrature (it misses ``smoothed``)."""
-    if not _battery_miss(seen, exact):
-        return []
-    if _smoothing_misses(seen, exact, smoothed):
-        why = (f"its drive model, smoothed {eps:g} W wide at the gearbox switch and the battery's "
-               f"max(P, 0), is {abs(smoothed - exact) / abs(exact):.2%} off on this motion, which runs near "
-               "zero wheel power (coasting, gentle braking); battery_energy is the exact model's")
-    else:
-        why = ("its quadrature does not resolve the battery power (more intervals"
-               + (", or hermite-simpson)" if family == "trapezoidal" else ")"))
-    return [Finding("model error", f"the optimiser's battery energy {seen:.4g} J misses the drive's exact "
-                    f"model ({exact:.4g} J) by {abs(seen - exact) / abs(exact):.2%}: {why}", seen, exact)]
 
 
 def _jump_sides(p: np.ndarray, interval: np.ndarray, p_nodes: np.ndarray, jump_nodes) -> np.ndarray:

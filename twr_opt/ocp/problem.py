@@ -34,6 +34,7 @@ from ..util.checks import check_integer
 from ..util.in_place import InPlaceCall
 from .at_rest import RestLoads, end_refusal
 from .collocation import DEFAULT_SCHEME, Scheme
+from .conditions import ROUTE_ONLY_FRICTION
 from .drive_smoothing import SHARPEN_MAX_ITER, from_wider, sharpened
 from .fallbacks import FALLBACKS, RETRIED, STALLED, EasierStart, with_cost
 from .interrupt import StopOnInterrupt, interruptible
@@ -60,9 +61,6 @@ IPOPT_DEFAULTS = {"print_level": 0, "sb": "yes", "tol": 1e-9, "acceptable_tol": 
 # must meet (PathModel.check, relative): degree 5 does at N = 200 on the paper's path.
 MODEL_DEGREES = range(4, 13)
 MODEL_TOLERANCE = 1e-9
-# Where only some of a route's segments set a friction limit, the others get this one:
-# no limit in effect (a wheel needs friction 1e3 only at a vanishing load).
-ROUTE_ONLY_FRICTION = 1e3
 _DESIGNS_KEPT = 16  # a sweep walks through designs: keep the latest path models
 # Beyond this the build alone takes minutes and gigabytes on a 2-core, 24 GB machine
 # (100 000 intervals: 130 s to build, 2.9 GB, and no solve in 3 minutes); a long

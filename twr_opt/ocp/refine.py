@@ -99,7 +99,7 @@ def interval_excess(profile: OptimalProfile, values: dict,
 
     Returns ``(excess (N,), where)``: ``where[k] = (limit, t, p)`` of interval
     ``k``'s worst sample. Limits absent from ``values`` are not checked; with
-    ``dynamics``, a route's speed limits of H on its segments are.
+    ``dynamics``, a route's speed limits of H and friction limits on its segments are.
     """
     t_nodes = np.asarray(profile.node_times, dtype=float)
     N, m = t_nodes.size - 1, profile.dense_per_interval
@@ -113,7 +113,15 @@ def interval_excess(profile: OptimalProfile, values: dict,
     if "wheel_speed_limit" in values:
         ratios["wheel_speed_limit"] = _relative(signed_series(h, "dalpha1", "dalpha2"),
                                                  values["wheel_speed_limit"])
-    if "friction" in values:  # per wheel: the friction each loaded drive wheel needs
+    cond = dynamics.conditions if dynamics is not None else None
+    if cond is not None and cond.has_frictions:  # a route's own: each interval its segment's (NaN: none)
+        p_nodes = np.asarray(profile.p_nodes, dtype=float)
+        limit = np.repeat(cond.friction_limits(cond.segment_at(0.5 * (p_nodes[:-1] + p_nodes[1:])),
+                                               values.get("friction")), m)
+        loaded = [(h["N" + i] > 0) & np.isfinite(limit) for i in ("1", "2")]
+        ratios["friction"] = [np.where(on, h["mu" + i] / np.where(on, limit, 1.0) - 1, -np.inf)
+                              for i, on in zip(("1", "2"), loaded, strict=True)]
+    elif "friction" in values:  # per wheel: the friction each loaded drive wheel needs
         ratios["friction"] = [np.where(h["N" + i] > 0, h["mu" + i], -np.inf) / values["friction"] - 1
                               for i in ("1", "2")]
     if "lift_off" in values:

@@ -1,0 +1,55 @@
+"""A route's own friction limits in the checks: each segment's where it sets one, the solve's
+(or, with none, a plausible ceiling) elsewhere; never the NLP's stand-in for 'none'."""
+
+from pathlib import Path as FilePath
+
+import numpy as np
+
+from twr_opt import RobotParams
+from twr_opt.model.validity import FRICTION_CEILING
+from twr_opt.ocp import PathDynamics, VelocityProfileProblem
+from twr_opt.ocp.judge import judge
+from twr_opt.ocp.result import Overshoot
+from twr_opt.path.route import Route
+from twr_opt.path.tracking import PathTracking
+
+RAMP = FilePath(__file__).parents[1] / "examples" / "routes" / "ramp.toml"  # friction 0.6 on the ramp only
+
+
+def test_without_a_friction_of_its_own_a_solve_is_judged_against_the_ceiling_off_the_ramp():
+    """The NLP gives the segments without a friction a stand-in of 1e3 (no limit); the verdict
+    judged every segment against it, so a motion needing friction 2.25 off the ramp (a wheel
+    slips on any floor) was valid as far as traction went, and the result reported friction 1000."""
+    dyn = PathDynamics(PathTracking(Route.from_toml(RAMP), RobotParams.paper(), "propelling"))
+    limits = {"torque_limit": 3.0, "wheel_speed_limit": 25.0}
+    result = VelocityProfileProblem(dyn, "min-time", intervals=60, limits=list(limits)).solve(**limits)
+    assert result.success
+    assert "friction" not in result.limits
+    d = result.dense
+    off_ramp = d["p"] > 2.0 + 1e-9
+    needed = np.max(np.where(d["N1"][off_ramp] > 0, d["mu1"][off_ramp], 0.0))
+    assert needed > 1.5 * FRICTION_CEILING  # the case: far beyond any floor
+    slips = [f for f in result.verdict.findings if f.check == "friction"]
+    assert slips and all(f.limit == FRICTION_CEILING for f in slips), result.verdict.reasons
+    assert max(f.amount for f in slips) >= needed - 1e-9
+
+
+def _dense(mu: list[float], per_interval: int = 7) -> dict:
+    """Two intervals of samples, drive wheel 1 needing ``mu[k]`` throughout interval ``k``."""
+    n = 2 * per_interval
+    mu1 = np.repeat(mu, per_interval).astype(float)
+    return {"t": np.linspace(0.0, 1.0, n), "p": np.linspace(0.0, 1.0, n), "mu1": mu1, "mu2": 0.1 * np.ones(n),
+            "N1": 10.0 * np.ones(n), "N2": 10.0 * np.ones(n), "N3": 10.0 * np.ones(n),
+            "M1": np.ones(n), "M2": np.ones(n)}
+
+
+def test_each_group_of_intervals_is_judged_on_its_own_limit():
+    """Interval 0 on a segment of friction 0.6, interval 1 on one with none (the ceiling)."""
+    frictions = np.repeat([0.6, np.nan], 7)
+    quiet = Overshoot()
+    over_own = judge(_dense([0.7, 0.9]), 7, {}, quiet, 0.0, frictions=frictions)
+    assert [(f.check, f.limit) for f in over_own.findings] == [("friction", 0.6)]
+    assert abs(over_own.findings[0].amount - 0.7) < 1e-12
+    over_ceiling = judge(_dense([0.5, 1.2]), 7, {}, quiet, 0.0, frictions=frictions)
+    assert [(f.check, f.limit) for f in over_ceiling.findings] == [("friction", FRICTION_CEILING)]
+    assert judge(_dense([0.55, 0.95]), 7, {}, quiet, 0.0, frictions=frictions).valid
