@@ -53,3 +53,21 @@ def test_each_group_of_intervals_is_judged_on_its_own_limit():
     over_ceiling = judge(_dense([0.5, 1.2]), 7, {}, quiet, 0.0, frictions=frictions)
     assert [(f.check, f.limit) for f in over_ceiling.findings] == [("friction", FRICTION_CEILING)]
     assert judge(_dense([0.55, 0.95]), 7, {}, quiet, 0.0, frictions=frictions).valid
+
+
+def test_the_check_at_rest_takes_the_friction_of_the_end_segment():
+    """Holding on the 5 deg ramp needs friction 0.087 or so: its own 0.05 cannot set off from
+    rest at the start, whatever the solve's friction elsewhere (0.8)."""
+    from twr_opt.ocp.at_rest import RestLoads, end_refusal
+
+    data = {"start": [0.0, 0.0], "heading": 0.0,
+            "segment": [{"type": "line", "length": 2.0, "gamma": "5 deg", "friction": 0.05},
+                        {"type": "line", "length": 1.0, "gamma": 0.0}]}
+    dyn = PathDynamics(PathTracking(Route.from_dict(data), RobotParams.paper(), "dragging"))
+    values = {"gamma": 0.0, "params": RobotParams.paper().vector(), "friction": 0.8}
+    refused = end_refusal(RestLoads(dyn), values, ("friction",))
+    assert refused is not None and refused[0] == "infeasible_friction", refused
+    assert "friction 0.05 is below" in refused[1] and "p = 0" in refused[1], refused[1]
+    own = data | {"segment": [data["segment"][0] | {"friction": 0.3}, data["segment"][1]]}
+    dyn = PathDynamics(PathTracking(Route.from_dict(own), RobotParams.paper(), "dragging"))
+    assert end_refusal(RestLoads(dyn), values, ("friction",)) is None

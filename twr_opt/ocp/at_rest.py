@@ -86,11 +86,16 @@ def end_refusal(rest: RestLoads, values: dict,
 
 
 def _refusal(rest: RestLoads, out: list[dict], values: dict, names: list[str]) -> tuple[str, str] | None:
+    cond = rest.dynamics.conditions
     for end, loads in zip(rest.ends, out, strict=True):
         lines = {k: _line(loads[k]) for k in _USED if k in loads}
         if any(line is None for line in lines.values()):
             continue  # not affine: nothing refused
-        limits = [limit for name in names for limit in _limits(name, values, lines, end.where)]
+        # The friction there: its segment's own where it sets one, else the solve's (NaN: none).
+        mu = cond.friction_limits(cond.segment_at([end.p]), values.get("friction"))[0]
+        here = values | {"friction": mu}
+        limits = [limit for name in names if not (name == "friction" and np.isnan(mu))
+                  for limit in _limits(name, here, lines, end.where)]
         if all(limit.holds(np.zeros(1))[0] for limit in limits):
             continue  # held at rest: the common case, no roots needed
         trial = _trial_points(np.concatenate([limit.roots() for limit in limits]), end.sign)
