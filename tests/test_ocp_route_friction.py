@@ -71,3 +71,18 @@ def test_the_check_at_rest_takes_the_friction_of_the_end_segment():
     own = data | {"segment": [data["segment"][0] | {"friction": 0.3}, data["segment"][1]]}
     dyn = PathDynamics(PathTracking(Route.from_dict(own), RobotParams.paper(), "dragging"))
     assert end_refusal(RestLoads(dyn), values, ("friction",)) is None
+
+
+def test_a_failed_solve_retries_from_an_easier_problem_with_the_route_frictions_only():
+    """The retry's easier problem (min-time on the trapezoidal scheme) was built with the
+    route-only friction as a limit of its own, then asked for its value: a ValueError
+    ("friction is required") out of a solve, and ``compare`` stopped with nothing written.
+    Setting off at 7.5 deg on a segment of friction 0.02 is infeasible: a failure that says so."""
+    data = {"start": [0.0, 0.0], "heading": 0.0,
+            "segment": [{"type": "line", "length": 1.0, "friction": 0.02}, {"type": "line", "length": 1.0}]}
+    dyn = PathDynamics(PathTracking(Route.from_dict(data), RobotParams.paper(), "dragging"))
+    limits = {"torque_limit": 2.0, "wheel_speed_limit": 15.0}
+    problem = VelocityProfileProblem(dyn, "min-time", scheme="radau-3", intervals=40, limits=list(limits))
+    result = problem.solve(gamma=0.1309, **limits)
+    assert not result.success
+    assert "friction needed" in result.message and "(limit 0.02)" in result.message, result.message

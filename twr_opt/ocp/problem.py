@@ -106,7 +106,7 @@ class VelocityProfileProblem:
             nodes = check_nodes(nodes, dynamics.tracking.path.breakpoints)
             intervals = nodes.size - 1
         self.intervals = check_integer("intervals", intervals, minimum=2, maximum=MAX_INTERVALS)
-        self.limits = problem_limits(self.spec, limits)
+        self.limits = asked = problem_limits(self.spec, limits)
         if dynamics.conditions.has_frictions and "friction" not in self.limits:
             # The route's own friction limits need the limit; elsewhere it is off (ROUTE_ONLY_FRICTION).
             self.limits = problem_limits(self.spec, (*self.limits, "friction"))
@@ -135,9 +135,10 @@ class VelocityProfileProblem:
         self.build_time = time.perf_counter() - t0
         self._last: dict | None = None
         self._stretched: dict[float, np.ndarray] = {}  # the paper's profile stretched to a duration
+        # (the problems they build add the route's frictions as this one does: the limits asked)
         self._easier = EasierStart(VelocityProfileProblem, dynamics, self.spec, self.scheme.name,
-                                   self.model.p_nodes, self.limits, vary_design)
-        self._least_time = LeastTime(dynamics, self.model.p_nodes, self.limits, self.scheme.name, vary_design,
+                                   self.model.p_nodes, asked, vary_design)
+        self._least_time = LeastTime(dynamics, self.model.p_nodes, asked, self.scheme.name, vary_design,
                                      VelocityProfileProblem)
 
     # ------------------------------------------------------------------ solve
