@@ -272,6 +272,24 @@ def test_rolling_arm_from_a_params_file_is_invalid(tmp_path):
     assert "INVALID propelling" in stdout
 
 
+def test_a_caster_with_mass_is_optimised_on_the_dynamic_loads(tmp_path):
+    """The paper's load model has a massless caster: the paper's case of a design with m3 > 0
+    was computed on it and refused the run (exit 2). Its profile is now on the dynamic loads,
+    as the optimisation is, and the caster's mass costs torque up the slope."""
+    efforts = []
+    for m3 in (0.0, 0.5):
+        params = tmp_path / f"robot{m3}.toml"
+        params.write_text(f"m3 = {m3}\n")
+        out = tmp_path / f"o{m3}"
+        code, _, stderr = run(["--objective", "min-torque", "--layout", "dragging", "--gamma", "pi/24", *FAST,
+                               "--params", str(params), "--no-figures", "--out", str(out)])
+        assert code == 0, stderr
+        summary = json.loads((out / "summary.json").read_text())
+        assert summary["params"]["m3"] == m3 and summary["cases"][0]["success"]
+        efforts.append(summary["cases"][0]["objective"])
+    assert efforts[1] > efforts[0]
+
+
 def static_loads(layout: str, gamma: float, beta: float):
     """N1, N2, N3 (N) of the robot at rest on the plane, psi = 0, by the balance of
     the normal forces and of the moments about two in-plane axes (the plane's x up

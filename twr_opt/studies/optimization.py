@@ -291,11 +291,17 @@ def solve_layout(params: RobotParams, layout: Layout, settings: OptimizeSettings
     """Every inclination of ``settings`` on ``layout`` (module notes). Returns the
     cases and the build time (s) of the fixed mesh's problem (None when refined).
 
+    The paper's case is on the paper's wheel loads (``settings.paper``), unless the design's
+    caster has a mass (``m3 > 0``), which they leave out: then on the optimisation's.
+
     On a route that sets the grade of every segment (``grades_everywhere``) the
     problem takes no gamma: ``settings.paper.gammas`` then holds the first
     segment's grade alone, for the case's name and the paper's reference motion."""
     path = settings.path()
-    papers = run_layout(params, layout, settings.paper, round_trip=False, path=path)
+    paper = settings.paper
+    if params.m3 > 0 and paper.wheel_loads == "paper":  # its loads have a massless caster: the design's
+        paper = dataclasses.replace(paper, wheel_loads=settings.wheel_loads)
+    papers = run_layout(params, layout, paper, round_trip=False, path=path)
     tracking = PathTracking(path, params, layout, settings.paper.track_offset)
     dynamics = PathDynamics(tracking, wheel_loads=settings.wheel_loads)
     values = settings.solve_values(papers[0].duration)
