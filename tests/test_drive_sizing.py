@@ -127,3 +127,16 @@ def test_paper_motion_energy_balance(paper_slope):
     # take: the motors never generate, so the regeneration share changes nothing
     assert min(np.min(duty.columns["P1"]), np.min(duty.columns["P2"])) > 0
     assert duty.battery_energy == pytest.approx(duty.electrical_energy, rel=1e-12)
+
+
+def test_a_ratio_within_the_between_nodes_tolerance_passes():
+    """A drive's own min-time runs at its limits, which a refined profile holds to 1e-3
+    between the nodes: the 24 V 40:1 drive failed its own fastest run at a voltage ratio of
+    1.0009. A ratio of 1 + RATIO_TOL / 2 passes, 1 + 2 RATIO_TOL fails."""
+    from twr_opt.drive.sizing import RATIO_TOL
+
+    per_amp = 30 * 0.85 * 0.02  # wheel torque per motor ampere (N m / A)
+    for excess, passes in ((RATIO_TOL / 2, True), (2 * RATIO_TOL, False)):
+        v = size_motion(DRIVE, _steady(1.5 * (1 + excess) * per_amp))  # RMS current 1.5 A (1 + excess)
+        assert v.ratios["current_continuous"] == pytest.approx(1 + excess)
+        assert v.passed is passes and (v.reasons == ()) is passes

@@ -1,7 +1,7 @@
 """Does a drive carry a motion? The ratios of what the duty needs to what the drive has.
 
 Four limits, each a ratio (needed / rated; the drive passes when every one
-is at most 1, its margin being ``1 - ratio``), taken at the worse wheel:
+is at most 1, to ``RATIO_TOL``, its margin being ``1 - ratio``), taken at the worse wheel:
 
 - ``current_peak``: ``max |I_i|`` / ``current_peak``;
 - ``current_continuous``: RMS of ``I_i`` over the duty / ``current_continuous``
@@ -19,9 +19,13 @@ from dataclasses import dataclass
 from .electrical import Duty, duty_figures
 from .params import DriveParams
 
-__all__ = ["LIMITS", "SizingVerdict", "size_duty", "size_motion"]
+__all__ = ["LIMITS", "RATIO_TOL", "SizingVerdict", "size_duty", "size_motion"]
 
 JOULES_PER_WH = 3600.0
+# A ratio may exceed 1 by this much and pass: the tolerance to which an optimal profile holds
+# its limits between the nodes (ocp/judge.py). A drive's own min-time runs at its voltage
+# throughout, and the refined profile went 0.09 % over it between the nodes: it failed itself.
+RATIO_TOL = 1e-3
 # limit -> what is compared, in the words of the reasons
 LIMITS = {"current_peak": "peak current", "current_continuous": "RMS current",
           "voltage": "terminal voltage", "no_load_speed": "motor speed"}
@@ -66,8 +70,8 @@ class SizingVerdict:
 
     @property
     def passed(self) -> bool:
-        """Every ratio at most 1."""
-        return all(r <= 1.0 for r in self.ratios.values())
+        """Every ratio at most 1 (to ``RATIO_TOL``)."""
+        return all(r <= 1.0 + RATIO_TOL for r in self.ratios.values())
 
     @property
     def margins(self) -> dict[str, float]:
@@ -84,7 +88,7 @@ class SizingVerdict:
         """One sentence per exceeded limit (empty when the drive passes)."""
         out = []
         for k, r in self.ratios.items():
-            if r > 1.0:
+            if r > 1.0 + RATIO_TOL:
                 when = "" if self.times[k] is None else f" at t = {self.times[k]:.4g} s"
                 out.append(f"{LIMITS[k]} {self.needed[k]:.4g} {_UNITS[k]} on wheel {self.wheels[k]}{when} "
                            f"is {r:.0%} of {k} = {self.rated[k]:.4g} {_UNITS[k]}")

@@ -22,6 +22,7 @@ import numpy as np
 from .. import __version__
 from ..drive.electrical import ELECTRICAL_COLUMNS
 from ..drive.params import DRIVE_FIELDS
+from ..drive.sizing import RATIO_TOL
 from ..model.params import RobotParams
 from ..ocp.histories import HISTORY_COLUMNS
 from ..plots.drive import sizing_figure
@@ -101,7 +102,8 @@ def sizing_table(records: list[SizingRecord]) -> str:
         rows.append(f"{r.layout.value:<11}{r.drive.name[:25]:<26}{'ok' if v.passed else 'FAIL':>5}{ratios}"
                     f"{v.energy:9.2f}{v.energy_wh:8.4f}{t_min}")
     rows.append("ratios: needed / rated, at the worse wheel (I_pk peak current, I_rms RMS current over the "
-                "duty, V terminal voltage, w motor speed / no-load speed); pass: all <= 1")
+                "duty, V terminal voltage, w motor speed / no-load speed); "
+                f"pass: all <= 1 (to {RATIO_TOL:g})")
     return "\n".join(rows)
 
 
