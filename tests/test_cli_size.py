@@ -8,6 +8,7 @@ import pytest
 
 from twr_opt.cli import main
 from twr_opt.drive import DriveParams
+from twr_opt.drive.sizing import RATIO_TOL
 
 DRIVES = Path(__file__).parents[1] / "examples" / "drives"
 RMS_FAILURE = DRIVES / "gearmotor_12v_20to1.toml"
@@ -28,14 +29,38 @@ def test_folder_of_drives_writes_one_record_per_drive_and_layout(tmp_path, capsy
     for r in records:
         assert {"drive", "layout", "pass", "current_peak", "current_continuous", "voltage",
                 "no_load_speed", "battery_energy_J", "minimum_time_s"} <= set(r)
-        assert r["pass"] == all(r[k] <= 1 for k in ("current_peak", "current_continuous", "voltage",
-                                                     "no_load_speed"))
+        assert r["pass"] == all(r[k] <= 1 + RATIO_TOL for k in ("current_peak", "current_continuous",
+                                                                 "voltage", "no_load_speed"))
     by = {(r["drive"], r["layout"]): r for r in records}
     assert not by[("12 V gearmotor 20:1", "dragging")]["pass"]
     assert by[("12 V gearmotor 20:1", "dragging")]["current_continuous"] > 1
     assert by[("24 V gearmotor 40:1", "propelling")]["pass"]
     assert code == 0  # some drive passes on both layouts
     assert "passes on every layout: " in capsys.readouterr().out
+
+
+def test_a_drive_passes_its_own_fastest_run(tmp_path):
+    """Its min-time runs at the drive's voltage, held to 1e-3 between the nodes: it failed
+    itself at a voltage ratio of 1.0009 (exit 1)."""
+    code, out = run(tmp_path, "--drive", str(COMFORTABLE), "--layout", "dragging", "--duty", "min-time",
+                    "--no-figures")
+    record = json.loads((out / "summary.json").read_text())["records"][0]
+    assert record["voltage"] > 0.99  # it runs at the supply
+    assert record["pass"] and code == 0, record
+
+
+def test_a_route_that_grades_every_segment_takes_no_gamma(tmp_path):
+    """size gave its default pi/24 to every solve, which such a route refuses: exit 2 with no
+    --gamma given. Now the route's grades; a --gamma given is refused."""
+    route = tmp_path / "slope.toml"
+    route.write_text('[route]\nstart = [0.0, 0.0]\nheading = 0.0\ngamma = "5 deg"\n'
+                     '[[route.segment]]\ntype = "line"\nlength = 2.0\n')
+    code, out = run(tmp_path, "--drive", str(COMFORTABLE), "--layout", "dragging", "--route", str(route),
+                    "--no-figures")
+    assert code == 0 and json.loads((out / "summary.json").read_text())["records"][0]["pass"]
+    code, _ = run(tmp_path / "again", "--drive", str(COMFORTABLE), "--layout", "dragging", "--route",
+                  str(route), "--gamma", "0.1", "--no-figures")
+    assert code == 2
 
 
 def test_a_drive_over_its_rms_rating_fails_and_the_command_exits_1(tmp_path, capsys):

@@ -11,6 +11,7 @@ from ..output.records import route_record
 from ..output.sizing_files import sizing_table, write_sizing
 from ..path.geometry import paper_path
 from ..studies.gear_ratio import GEAR_OBJECTIVES, gear_ratio_study
+from ..studies.optimization import grades_everywhere
 from ..studies.sizing import DUTIES, SizingSettings, size_drives
 from ..util.checks import parse_angle, parse_integer, parse_number
 from .common import add_command, add_output_options, add_params_option, parse_layouts, prepare, report_written
@@ -51,8 +52,9 @@ def register(sub) -> None:
                         help="the motion judged: the paper's (default), the drive's min-time, or min-energy")
     parser.add_argument("--duration", metavar="S", default=None,
                         help="T of the min-energy duty (s; default the paper motion's duration)")
-    parser.add_argument("--gamma", metavar="RAD", default="pi/24",
-                        help="inclination of the motion plane (rad; 'pi/24' accepted; default pi/24)")
+    parser.add_argument("--gamma", metavar="RAD", default=None,
+                        help="inclination of the motion plane (rad; 'pi/24' accepted; default pi/24; "
+                             "none with a route that grades every segment)")
     parser.add_argument("--intervals", metavar="N", default="100",
                         help="collocation intervals of the optimal profiles (default 100)")
     parser.add_argument("--track-offset", dest="track_offset", metavar="M", default=None,
@@ -77,7 +79,14 @@ def run(args) -> int:
         raise ValueError(f"--duty must be one of {', '.join(DUTIES)}, got {args.duty!r}")
     track_offset = parse_number("--track-offset", args.track_offset, positive=True, required=False)
     duration = parse_number("--duration", args.duration, positive=True, required=False)
-    settings = SizingSettings(duty=duty, gamma=parse_angle("--gamma", args.gamma), duration=duration,
+    drives = load_drives(args.drive)
+    out_dir, params, progress = prepare(args, "size")
+    route = load_route(args.route, track_offset or params.l5, paper_path())
+    graded = grades_everywhere(route)
+    if graded and args.gamma is not None:
+        raise ValueError("--gamma: the route sets the grade of every segment; it applies nowhere")
+    gamma = float(route.gammas[0]) if graded else parse_angle("--gamma", args.gamma or "pi/24")
+    settings = SizingSettings(duty=duty, gamma=gamma, duration=duration,
                               layouts=parse_layouts(args.layout),
                               intervals=parse_integer("--intervals", args.intervals, minimum=2),
                               track_offset=track_offset, wheel_loads=args.wheel_loads)
@@ -86,11 +95,9 @@ def run(args) -> int:
     if gear_objective not in GEAR_OBJECTIVES:
         raise ValueError(f"--gear-objective must be one of {', '.join(GEAR_OBJECTIVES)}, "
                          f"got {args.gear_objective!r}")
-    drives = load_drives(args.drive)
-    out_dir, params, progress = prepare(args, "size")
-    route = load_route(args.route, track_offset or params.l5, paper_path())
     progress(f"{len(drives)} drive(s) x {len(settings.layouts)} layout(s), {duty} duty, "
-             f"gamma = {settings.gamma:.6g} rad, wheel loads {settings.wheel_loads}")
+             + ("the route's grades" if graded else f"gamma = {settings.gamma:.6g} rad")
+             + f", wheel loads {settings.wheel_loads}")
     records = size_drives(params, drives, route, settings, progress)
     studies = [gear_ratio_study(params, route, layout, drive, ratios, gear_objective, settings.gamma,
                                 settings.duration, settings.intervals, track_offset, progress=progress)

@@ -33,6 +33,7 @@ from ..path.geometry import Path
 from ..path.tracking import PathTracking
 from ..util.checks import check_number
 from ..util.progress import Progress, quiet
+from .optimization import grades_everywhere
 from .refined_mesh import refine_case
 
 __all__ = ["GearRatioStudy", "gear_ratio_study", "GEAR_OBJECTIVES"]
@@ -145,7 +146,7 @@ def gear_ratio_study(params: RobotParams, path: Path, layout: Layout | str, driv
     # caster or slip a wheel is no design.
     limits = (["drive"] if objective == "min-time" else ["drive", "current_rms"]) + list(DEFAULT_TRACTION)
     problem = VelocityProfileProblem(dynamics, objective, intervals=intervals, limits=limits)
-    values = {"gamma": gamma, **DEFAULT_TRACTION}
+    values = ({} if grades_everywhere(path) else {"gamma": gamma}) | DEFAULT_TRACTION  # the route's own
     if objective == "min-energy":
         values["duration"] = duration or problem.paper_guess[0]
 

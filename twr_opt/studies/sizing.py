@@ -41,6 +41,7 @@ from ..path.inverse_kinematics import inverse_kinematics
 from ..path.tracking import PathTracking
 from ..util.checks import check_integer, check_number
 from ..util.progress import Progress, quiet
+from .optimization import grades_everywhere
 from .refined_mesh import refine_case
 
 __all__ = ["DUTIES", "SizingSettings", "SizingRecord", "size_drives", "dense_samples"]
@@ -175,6 +176,7 @@ def size_drives(params: RobotParams, drives: Sequence[DriveParams], path: Path, 
         raise ValueError(f"two drives share a name: {names}")
     records = []
     traction = {"friction": settings.friction, "lift_off": settings.lift_off}
+    graded = grades_everywhere(path)
     for layout in settings.layouts:
         tracking = PathTracking(path, params, layout, settings.track_offset)
         dynamics = PathDynamics(tracking, wheel_loads=settings.wheel_loads)
@@ -182,7 +184,8 @@ def size_drives(params: RobotParams, drives: Sequence[DriveParams], path: Path, 
         paper = None
         for drive in drives:
             label = f"{layout.value}, {drive.name}: "
-            values = {"gamma": settings.gamma, "drive": drive, **traction}
+            # (a route that grades every segment takes no gamma: settings.gamma is its first's)
+            values = ({} if graded else {"gamma": settings.gamma}) | {"drive": drive, **traction}
             fastest, _ = refine_case(dynamics, "min-time", ("drive", *TRACTION), values,
                                      intervals=settings.intervals, progress=progress, label=label)
             found = f"{fastest.duration:.3f} s" + ("" if fastest.valid else ", INVALID")
