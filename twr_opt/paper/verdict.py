@@ -2,8 +2,9 @@
 
 A case is valid when no drive wheel or the caster lifts off, the friction
 each drive wheel needs stays within the floor's (a route segment's own, or
-``model.validity.FRICTION_CEILING``), and the round trip through the forward
-dynamics keeps H within ``ROUND_TRIP_TOL`` of the path (``model.validity``).
+``model.validity.FRICTION_CEILING``), H keeps to a route segment's own speed
+limit, and the round trip through the forward dynamics keeps H within
+``ROUND_TRIP_TOL`` of the path (``model.validity``).
 """
 
 from __future__ import annotations
@@ -25,6 +26,9 @@ __all__ = ["ROUND_TRIP_TOL", "case_verdict", "sample_gammas"]
 #: the integration error is about 1e-5 m on the paper's slope (propelling), a model that
 #: disagrees with itself leaves the path by centimetres (tests/test_paper_case.py).
 ROUND_TRIP_TOL = 1e-3
+#: H's speed may exceed a route segment's speed limit by this much (relative): the allowance
+#: an optimal profile has for its limits between the nodes.
+SPEED_TOL = 1e-3
 
 
 def sample_gammas(path: Path, p: np.ndarray, gamma: float) -> np.ndarray | None:
@@ -67,6 +71,10 @@ def case_verdict(case: CaseResult, friction: float | None = None, lift_off: floa
                 part = {k: samples[k][mask] for k in ("t", "p", "mu1", "mu2")}
                 findings += assumption_findings(part, friction if np.isnan(value) else float(value))
     checks = ["lift-off", "friction"]
+    limits = case.path.speed_limits if isinstance(case.path, Route) else ()
+    if any(v is not None for v in limits):
+        checks.append("speed limit")
+        findings += _speed_findings(case.path, tr)
     if case.round_trip is not None:
         checks.append("round trip")
         distance = case.round_trip.max_path_distance
@@ -76,3 +84,21 @@ def case_verdict(case: CaseResult, friction: float | None = None, lift_off: floa
                                     "return the motion the torques were computed for", distance,
                                     round_trip_tol))
     return Verdict(tuple(findings), tuple(checks))
+
+
+def _speed_findings(route: Route, tr) -> list[Finding]:
+    """H's speed on the samples of trajectory ``tr`` against each segment's own speed limit
+    (relative tolerance ``SPEED_TOL``), the worst sample of each segment that exceeds it."""
+    v_H = tr.dp * np.linalg.norm(route.sample(tr.p)["dP"], axis=1)
+    segment = route.segment_at(tr.p)
+    found = []
+    for k, limit in enumerate(route.speed_limits):
+        on = np.flatnonzero(segment == k)
+        if limit is None or on.size == 0:
+            continue
+        worst = on[np.argmax(v_H[on])]
+        if v_H[worst] > limit * (1 + SPEED_TOL):
+            found.append(Finding("speed limit", f"H's speed {v_H[worst]:.4g} m/s exceeds segment {k}'s speed "
+                                 f"limit {limit:g} m/s at t = {tr.t[worst]:.4g} s, p = {tr.p[worst]:.4g}",
+                                 float(v_H[worst]), float(limit), float(tr.t[worst]), float(tr.p[worst])))
+    return found
