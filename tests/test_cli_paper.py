@@ -325,3 +325,12 @@ def test_parse_inclinations():
         parse_inclinations(["pi/0"], ())
     with pytest.raises(ValueError, match="twice"):
         parse_inclinations(["pi/24", "0.1308996938995747"], ())
+
+
+def test_a_repeated_gamma_adds_inclinations():
+    """``--gamma 0 --gamma=-pi/24`` solved the last alone, silently."""
+    from twr_opt.cli import build_parser
+
+    for command in (["paper"], ["optimize", "--objective", "min-time"]):
+        args = build_parser().parse_args([*command, "--gamma", "0", "--gamma=-pi/24", "--gamma", "0.1"])
+        assert args.gamma == ["0", "-pi/24", "0.1"], command

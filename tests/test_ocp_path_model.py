@@ -122,3 +122,13 @@ def test_parameter_vector_and_unpack_are_the_casadi_functions(scheme, objective,
     lbg, ubg = (np.asarray(b).ravel() for b in nlp.bounds(packed))
     for mine, theirs in zip(nlp.bound_values(packed), (lbg, ubg), strict=True):
         np.testing.assert_array_equal(mine, theirs)
+
+
+@pytest.mark.parametrize("bad", [None, [1.0, 2.0], np.full(22, np.nan)])
+def test_evaluate_refuses_a_design_it_cannot_read(paper_dynamics, bad):
+    """``params=None`` gave NaN in every output, silently."""
+    with pytest.raises(ValueError, match="params must be a RobotParams"):
+        paper_dynamics.evaluate([0.5], [0.3], [0.0], 0.1, bad)
+    by_object = paper_dynamics.evaluate([0.5], [0.3], [0.0], 0.1, RobotParams.paper())
+    by_vector = paper_dynamics.evaluate([0.5], [0.3], [0.0], 0.1, RobotParams.paper().vector())
+    assert by_object["M1"][0] == by_vector["M1"][0] and np.isfinite(by_object["M1"][0])

@@ -93,9 +93,10 @@ def add_case_options(parser: argparse.ArgumentParser) -> None:
     """``--layout`` and ``--gamma``: which layouts at which inclinations."""
     parser.add_argument("--layout", default="both", metavar="dragging|propelling|both",
                         help="layout(s) to solve (default both)")
-    parser.add_argument("--gamma", nargs="+", metavar="RAD", default=None,
+    parser.add_argument("--gamma", nargs="+", action="extend", metavar="RAD", default=None,
                         help="inclination(s) of the motion plane in rad; 'pi/24' is accepted, "
-                             "a negative one as --gamma=-pi/24 (default pi/24 and 0)")
+                             "a negative one as --gamma=-pi/24, and the option repeated "
+                             "(default pi/24 and 0)")
 
 
 def add_output_options(parser: argparse.ArgumentParser, default: str, note: str = "",

@@ -28,7 +28,7 @@ import casadi as ca
 import numpy as np
 
 from ..model.loads import parse_load_model
-from ..model.params import PARAM_NAMES
+from ..model.params import PARAM_NAMES, RobotParams
 from ..model.robot import MappedEvaluator, bind_params, model_functions
 from ..path.tracking import PathTracking
 from ..util.uniform_cubic import UniformCubic
@@ -197,7 +197,7 @@ class PathDynamics:
         psi = self.psi_of(p) if psi is None else np.atleast_1d(np.asarray(psi, dtype=float))
         gamma = np.asarray(gamma, dtype=float)
         arrays = (p, dp, ddp, beta, psi, gamma if gamma.ndim else float(gamma))
-        params = np.asarray(params, dtype=float).ravel()
+        params = _design_vector(params)
         if params.tobytes() == self._own_params:
             # The path's own design: always its bound function (constants folded, half the
             # operations), native once an evaluation is large; the two round alike.
@@ -256,3 +256,15 @@ class PathDynamics:
             if len(self._evaluators) > 8:
                 self._evaluators.pop(next(iter(self._evaluators)))
         return found
+
+
+def _design_vector(params) -> np.ndarray:
+    """``params`` (a ``RobotParams`` or its ``vector()``) as the model takes it, checked: a
+    missing or non-finite parameter would give NaN everywhere, silently."""
+    if isinstance(params, RobotParams):
+        return params.vector()
+    vector = np.asarray(params if params is not None else (), dtype=float).ravel()
+    if vector.shape != (len(PARAM_NAMES),) or not np.all(np.isfinite(vector)):
+        raise ValueError(f"params must be a RobotParams or its {len(PARAM_NAMES)} finite parameters "
+                         f"(RobotParams.vector(), in the order of PARAM_NAMES), got {params!r}")
+    return vector
