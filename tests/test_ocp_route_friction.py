@@ -77,12 +77,26 @@ def test_a_failed_solve_retries_from_an_easier_problem_with_the_route_frictions_
     """The retry's easier problem (min-time on the trapezoidal scheme) was built with the
     route-only friction as a limit of its own, then asked for its value: a ValueError
     ("friction is required") out of a solve, and ``compare`` stopped with nothing written.
-    Setting off at 7.5 deg on a segment of friction 0.02 is infeasible: a failure that says so."""
+    Up 7.5 deg, a metre of friction 0.02 between two half-metre lines cannot be crossed (the
+    robot slows by about 1.1 m/s^2 on it, from at most 1.24 m/s): a failure, after the retries."""
     data = {"start": [0.0, 0.0], "heading": 0.0,
-            "segment": [{"type": "line", "length": 1.0, "friction": 0.02}, {"type": "line", "length": 1.0}]}
+            "segment": [{"type": "line", "length": 0.5}, {"type": "line", "length": 1.0, "friction": 0.02},
+                        {"type": "line", "length": 0.5}]}
     dyn = PathDynamics(PathTracking(Route.from_dict(data), RobotParams.paper(), "dragging"))
     limits = {"torque_limit": 2.0, "wheel_speed_limit": 15.0}
     problem = VelocityProfileProblem(dyn, "min-time", scheme="radau-3", intervals=40, limits=list(limits))
     result = problem.solve(gamma=0.1309, **limits)
-    assert not result.success
-    assert "friction needed" in result.message and "(limit 0.02)" in result.message, result.message
+    assert not result.success and " then " in result.start, (result.status, result.start)
+
+
+def test_a_route_friction_too_low_to_set_off_is_refused_up_front():
+    """Setting off at 7.5 deg on a segment of friction 0.02 (holding needs 0.18): the NLP's
+    check at rest names it (it went to IPOPT, which blamed the torque or the wheel speed)."""
+    data = {"start": [0.0, 0.0], "heading": 0.0,
+            "segment": [{"type": "line", "length": 1.0, "friction": 0.02}, {"type": "line", "length": 1.0}]}
+    dyn = PathDynamics(PathTracking(Route.from_dict(data), RobotParams.paper(), "dragging"))
+    limits = {"torque_limit": 2.0, "wheel_speed_limit": 15.0}
+    problem = VelocityProfileProblem(dyn, "min-time", intervals=40, limits=list(limits))
+    result = problem.solve(gamma=0.1309, **limits)
+    assert result.status == "infeasible_friction", result.message
+    assert "friction 0.02 is below" in result.message

@@ -61,6 +61,7 @@ IPOPT_DEFAULTS = {"print_level": 0, "sb": "yes", "tol": 1e-9, "acceptable_tol": 
 # must meet (PathModel.check, relative): degree 5 does at N = 200 on the paper's path.
 MODEL_DEGREES = range(4, 13)
 MODEL_TOLERANCE = 1e-9
+_CHECKED_AT_REST = ("torque_limit", "drive_params", "friction", "lift_off")  # at the ends (``at_rest``)
 _DESIGNS_KEPT = 16  # a sweep walks through designs: keep the latest path models
 # Beyond this the build alone takes minutes and gigabytes on a 2-core, 24 GB machine
 # (100 000 intervals: 130 s to build, 2.9 GB, and no solve in 3 minutes); a long
@@ -317,11 +318,12 @@ class VelocityProfileProblem:
 
     def _precheck(self, values) -> OptimalProfile | None:
         """Refuse at once what no speed profile can meet: setting off from rest or stopping
-        at an end within the torque limit or the drive (``at_rest``), or a duration below the
-        least time of the same case, found before (``least_time``)."""
-        if "torque_limit" not in values and "drive" not in values:
+        at an end within the torque limit, the drive, the friction and the lift-off margin
+        (``at_rest``), or a duration below the least time of the same case, found before
+        (``least_time``)."""
+        if not any(k in values for k in _CHECKED_AT_REST):
             return None
-        found = end_refusal(self._rest, values)
+        found = end_refusal(self._rest, values, _CHECKED_AT_REST)
         if found is None and self.spec.fixed_duration and (below := self._least_time.refusal(values)):
             found = ("infeasible_duration", below)
         return None if found is None else failure(self.nlp, *found, values, 0, 0.0, "cold")
