@@ -65,3 +65,21 @@ def test_uphill_the_start_refuses_at_the_holding_torque():
     assert end_refusal(rest, AT_REST | {"torque_limit": need * (1 + 1e-6)}) is None
     refusal = end_refusal(rest, AT_REST | {"torque_limit": need * (1 - 1e-6)})
     assert refusal is not None and "the start of the path (p = 0)" in refusal[1]
+
+
+def test_an_end_speed_beyond_the_wheel_speed_limit_is_refused_naming_it():
+    """A leg that starts at 5 m/s of H needs 60.6 rad/s at the wheels: IPOPT found it locally
+    infeasible and named the wheel speed of its last iterate; the check at the ends names the
+    route's start_speed. A start speed the wheels can take solves."""
+    limits = {"torque_limit": 2.0, "wheel_speed_limit": 15.0}
+    for speed, refused in ((5.0, True), (0.5, False)):
+        route = Route.from_dict({"start": [0.0, 0.0], "heading": 0.0, "start_speed": speed,
+                                 "segment": [{"type": "line", "length": 1.0}]})
+        dyn = PathDynamics(PathTracking(route, RobotParams.paper(), "dragging"))
+        result = VelocityProfileProblem(dyn, "min-time", intervals=20, limits=list(limits)).solve(gamma=0.0,
+                                                                                                **limits)
+        assert (result.status == "infeasible_wheel_speed") is refused, result.message
+        if refused:
+            assert "start_speed 5 m/s" in result.message and "15 rad/s" in result.message
+        else:
+            assert result.success

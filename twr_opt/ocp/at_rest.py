@@ -73,7 +73,9 @@ def end_refusal(rest: RestLoads, values: dict,
                 checked: tuple[str, ...] = ("torque_limit", "drive_params")) -> tuple[str, str] | None:
     """``(status, message)`` where at an end at rest no acceleration of the allowed sign meets
     the limits of ``values`` among ``checked`` (``torque_limit``, ``drive_params``,
-    ``friction``, ``lift_off``) together, on its ``gamma`` for its ``params``; else None."""
+    ``friction``, ``lift_off``) together, on its ``gamma`` for its ``params``, or where an end
+    with a speed of its own (a route's ``start_speed``, ``end_speed``) turns the wheels faster
+    than ``wheel_speed_limit`` (when checked); else None."""
     names = [name for name in checked if name in values]
     if not names:
         return None
@@ -81,8 +83,27 @@ def end_refusal(rest: RestLoads, values: dict,
     key = (float(values["gamma"]), np.asarray(values["params"], dtype=float).tobytes(),
            tuple((n, values[n].vector().tobytes() if n == "drive_params" else values[n]) for n in names))
     if rest.last_refusal is None or rest.last_refusal[0] != key:
-        rest.last_refusal = (key, _refusal(rest, rest(values["gamma"], values["params"]), values, names))
+        found = _moving_end_refusal(rest.dynamics, values) if "wheel_speed_limit" in names else None
+        rest.last_refusal = (key, found or _refusal(rest, rest(values["gamma"], values["params"]), values,
+                                                    [n for n in names if n != "wheel_speed_limit"]))
     return rest.last_refusal[1]
+
+
+def _moving_end_refusal(dynamics: PathDynamics, values: dict) -> tuple[str, str] | None:
+    """An end whose own speed of H needs the wheels faster than the limit (at any acceleration:
+    a wheel's speed is that of the path there times ``D_i(p)``)."""
+    cond, limit = dynamics.conditions, values["wheel_speed_limit"]
+    ends = ((0.0, cond.start_speed, "start_speed"), (dynamics.p_end, cond.end_speed, "end_speed"))
+    for p, speed, name in ends:
+        if speed <= 0.0:
+            continue
+        dp = speed / float(np.linalg.norm(dynamics.tracking.path.sample([p])["dP"][0]))
+        out = dynamics.evaluate([p], [dp], [0.0], values["gamma"], values["params"])
+        need = max(abs(float(out["dalpha1"][0])), abs(float(out["dalpha2"][0])))
+        if need > limit * (1 + _LIMIT_TOL):
+            return ("infeasible_wheel_speed", f"the route's {name} {speed:g} m/s of H needs a wheel speed of "
+                    f"{need:.4g} rad/s at p = {p:.4g}, above the wheel-speed limit {limit:g} rad/s")
+    return None
 
 
 def _refusal(rest: RestLoads, out: list[dict], values: dict, names: list[str]) -> tuple[str, str] | None:

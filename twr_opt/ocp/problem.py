@@ -61,7 +61,7 @@ IPOPT_DEFAULTS = {"print_level": 0, "sb": "yes", "tol": 1e-9, "acceptable_tol": 
 # must meet (PathModel.check, relative): degree 5 does at N = 200 on the paper's path.
 MODEL_DEGREES = range(4, 13)
 MODEL_TOLERANCE = 1e-9
-_CHECKED_AT_REST = ("torque_limit", "drive_params", "friction", "lift_off")  # at the ends (``at_rest``)
+_CHECKED_AT_REST = ("torque_limit", "drive_params", "friction", "lift_off", "wheel_speed_limit")  # at_rest
 _DESIGNS_KEPT = 16  # a sweep walks through designs: keep the latest path models
 # Beyond this the build alone takes minutes and gigabytes on a 2-core, 24 GB machine
 # (100 000 intervals: 130 s to build, 2.9 GB, and no solve in 3 minutes); a long
