@@ -433,3 +433,20 @@ def test_the_summary_points_a_fixed_mesh_to_the_refinement():
     fixed, refined = sweep_summary([row], "fixed"), sweep_summary([row], "refined")
     assert "dragging    1/1 solved, 0 valid" in fixed and "invalid: 1 x friction" in fixed
     assert "--mesh refined" in fixed and "--mesh refined" not in refined
+
+
+def test_numpy_numbers_are_written_as_plain_numbers(tmp_path):
+    """A drive sweep's battery energy came as a numpy float and was written as its repr,
+    ``np.float64(134.42...)``: the next run could not read the file (exit 2, no resume)."""
+    d = define("min-torque", "l2=0,0.05", layouts=["dragging"])
+    points = d.points()
+    with SweepStore(tmp_path / "s", d) as store:
+        for point in points:
+            store.append(fake_row(point) | {"objective": np.float64(134.42436018002337),
+                                            "attempt": np.int64(1)})
+    text = (tmp_path / "s" / "points.csv").read_text()
+    assert "np." not in text
+    with SweepStore(tmp_path / "s", d) as store:
+        assert store.pending(points) == []
+    rows = read_rows(tmp_path / "s" / "points.csv")
+    assert [r["objective"] for r in rows] == [134.42436018002337] * 2

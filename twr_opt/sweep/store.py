@@ -55,6 +55,8 @@ import math
 from datetime import UTC, datetime
 from pathlib import Path
 
+import numpy as np
+
 from .. import __version__
 from ..output.atomic import atomic_write
 from ..output.records import dump_json
@@ -88,8 +90,10 @@ def _format(value) -> str:
         return ""
     if isinstance(value, bool):
         return "True" if value else "False"
-    if isinstance(value, float):
-        return "" if math.isnan(value) else repr(value)
+    if isinstance(value, (float, np.floating)):  # numpy's repr is np.float64(...): a float's, round-trip
+        return "" if math.isnan(value) else repr(float(value))
+    if isinstance(value, np.integer):
+        return str(int(value))
     return str(value)
 
 
