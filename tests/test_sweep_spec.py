@@ -407,6 +407,7 @@ def test_cli_invalid_vary_is_one_line_before_any_work(vary, tmp_path, monkeypatc
     (["--route", "/nonexistent/route.toml"], "no such file"),
     (["--route", CORNER, "--vary", "amplitude=0.5,1"], "not with a route"),
     (["--intervals", str(MAX_INTERVALS + 1)], f"<= {MAX_INTERVALS}"),
+    (["--vary", "N0=40,50"], "--vary N0: the dynamic wheel loads follow the masses"),
 ])
 def test_cli_invalid_options(extra, words, tmp_path, monkeypatch):
     monkeypatch.setattr("twr_opt.cli.sweep.run_sweep", lambda *a, **k: pytest.fail("work started"))
@@ -450,3 +451,16 @@ def test_numpy_numbers_are_written_as_plain_numbers(tmp_path):
         assert store.pending(points) == []
     rows = read_rows(tmp_path / "s" / "points.csv")
     assert [r["objective"] for r in rows] == [134.42436018002337] * 2
+
+
+def test_the_weight_is_per_joule_with_a_drive(tmp_path):
+    """With a drive, time-energy weighs the battery energy (T + w E): w is in s/J, not the
+    1/(N^2 m^2) of the torques' effort."""
+    from twr_opt.drive.params import DriveParams
+
+    for drive, unit in ((None, "1/(N^2 m^2)"), (DriveParams.from_toml(DRIVE), "s/J")):
+        d = define("time-energy", "weight=0.01,0.1", layouts=["dragging"], drive=drive)
+        with SweepStore(tmp_path / unit.replace("/", "_"), d) as store:
+            store.finish(d.points())
+        manifest = json.loads((tmp_path / unit.replace("/", "_") / "sweep.json").read_text())
+        assert manifest["units"]["weight"] == unit

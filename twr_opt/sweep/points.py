@@ -189,6 +189,9 @@ class SweepDefinition:
         if not specs:
             raise ValueError("a sweep needs at least one --vary")
         check_specs(list(specs), objective)
+        if wheel_loads == "dynamic" and any(s.field == "N0" for s in specs):
+            raise ValueError("--vary N0: the dynamic wheel loads follow the masses and leave N0 out (every "
+                             "point would be the same); vary the masses, or take --wheel-loads paper")
         layouts = tuple(dict.fromkeys(Layout.parse(x) for x in layouts))
         if not layouts:
             raise ValueError("a sweep needs at least one layout")

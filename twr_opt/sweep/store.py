@@ -267,8 +267,9 @@ class SweepStore:
         """The units of the columns whose unit depends on the sweep: the varied
         design fields and the objective."""
         d = self.definition
+        weight = {"weight": "s/J"} if d.drive is not None else {}  # it weighs the battery energy then
         return ({s.field: d.params.unit(s.field) for s in d.specs if s.is_param}
-                | {"objective": OBJECTIVE_UNITS[d.objective]})
+                | {"objective": OBJECTIVE_UNITS[d.objective]} | weight)
 
     def _write_manifest(self, state: str, rows: list[dict] | None = None) -> dict:
         rows = list(self.rows.values()) if rows is None else rows
