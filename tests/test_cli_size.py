@@ -1,5 +1,7 @@
 """``twr-opt size``: the verdict table, its files, and what fails."""
 
+import csv
+import io
 import json
 from pathlib import Path
 
@@ -9,6 +11,7 @@ import pytest
 from twr_opt.cli import main
 from twr_opt.drive import DriveParams
 from twr_opt.drive.sizing import RATIO_TOL
+from twr_opt.ocp.spec import DEFAULT_TRACTION
 
 DRIVES = Path(__file__).parents[1] / "examples" / "drives"
 RMS_FAILURE = DRIVES / "gearmotor_12v_20to1.toml"
@@ -122,11 +125,16 @@ def test_gear_ratio_grid_and_refined_best(tmp_path):
     assert study["search_value"] <= min(values) + 1e-9  # the search never does worse than the grid
     assert 40 < study["best_gear_ratio"] < 80 and not study["best_at_edge_of_grid"]
     # The best ratio solved again on a refined mesh: valid (limits held between the nodes),
-    # within a percent of its value on the grid's one mesh.
+    # within 2 % of its value on the grid's one mesh (N = 40: the RMS current's integral
+    # converges with the mesh too; 1.1 % here).
     assert study["best_valid"] and study["best_reasons"] == [] and study["best_intervals"] > 0
-    assert study["best_value"] == pytest.approx(study["search_value"], rel=1e-2)
+    assert study["best_value"] == pytest.approx(study["search_value"], rel=2e-2)
     rows = (out / "gear_ratio.csv").read_text().splitlines()
-    assert rows[0] == "layout,drive,gear_ratio,objective,value,unit,status,valid" and len(rows) == 1 + 9
+    assert rows[0] == "layout,drive,gear_ratio,objective,value,unit,status,valid,reasons"
+    assert len(rows) == 1 + 9
+    # an invalid grid point says why
+    for row in csv.DictReader(io.StringIO("\n".join(rows))):
+        assert (row["valid"] == "True") == (row["reasons"] == "") or row["status"] != "Solve_Succeeded", row
 
 
 def test_refined_gear_ratio_is_a_local_minimum():
@@ -142,10 +150,12 @@ def test_refined_gear_ratio_is_a_local_minimum():
     params = RobotParams.paper()
     study = gear_ratio_study(params, paper_path(), "dragging", drive, [40, 60, 80, 100], "min-time",
                              gamma=np.pi / 24, intervals=40)
+    # the study's limits: the envelope, the RMS rating and the traction limits
+    limits = ["drive", "current_rms", *DEFAULT_TRACTION]
     problem = VelocityProfileProblem(PathDynamics(PathTracking(paper_path(), params, "dragging")),
-                                     "min-time", intervals=40, limits=["drive"])
+                                     "min-time", intervals=40, limits=limits)
     for factor in (0.99, 1.01):
-        near = problem.solve(gamma=np.pi / 24,
+        near = problem.solve(gamma=np.pi / 24, **DEFAULT_TRACTION,
                              drive=dataclasses.replace(drive, gear_ratio=study.best_ratio * factor))
         assert near.success and near.duration >= study.search_value - 1e-6
 

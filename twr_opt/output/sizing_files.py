@@ -109,14 +109,16 @@ def sizing_table(records: list[SizingRecord]) -> str:
 
 def write_gear_csv(studies: list[GearRatioStudy], path) -> None:
     """``gear_ratio.csv``: layout, drive, gear_ratio, objective, value (s or J), status, valid
-    (the grid's points on its one mesh; the best ratio, refined, is in ``summary.json``)."""
+    and its reasons (the grid's points on its one mesh; the best ratio, refined, is in
+    ``summary.json``)."""
     with open(path, "w", newline="") as f:
         out = csv.writer(f)
-        out.writerow(["layout", "drive", "gear_ratio", "objective", "value", "unit", "status", "valid"])
+        out.writerow(["layout", "drive", "gear_ratio", "objective", "value", "unit", "status", "valid",
+                      "reasons"])
         for s in studies:
-            for n, v, status, ok in zip(s.ratios, s.values, s.statuses, s.valid, strict=True):
+            for n, v, status, ok, why in zip(s.ratios, s.values, s.statuses, s.valid, s.reasons, strict=True):
                 out.writerow([s.layout.value, s.drive.name, repr(float(n)), s.objective,
-                              repr(float(v)) if np.isfinite(v) else "", s.unit, status, ok])
+                              repr(float(v)) if np.isfinite(v) else "", s.unit, status, ok, why])
 
 
 def write_sizing(params: RobotParams, settings: SizingSettings, route: dict, records: list[SizingRecord],

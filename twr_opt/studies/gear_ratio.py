@@ -60,6 +60,8 @@ class GearRatioStudy:
     statuses : tuple of str
     valid : tuple of bool
         Whether each grid point's profile passed its verdict (on the grid's one mesh).
+    reasons : tuple of str
+        Why a grid point that solved is invalid (its verdict's reasons), else "".
     best_ratio, best_value : float
         The refined best ratio and its optimum on the refined mesh (NaN if no ratio worked).
     search_value : float
@@ -80,6 +82,7 @@ class GearRatioStudy:
     best_value: float
     best: OptimalProfile | None
     search_value: float = float("nan")
+    reasons: tuple[str, ...] = ()
 
     @property
     def unit(self) -> str:
@@ -129,9 +132,9 @@ def gear_ratio_study(params: RobotParams, path: Path, layout: Layout | str, driv
     ratios : sequence of float
         Gear ratios (motor turns per wheel turn), positive, at least 2.
     objective : {"min-time", "min-energy"}
-        Minimum time under the drive's envelope, or minimum battery energy at
-        ``duration`` (s; default the paper motion's) under the envelope and
-        the RMS rating; both under the traction limits (``DEFAULT_TRACTION``).
+        Minimum time, or minimum battery energy at ``duration`` (s; default
+        the paper motion's), both under the drive's envelope, its RMS rating
+        and the traction limits (``DEFAULT_TRACTION``).
     tolerance : float
         Relative tolerance of the refined best ratio.
     """
@@ -144,7 +147,9 @@ def gear_ratio_study(params: RobotParams, path: Path, layout: Layout | str, driv
     dynamics = PathDynamics(PathTracking(path, params, layout, track_offset))
     # The traction limits too (ocp.spec.DEFAULT_TRACTION): a ratio fast enough to lift the
     # caster or slip a wheel is no design.
-    limits = (["drive"] if objective == "min-time" else ["drive", "current_rms"]) + list(DEFAULT_TRACTION)
+    # The motor's RMS current within its continuous rating too, as a duty's sizing asks: the
+    # fastest ratio ran 2.24 A RMS on a 1.5 A motor and was reported best.
+    limits = ["drive", "current_rms"] + list(DEFAULT_TRACTION)
     problem = VelocityProfileProblem(dynamics, objective, intervals=intervals, limits=limits)
     values = ({} if grades_everywhere(path) else {"gamma": gamma}) | DEFAULT_TRACTION  # the route's own
     if objective == "min-energy":
@@ -162,9 +167,11 @@ def gear_ratio_study(params: RobotParams, path: Path, layout: Layout | str, driv
     grid = np.array([_value(objective, r) for r in results])
     statuses = tuple(r.status if r.success else f"{r.status}: {r.message}" for r in results)
     valid = tuple(bool(r.success and r.valid) for r in results)
+    reasons = tuple("; ".join(r.verdict.reasons) if r.success else "" for r in results)
     if not np.any(np.isfinite(grid)):
         nan = float("nan")
-        return GearRatioStudy(drive, layout, objective, ratios, grid, statuses, valid, nan, nan, None)
+        return GearRatioStudy(drive, layout, objective, ratios, grid, statuses, valid, nan, nan, None,
+                              reasons=reasons)
     k = int(np.nanargmin(grid))
     lo, hi = ratios[max(k - 1, 0)], ratios[min(k + 1, ratios.size - 1)]
     best_n, best = ratios[k], results[k]
@@ -201,4 +208,4 @@ def gear_ratio_study(params: RobotParams, path: Path, layout: Layout | str, driv
              f"{GEAR_OBJECTIVES[objective][1]}, N = {best.intervals}, "
              f"{'valid' if best.success and best.valid else 'INVALID'})")
     return GearRatioStudy(drive, layout, objective, ratios, grid, statuses, valid, float(best_n), best_value,
-                          best, search_value)
+                          best, search_value, reasons)
