@@ -464,3 +464,17 @@ def test_the_weight_is_per_joule_with_a_drive(tmp_path):
             store.finish(d.points())
         manifest = json.loads((tmp_path / unit.replace("/", "_") / "sweep.json").read_text())
         assert manifest["units"]["weight"] == unit
+
+
+def test_an_interrupted_sweep_says_so_with_what_it_has(tmp_path):
+    """sweep.json said 'running', 0 done, after Ctrl-C with 13 of 20 points in points.csv."""
+    d = define("min-torque", "l2=0,0.05,0.1", layouts=["dragging"])
+    points = d.points()
+    with pytest.raises(KeyboardInterrupt), SweepStore(tmp_path / "s", d) as store:
+        store.append(fake_row(points[0]))
+        store.append(fake_row(points[1]))
+        raise KeyboardInterrupt
+    manifest = json.loads((tmp_path / "s" / "sweep.json").read_text())
+    assert manifest["state"] == "interrupted" and manifest["counts"]["done"] == 2
+    with SweepStore(tmp_path / "s", d) as store:  # and a resume takes it up
+        assert store.pending(points) == [points[2]]

@@ -260,7 +260,10 @@ class SweepStore:
         self.open()
         return self
 
-    def __exit__(self, *exc) -> None:
+    def __exit__(self, exc_type, *exc) -> None:
+        if exc_type is KeyboardInterrupt and self._file is not None:  # what a resume will find
+            self._file.flush()
+            self._write_manifest("interrupted")
         self.close()
 
     def _design_units(self) -> dict[str, str]:
