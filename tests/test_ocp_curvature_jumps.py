@@ -84,3 +84,19 @@ def test_the_cone_program_leaves_jumps_to_the_nlp():
     assert not conic_applies(path, "min-time", ("torque_limit", "wheel_speed_limit"), None)
     with pytest.raises(ValueError, match="curvature jumps"):
         ConicMinTime(dynamics(), intervals=50)
+
+
+def test_the_gauss_points_keep_to_their_side_of_a_joint():
+    """A slow min-torque leg (moving ends, grades of its own, friction on the arc): a Radau
+    point of the first interval after the arc ran 3 cm back onto the arc, where that
+    interval's polynomials of the dynamics are extrapolated across the joint: its torques
+    0.6 N m cheaper than the full model's, int M^2 40 % low, invalid."""
+    legs = {"start": [0.0, 0.0], "heading": 0.0, "start_speed": 0.5, "end_speed": 0.3,
+            "segment": [{"type": "line", "length": 1.5, "gamma": "3 deg"},
+                        {"type": "arc", "radius": 0.8, "angle": "pi/3", "friction": 0.4, "speed_limit": 0.6},
+                        {"type": "line", "length": 1.0, "gamma": "-4 deg"}]}
+    dyn = PathDynamics(PathTracking(Route.from_dict(legs), PARAMS, "dragging"))
+    result = VelocityProfileProblem(dyn, "min-torque", scheme="radau-3", intervals=40).solve(gamma=0.1309,
+                                                                                           duration=12.01)
+    assert result.success and result.model_error < 1e-6, result.verdict.reasons
+    assert result.valid, result.verdict.reasons

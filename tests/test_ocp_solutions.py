@@ -151,12 +151,13 @@ def test_path_constraint(objective, layout, scheme):
 
 
 # With dp >= 0 imposed at the points only, the polynomials of p could run back
-# between them, and the Gauss points are not bounded to [p_k, p_k+1]. Before the
-# min-torque problem could wait at rest (problem.py, ``dwell``), its optimum on a
-# slope crawled through the first interval instead, and there the Gauss points
-# ran back past p = 0 (radau-3 -2.3e-4 m, legendre-2 -7.3e-3 m at N = 30). Now
-# radau-3 stays on the path; legendre-2 (quadratic states) still runs back as it
-# sets off after the wait (-3.5e-3 / -7.0e-3 m at N = 30).
+# between them, and the Gauss points are bounded to their interval only at a joint
+# where the dynamics jump (transcription.py). Before the min-torque problem could
+# wait at rest (problem.py, ``dwell``), its optimum on a slope crawled through the
+# first interval instead, and there the Gauss points ran back past p = 0 (radau-3
+# -2.3e-4 m, legendre-2 -7.3e-3 m at N = 30). Now radau-3 stays on the path;
+# legendre-2 (quadratic states) still runs back as it sets off after the wait
+# (-3.5e-3 / -7.0e-3 m at N = 30).
 LEGENDRE2_RUNS_BACK = pytest.mark.xfail(
     strict=True, reason="legendre-2 points are not bounded to their interval's p range: "
                         "setting off after the wait on a slope, the quadratic p runs back past 0")

@@ -41,6 +41,16 @@ class JointSides:
             j = int(np.argmin(np.abs(p_nodes - conditions.breakpoints[k])))
             self.joints.append((j, int(interval_segment[j - 1]), int(interval_segment[j])))
 
+    def steps(self) -> np.ndarray:
+        """Whether the dynamics jump at each node (N+1,): the curvature, or the grade."""
+        found = np.zeros(self.model.p_nodes.size, dtype=bool)
+        found[self.model.jump_nodes] = True
+        grades = self.conditions.grades
+        for j, before, after in self.joints:
+            a, b = grades[before], grades[after]
+            found[j] |= not ((np.isnan(a) and np.isnan(b)) or a == b)
+        return found
+
     def table(self, par: dict):
         """The node outputs' coefficients, a column each: the nodes' own (``node_model``),
         then the segment's before each curvature jump (``joint_model``)."""
@@ -70,13 +80,11 @@ class JointSides:
         (``Collocation.closing_weight``): the node is an evaluation point on the segment after
         it, and the interval before weighs it by ``weight`` on its own side (else a slow last
         interval before a downhill joint would count its end's torque as the downhill one)."""
-        col, grades = self.collocation, self.conditions.grades
+        col, steps = self.collocation, self.steps()
         sides = []
         for j, before, after in self.joints:
             weight = col.closing_weight(j - 1) if 0 < j < col.N else None
-            a, b = grades[before], grades[after]
-            grade_changes = not ((np.isnan(a) and np.isnan(b)) or a == b)
-            if weight is None or not (grade_changes or j in self.model.jump_nodes):
+            if weight is None or not steps[j]:
                 continue
             at = [self.outputs(par, [j], [segment], col.X[1, j], col.U[0, j]) for segment in (before, after)]
             sides.append((weight, *at))

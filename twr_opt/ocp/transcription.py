@@ -325,6 +325,16 @@ class Transcription:
             # to 300 iterations on the benchmark set, and they were not needed.)
             self.lbx[index(inside[0, :])] = p_nodes[:-1]
             self.ubx[index(inside[0, :])] = p_nodes[1:]
+        elif hasattr(col, "Xc") and (steps := self.joints.steps()).any():
+            # The Gauss points keep to their interval's side of a joint where the dynamics
+            # jump (the curvature or the grade): beyond it the interval's polynomials are
+            # extrapolated across the change, and a slow optimum crawled 3 cm back onto the arc
+            # before a line, where its torques came out 0.6 N m cheaper than they are. (Not
+            # everywhere: on every interval they took a drive's min-time from 58 to 101
+            # iterations, median of the robustness suite's.)
+            k = col.interval
+            self.lbx[index(col.Xc[0, :])] = np.where(steps[k], p_nodes[k], -np.inf)
+            self.ubx[index(col.Xc[0, :])] = np.where(steps[k + 1], p_nodes[k + 1], np.inf)
 
     def initial_point(self, x_of_t, u_of_t, h_values) -> np.ndarray:
         """The primal vector of a guess given as callables of time and node durations."""
