@@ -390,3 +390,21 @@ def test_a_route_that_grades_every_segment_is_compared_on_its_grades(tmp_path):
     assert code == 0, stderr
     rows = list(csv.DictReader(open(out / "comparison.csv")))
     assert len(rows) == 6 and all(r["success"] == "True" and r["valid"] == "True" for r in rows)
+
+
+def test_a_leg_with_moving_ends_gives_no_saving_against_the_paper(tmp_path):
+    """The paper's motion runs from rest to rest; on a leg that starts at 0.4 m/s and ends at
+    0.3 m/s the optima keep those speeds: "saving +50 %" compared two motions, and the report
+    said "rest to rest"."""
+    route = tmp_path / "leg.toml"
+    route.write_text('[route]\nstart = [0.0, 0.0]\nheading = 0.0\nstart_speed = 0.4\nend_speed = 0.3\n'
+                     '[[route.segment]]\ntype = "line"\nlength = 2.0\n')
+    out = tmp_path / "leg"
+    code, _, stderr = _cli(["compare", "--quick", "--route", str(route), "--out", str(out)])
+    assert code in (0, 1), stderr
+    rows = list(csv.DictReader(open(out / "comparison.csv")))
+    assert {r["profile"] for r in rows} == {"paper", "min-torque", "min-time"}
+    assert all(r["saving"] == "" and r["time_saved"] == "" for r in rows), rows
+    md = (out / "report.md").read_text()
+    assert "between the route's end speeds" in md and "paper's), rest to rest," not in md
+    assert "the route's leg starts or ends moving" in md

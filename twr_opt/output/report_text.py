@@ -170,11 +170,11 @@ def findings(comparison: Comparison) -> list[str]:
     settings = comparison.settings
     for gamma in settings.gammas:
         g = f"At γ = {math.degrees(gamma):.4g}°"
-        savings = _per_layout(comparison, gamma, "min-torque",
-                              lambda run: f"{100 * comparison.saving(run):.1f}%")
+        savings = _per_layout(comparison, gamma, "min-torque", lambda run: _percent(comparison.saving(run)))
         out.append(f"{g} the min-torque profile, in the paper's time "
                    f"({_pair(comparison, gamma, 'paper', 'duration', '{:.2f}')} s), lowers ∫(M1²+M2²)dt "
-                   f"by {' / '.join(savings)} ({layouts}) against the paper's motion; its peak torque is "
+                   f"by {' / '.join(savings)} ({layouts}) against the paper's motion"
+                   f"{_LEG * comparison.moving_ends}; its peak torque is "
                    f"{_pair(comparison, gamma, 'min-torque', 'peak_torque', '{:.3f}')} N m against "
                    f"{_pair(comparison, gamma, 'paper', 'peak_torque', '{:.3f}')} N m for the paper's motion "
                    "(it minimises the integral of the squared torques, not their peak).")
@@ -186,13 +186,13 @@ def findings(comparison: Comparison) -> list[str]:
                                    for name, w in waits)
                        + " (holding the robot there costs less than spreading the motion over the "
                          "whole time; the figures against time show the waits).")
-        saved = _per_layout(comparison, gamma, "min-time",
-                            lambda run: f"{100 * comparison.time_saved(run):.1f}%")
+        saved = _per_layout(comparison, gamma, "min-time", lambda run: _percent(comparison.time_saved(run)))
         out.append(f"{g} the min-time profile (|M_i| ≤ {settings.torque_limit:g} N m, "
                    f"|dα_i| ≤ {settings.wheel_speed_limit:g} rad/s, μ_i ≤ {settings.friction:g}, every load "
                    f"≥ {settings.lift_off:g} N) takes "
                    f"{_pair(comparison, gamma, 'min-time', 'duration', '{:.3f}')} s ({layouts}), "
-                   f"{' / '.join(saved)} less than the paper's motion, and needs a friction coefficient of "
+                   f"{' / '.join(saved)} less than the paper's motion{_LEG * comparison.moving_ends}, "
+                   "and needs a friction coefficient of "
                    f"{_pair(comparison, gamma, 'min-time', 'friction_needed', '{:.2f}')} at the wheel that "
                    f"needs most, against {_pair(comparison, gamma, 'paper', 'friction_needed', '{:.2f}')} "
                    "for the paper's motion.")
@@ -277,6 +277,7 @@ def render_markdown(comparison: Comparison, figures: dict[str, dict], files: lis
     (``{"samples": {...}, "comparison_csv": {...}}``)."""
     s, params, paper = comparison.settings, comparison.params, comparison.paper
     n0 = f"{params.N0:g} N, {N0_SOURCES[params.n0_mode]}; g = {params.g:g} in the gravity terms"
+    ends = "between the route's end speeds" if comparison.moving_ends else "rest to rest"
     lines = [
         "# Dragging vs propelling: the paper's motion against optimal velocity profiles",
         "",
@@ -298,7 +299,7 @@ def render_markdown(comparison: Comparison, figures: dict[str, dict], files: lis
         f"{', checked by a forward-dynamics round trip' if s.round_trip else ''}.",
         f"- *min-torque*: minimises ∫(M1²+M2²)dt in the paper's time T (the integral of the squared "
         "torques, a proxy of the motors' copper losses, not their peak: its peak torque may be higher "
-        f"than the paper's), rest to rest, {s.scheme} collocation, N = {s.intervals} intervals, IPOPT, "
+        f"than the paper's), {ends}, {s.scheme} collocation, N = {s.intervals} intervals, IPOPT, "
         "re-solved warm across the inclinations; solved without the traction limits and judged against "
         "them (solved again with them where it breaks one).",
         f"- *min-time*: minimises T under |M_i| ≤ {s.torque_limit:g} N m, |dα_i| ≤ "
@@ -376,6 +377,15 @@ def render_markdown(comparison: Comparison, figures: dict[str, dict], files: lis
             lines += [f"- {title}: {cells}."]
     lines += ["", f"Written by twr-opt {__version__} (`twr-opt compare`).", ""]
     return "\n".join(lines)
+
+
+# Where the route's ends have speeds of their own the optima keep them; the paper's motion does not.
+_LEG = (" (not given: the route's leg starts or ends moving, the optima keep its end speeds and the "
+        "paper's motion runs from rest to rest)")
+
+
+def _percent(fraction: float | None) -> str:
+    return "-" if fraction is None else f"{100 * fraction:.1f}%"
 
 
 def _per_layout(comparison, gamma: float, profile: str, text) -> list[str]:

@@ -38,6 +38,7 @@ from ..model.loads import parse_load_model
 from ..model.params import RobotParams
 from ..model.validity import Verdict
 from ..ocp import DEFAULT_LIMITS, OptimalProfile, PathDynamics, Scheme, VelocityProfileProblem
+from ..ocp.conditions import RouteConditions
 from ..ocp.spec import DEFAULT_TRACTION
 from ..paper.case import CaseResult, PaperResults, PaperSettings, case_verdict, check_feasible, run_layout
 from ..path.geometry import Path
@@ -220,17 +221,22 @@ class Comparison:
                 return r
         raise KeyError(f"no run {layout.value}, gamma = {gamma!r}, {profile}")
 
+    @property
+    def moving_ends(self) -> bool:
+        """The route's ends move: the optima keep their speeds, the paper's motion rests (no saving)."""
+        return RouteConditions.of(self.paper.path).moving_ends
+
     def saving(self, run: ProfileRun) -> float | None:
         """Min-torque only: ``1 - effort / effort of the paper's motion`` at the same
-        duration (layout, gamma); None for the other profiles or a failed run."""
-        if run.profile != "min-torque" or not run.success:
+        duration (layout, gamma); None for the other profiles, a failed run, ``moving_ends``."""
+        if run.profile != "min-torque" or not run.success or self.moving_ends:
             return None
         paper = self.run(run.layout, run.gamma, "paper").figures
         return 1.0 - run.figures.effort / paper.effort
 
     def time_saved(self, run: ProfileRun) -> float | None:
-        """Min-time only: ``1 - T / T of the paper's motion``; None otherwise."""
-        if run.profile != "min-time" or not run.success:
+        """Min-time only: ``1 - T / T of the paper's motion``; None otherwise (``saving``)."""
+        if run.profile != "min-time" or not run.success or self.moving_ends:
             return None
         return 1.0 - run.figures.duration / self.run(run.layout, run.gamma, "paper").figures.duration
 
@@ -341,8 +347,7 @@ def run_comparison(params: RobotParams | None = None, settings: CompareSettings 
 
 
 def _solve_gamma(dynamics: PathDynamics, gamma: float) -> float | None:
-    """The ``gamma`` a solve takes: none on a route that sets every segment's grade (its
-    grades are the case's, and a solve refuses a gamma it would ignore)."""
+    """The ``gamma`` a solve takes: none where the route grades every segment (it would refuse one)."""
     return None if np.all(np.isfinite(dynamics.conditions.grades)) else gamma
 
 
@@ -379,12 +384,8 @@ def _min_time(dynamics: PathDynamics, gamma: float, s: CompareSettings, label: s
 
 def _report(progress: Progress, where: str, run: ProfileRun) -> None:
     o = run.optimal
-    if not run.success:
-        progress(f"{where}: FAILED ({o.status}): {o.message}")
-    elif not run.valid:
-        progress(f"{where}: {o.message}; INVALID: {'; '.join(run.reasons)}")
-    else:
-        progress(f"{where}: {o.message}")
+    progress(f"{where}: FAILED ({o.status}): {o.message}" if not run.success else f"{where}: {o.message}"
+             + ("" if run.valid else f"; INVALID: {'; '.join(run.reasons)}"))
 
 
 def _run(layout: Layout, gamma: float, objective: str, result: OptimalProfile, s: CompareSettings,
