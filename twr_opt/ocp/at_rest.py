@@ -97,7 +97,7 @@ def _moving_end_refusal(dynamics: PathDynamics, values: dict) -> tuple[str, str]
     for p, speed, name in ends:
         if speed <= 0.0:
             continue
-        dp = speed / float(np.linalg.norm(dynamics.tracking.path.sample([p])["dP"][0]))
+        dp = speed / float(dynamics.tracking.path.parameter_speed([p])[0])
         out = dynamics.evaluate([p], [dp], [0.0], values["gamma"], values["params"])
         need = max(abs(float(out["dalpha1"][0])), abs(float(out["dalpha2"][0])))
         if need > limit * (1 + _LIMIT_TOL):

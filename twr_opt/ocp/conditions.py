@@ -24,7 +24,7 @@ import numpy as np
 
 from ..path.geometry import Path
 
-__all__ = ["RouteConditions", "ROUTE_ONLY_FRICTION"]
+__all__ = ["RouteConditions", "ROUTE_ONLY_FRICTION", "differ"]
 
 # Where only some of a route's segments set a friction limit, the NLP gives the others this
 # one: no limit in effect (a wheel needs friction 1e3 only at a vanishing load); the checks
@@ -123,14 +123,14 @@ class RouteConditions:
         """``(joint index k, segment before)`` of every joint ``breakpoints[k]`` where the
         grade, the speed limit or the friction limit may change (one of the two segments
         sets its own): the limits at its node must hold on both sides."""
-        out = []
-        for k in range(1, self.grades.size):
-            for values in (self.grades, self.speed_limits, self.frictions):
-                a, b = values[k - 1], values[k]
-                if not (np.isnan(a) and np.isnan(b)) and not a == b:
-                    out.append((k, k - 1))
-                    break
-        return out
+        return [(k, k - 1) for k in range(1, self.grades.size)
+                if any(differ(values[k - 1], values[k]) for values in (self.grades, self.speed_limits,
+                                                                       self.frictions))]
+
+
+def differ(a: float, b: float) -> bool:
+    """Two segments' values differ (NaN: the solve's; two NaN are the same)."""
+    return not (np.isnan(a) and np.isnan(b)) and not a == b
 
 
 def _number(x) -> bool:

@@ -20,7 +20,7 @@ import casadi as ca
 import numpy as np
 
 from .collocation.base import Collocation
-from .conditions import RouteConditions
+from .conditions import RouteConditions, differ
 from .path_model import PathModel
 
 __all__ = ["JointSides"]
@@ -47,8 +47,7 @@ class JointSides:
         found[self.model.jump_nodes] = True
         grades = self.conditions.grades
         for j, before, after in self.joints:
-            a, b = grades[before], grades[after]
-            found[j] |= not ((np.isnan(a) and np.isnan(b)) or a == b)
+            found[j] |= differ(grades[before], grades[after])
         return found
 
     def table(self, par: dict):

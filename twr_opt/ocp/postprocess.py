@@ -218,7 +218,7 @@ def profile_of(tr: Transcription, dynamics: PathDynamics, x, pvec, values: dict,
         limited["lift_off"] = ([(fine[k], -1.0, None) for k in ("N1", "N2", "N3")], -values["lift_off"])
     if cond.has_speed_limits:  # H's speed on the segments with a limit of their own
         limit = cond.speed_limits[cond.segment_at(fine_p)]
-        v_H = fine_dp * np.linalg.norm(dynamics.tracking.path.sample(fine_p)["dP"], axis=1)
+        v_H = fine_dp * dynamics.tracking.path.parameter_speed(fine_p)
         limited["speed"] = ([(np.where(np.isfinite(limit), v_H - limit, -np.inf), 1.0, None)], 0.0)
     battery_energy = smoothed_energy = float("nan")
     weights = _simpson(m) * h[:, None]

@@ -129,7 +129,7 @@ def interval_excess(profile: OptimalProfile, values: dict,
         ratios["lift_off"] = [(values["lift_off"] - h[n]) / LOAD_SCALE for n in ("N1", "N2", "N3")]
     if dynamics is not None and dynamics.conditions.has_speed_limits:
         limit = dynamics.conditions.speed_limits[dynamics.conditions.segment_at(h["p"])]
-        v_H = h["dp"] * np.linalg.norm(dynamics.tracking.path.sample(h["p"])["dP"], axis=1)
+        v_H = h["dp"] * dynamics.tracking.path.parameter_speed(h["p"])
         limited = np.isfinite(limit)
         ratios["speed_limit"] = [np.where(limited, v_H / np.where(limited, limit, 1.0) - 1, -np.inf)]
     drive = getattr(profile, "drive", None)

@@ -98,7 +98,7 @@ class Transcription:
         # The segment of each interval (a joint node belongs to the segment after it), and the
         # path's parameter speed |P'(p)| at the nodes (H's speed is dp |P'|).
         self.interval_segment = cond.segment_at(0.5 * (p_nodes[:-1] + p_nodes[1:]))
-        self.node_scale = np.linalg.norm(model.dynamics.tracking.path.sample(p_nodes)["dP"], axis=1)
+        self.node_scale = model.dynamics.tracking.path.parameter_speed(p_nodes)
         # ---- parameters (declaration order = order in opti.p)
         par = {"gamma": opti.parameter(), "node_model": opti.parameter(model.n_columns, N + 1)}
         if model.jump_nodes.size:  # the outputs before each curvature jump (``joints.py``)

@@ -89,7 +89,7 @@ def case_verdict(case: CaseResult, friction: float | None = None, lift_off: floa
 def _speed_findings(route: Route, tr) -> list[Finding]:
     """H's speed on the samples of trajectory ``tr`` against each segment's own speed limit
     (relative tolerance ``SPEED_TOL``), the worst sample of each segment that exceeds it."""
-    v_H = tr.dp * np.linalg.norm(route.sample(tr.p)["dP"], axis=1)
+    v_H = tr.dp * route.parameter_speed(tr.p)
     segment = route.segment_at(tr.p)
     found = []
     for k, limit in enumerate(route.speed_limits):

@@ -258,11 +258,15 @@ class Path:
         P, dP, ddP, kappa, theta = (np.asarray(o) for o in out)
         return {"P": P.T, "dP": dP.T, "ddP": ddP.T, "kappa": kappa.ravel(), "theta": theta.ravel()}
 
+    def parameter_speed(self, p) -> np.ndarray:
+        """``|P'(p)|`` (m per unit of ``p``) at the parameters ``p``: H's speed is ``dp/dt`` times it."""
+        return np.linalg.norm(self.sample(p)["dP"], axis=1)
+
     def arc_length(self, n: int = 20001) -> float:
         """Length of the path (m), by Simpson's rule on ``n`` (odd) samples."""
         n += 1 - n % 2
         p = np.linspace(0.0, self.p_end, n)
-        speed = np.linalg.norm(self.sample(p)["dP"], axis=1)
+        speed = self.parameter_speed(p)
         h = p[1] - p[0]
         return float(h / 3 * (speed[0] + speed[-1] + 4 * speed[1:-1:2].sum() + 2 * speed[2:-1:2].sum()))
 

@@ -31,8 +31,6 @@ import math
 import time
 from dataclasses import dataclass, field
 
-import numpy as np
-
 from ..model.layout import Layout
 from ..model.loads import parse_load_model
 from ..model.params import RobotParams
@@ -46,6 +44,7 @@ from ..path.tracking import PathTracking
 from ..util.checks import check_integer, check_number
 from ..util.progress import Progress, quiet
 from .metrics import Figures, figures_of, optimal_samples, paper_samples
+from .optimization import grades_everywhere
 from .traction import fastest, judged
 
 __all__ = ["PROFILES", "LAYOUT_QUANTITIES", "CompareSettings", "ProfileRun", "Comparison", "run_comparison"]
@@ -348,7 +347,7 @@ def run_comparison(params: RobotParams | None = None, settings: CompareSettings 
 
 def _solve_gamma(dynamics: PathDynamics, gamma: float) -> float | None:
     """The ``gamma`` a solve takes: none where the route grades every segment (it would refuse one)."""
-    return None if np.all(np.isfinite(dynamics.conditions.grades)) else gamma
+    return None if grades_everywhere(dynamics.tracking.path) else gamma
 
 
 def _min_torque(problems: dict, dynamics: PathDynamics, case: CaseResult, s: CompareSettings, label: str,
