@@ -233,9 +233,9 @@ def min_time_solvers(params: RobotParams, repeats: int) -> None:
           "at N = 200, <= 4 at N = 400")
 
 
-def _alternating_warm(problem: VelocityProfileProblem, repeats: int):
+def _alternating_warm(problem: VelocityProfileProblem):
     """A warm re-solve after a change of gamma by 0.01 rad, back and forth."""
-    flip = iter(range(10 * repeats))
+    flip = itertools.count()
     return lambda: problem.solve(gamma=GAMMA + (0.01 if next(flip) % 2 == 0 else 0.0), duration=T, warm=True)
 
 
@@ -279,21 +279,27 @@ def ratios(params: RobotParams, intervals: int, repeats: int) -> None:
     conic = ConicMinTime(dyn, intervals=intervals)
     problem.solve(gamma=GAMMA, duration=T)
     cases = (("NLP min-torque, cold", lambda: problem.solve(gamma=GAMMA, duration=T)),
-             ("NLP min-torque, warm", _alternating_warm(problem, repeats)),
+             ("NLP min-torque, warm", _alternating_warm(problem)),
              ("NLP min-time, cold", lambda: nlp_time.solve(**limits)),
              ("conic min-time", lambda: conic.solve(**limits)))
     for name, call in cases:
         call()  # a case's first call builds what it keeps (the paper's guess, the solver): untimed
         # solve() alone, call after call; then each call with its histories read (the CSV's
         # cost), in a loop of its own: that read also leaves the caches colder for the next
-        # solve, whose own ratio it would raise (by 0.01-0.05 on this machine).
-        results, walls = _timed(call, repeats)
+        # solve, whose own ratio it would raise (by 0.01-0.05 on this machine). A case of a few
+        # milliseconds a call runs for a quarter of a second at least: its median of 9 moved by
+        # 0.04 from run to run on this shared machine.
+        clock = time.perf_counter()
+        call()
+        count = max(repeats, min(100, int(0.25 / (time.perf_counter() - clock))))
+        results, walls = _timed(call, count)
         solver, wall = (median(v) * 1e3 for v in ([r.solve_time for r in results], walls))
         each = median(w / r.solve_time for w, r in zip(walls, results, strict=True))
-        results, _, with_histories = _timed(call, repeats, histories=True)
+        results, _, with_histories = _timed(call, count, histories=True)
         full = median(with_histories) * 1e3 / (median(r.solve_time for r in results) * 1e3)
         print(f"   {name:<22} solver {solver:>7.1f} ms, solve() {wall:>7.1f} ms: ratio {wall / solver:.2f} "
-              f"(median of the calls' {each:.2f}); with histories read after each call: {full:.2f}")
+              f"(median of the calls' {each:.2f}, {count} calls); with histories read after each call: "
+              f"{full:.2f}")
 
 
 def _sweep_line(label: str, pairs: list) -> None:

@@ -86,8 +86,12 @@ def test_native_option_is_checked():
 def test_loop_never_reads_past_its_inputs():
     f = Robot(RobotParams.paper(), "dragging").bound("rates")
     loop = compile_loop(f)
-    with pytest.raises(ValueError, match="shape"):
-        loop([np.zeros(3), np.zeros(3), np.zeros(2), 0.0], 3)
+    wrong_blocks = (np.zeros((3, 5)), np.zeros((5, 4)).T, np.zeros((4, 5), dtype=np.float32),
+                    [np.zeros(5)] * 4)
+    for wrong in wrong_blocks:
+        with pytest.raises(ValueError, match=r"shape \(4, n\)"):
+            loop(wrong)
+    assert loop(np.zeros((4, 5))).shape == (5, 5)
 
 
 @needs_cc

@@ -67,3 +67,16 @@ def test_the_check_grid_states_are_those_at_its_points(scheme):
     interval, fraction, _ = col.check_grid
     for fast, slow in zip(col.on_check_grid(states, h), col.at(states, h, interval, fraction), strict=True):
         np.testing.assert_array_equal(fast, slow)
+
+
+@pytest.mark.parametrize("scheme", ("trapezoidal", "hermite-simpson"))
+def test_the_odes_numpy_twin_is_the_ode(scheme):
+    """The path's ODE in numpy (the dense check's, after every solve) equals the CasADi
+    function the NLP is built on, to the bit, at the solution and at random states."""
+    col, states, _ = solved(scheme)
+    rng = np.random.default_rng(3)
+    for X, U in ((states["X"], states["U"]), (rng.normal(size=(2, 9)), rng.normal(size=(1, 9)))):
+        twin = col._f(X, U)
+        casadi = np.asarray(col.ode.map(X.shape[1])(X, U))
+        np.testing.assert_array_equal(twin, casadi)
+    assert col._ode_values is not None  # the twin is what the check uses

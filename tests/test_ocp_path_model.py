@@ -103,9 +103,10 @@ def test_unknown_output_is_refused(paper_dynamics):
         PathModel(paper_dynamics, [0.0, 1.0], ("M1", "torque3"))
 
 
-@pytest.mark.parametrize("scheme, objective, limits", [("trapezoidal", "min-torque", None),
-                                                       ("radau-3", "min-time", None),
-                                                       ("hermite-simpson", "min-energy", ["drive"])])
+@pytest.mark.parametrize("scheme, objective, limits", [
+    ("trapezoidal", "min-torque", None), ("radau-3", "min-time", None),
+    ("hermite-simpson", "min-energy", ["drive"]),
+    ("trapezoidal", "min-time", ["torque_limit", "wheel_speed_limit", "friction", "lift_off"])])
 def test_parameter_vector_and_unpack_are_the_casadi_functions(scheme, objective, limits):
     """The numpy placement of the NLP's parameters equals CasADi's ``pack``; ``unpack`` and
     ``bound_values`` (through the buffer interface) the functions' outputs; bit for bit."""
@@ -120,6 +121,7 @@ def test_parameter_vector_and_unpack_are_the_casadi_functions(scheme, objective,
     for name, value in zip(nlp.extract_names, nlp.extract(x, packed), strict=True):
         np.testing.assert_array_equal(parts[name], np.asarray(value), err_msg=name)
     lbg, ubg = (np.asarray(b).ravel() for b in nlp.bounds(packed))
+    assert nlp._affine_bounds is not None  # the limits enter the bounds as they are: by numpy
     for mine, theirs in zip(nlp.bound_values(packed), (lbg, ubg), strict=True):
         np.testing.assert_array_equal(mine, theirs)
 
@@ -132,3 +134,23 @@ def test_evaluate_refuses_a_design_it_cannot_read(paper_dynamics, bad):
     by_object = paper_dynamics.evaluate([0.5], [0.3], [0.0], 0.1, RobotParams.paper())
     by_vector = paper_dynamics.evaluate([0.5], [0.3], [0.0], 0.1, RobotParams.paper().vector())
     assert by_object["M1"][0] == by_vector["M1"][0] and np.isfinite(by_object["M1"][0])
+
+
+def test_evaluate_names_what_it_cannot_take(paper_dynamics):
+    """A non-finite sample, samples of unequal lengths, or a place far beyond the path (where
+    the spline of the heading overflows): a ValueError that says which, never NaN torques."""
+    params = RobotParams.paper()
+    cases = ((([0.5, np.nan], [0.3, 0.3], [0.0, 0.0], 0.1), "p contains non-finite"),
+             (([0.5, 0.6], [0.3, np.inf], [0.0, 0.0], 0.1), "dp contains non-finite"),
+             (([0.5, 0.6], [0.3, 0.3], [0.0], 0.1), "equal lengths"),
+             (([0.5], [0.3], [0.0], np.nan), "gamma contains non-finite"),
+             (([1e200], [0.3], [0.0], 0.1), "overflows"))
+    for (p, dp, ddp, gamma), message in cases:
+        with pytest.raises(ValueError, match=message):
+            paper_dynamics.evaluate(p, dp, ddp, gamma, params)
+    # beta and psi given: read as given, the same numbers as the spline's
+    spline = paper_dynamics.evaluate([0.5, 1.2], [0.3, 0.2], [0.1, -0.1], 0.1, params)
+    given = paper_dynamics.evaluate([0.5, 1.2], [0.3, 0.2], [0.1, -0.1], 0.1, params,
+                                    beta=spline["beta"], psi=spline["psi"])
+    for key, value in spline.items():
+        np.testing.assert_array_equal(given[key], value, err_msg=key)

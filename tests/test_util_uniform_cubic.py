@@ -55,3 +55,21 @@ def test_refuses_an_uneven_grid_and_bad_shapes():
         UniformCubic(x, np.zeros(10))
     with pytest.raises(ValueError, match="1-D"):
         UniformCubic(x, np.zeros(11))(np.zeros((2, 2)))
+
+
+@pytest.mark.parametrize("native", [True, False])
+def test_writes_into_a_callers_rows(monkeypatch, native):
+    """``out``: the values a column a row of a caller's block (the model's inputs), the same
+    numbers as the plain call; a block of the wrong shape or layout is refused."""
+    if not native:
+        monkeypatch.setattr(uniform_cubic, "_native", lambda: None)
+    x = np.linspace(0.0, 1.0, 101)
+    spline = UniformCubic(x, data("smooth", x))
+    p = np.random.default_rng(3).uniform(-0.1, 1.1, 257)
+    block = np.full((6, p.size), 7.0)
+    assert spline(p, out=block[3:5]) is not None
+    np.testing.assert_array_equal(block[3:5].T, spline(p))
+    assert np.all(block[[0, 1, 2, 5]] == 7.0)  # the other rows untouched
+    for wrong in (np.empty((2, p.size + 1)), np.empty((p.size, 2)).T, np.empty((3, p.size))):
+        with pytest.raises(ValueError, match="out must be"):
+            spline(p, out=wrong)

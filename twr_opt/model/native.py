@@ -25,7 +25,7 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
-from ..util.c_library import FLAGS, NativeUnavailable, cache_dir, library_path, native_allowed
+from ..util.c_library import FLAGS, NativeUnavailable, address, cache_dir, library_path, native_allowed
 from .native_sincos import pair_sincos
 
 __all__ = ["NativeLoop", "NativeUnavailable", "compile_loop", "cache_dir", "native_allowed", "FLAGS"]
@@ -37,9 +37,9 @@ _LOADED: dict[Path, NativeLoop] = {}
 
 
 class NativeLoop:
-    """A compiled sample loop: ``loop(arrays, n) -> list of (n,) arrays``.
+    """A compiled sample loop: ``loop(inputs) -> (n_out, n) array``, a row an output.
 
-    ``arrays`` are float arrays of shape (n,) or () (broadcast, stride 0).
+    ``inputs``: a C-contiguous float array of shape (n_in, n), a row an input.
     """
 
     def __init__(self, library: Path, n_in: int, n_out: int):
@@ -47,28 +47,20 @@ class NativeLoop:
         self._lib = ctypes.CDLL(str(library))
         fn = getattr(self._lib, f"{_SYMBOL}_loop")
         fn.restype = ctypes.c_int
-        # The pointer tables go in as the addresses of numpy arrays of addresses (cheaper than ctypes').
-        fn.argtypes = [ctypes.c_longlong, ctypes.c_void_p, ctypes.c_void_p, ctypes.c_void_p]
+        fn.argtypes = [ctypes.c_longlong, ctypes.c_void_p, ctypes.c_void_p]
         self._fn = fn
 
-    def __call__(self, arrays: list[np.ndarray], n: int) -> list[np.ndarray]:
-        if len(arrays) != self.n_in:
-            raise ValueError(f"expected {self.n_in} inputs, got {len(arrays)}")
-        inputs, stride = [], np.empty(self.n_in, dtype=np.longlong)
-        for k, a in enumerate(arrays):  # the loop reads n values of every 1-D input: check, never overrun
-            a = np.asarray(a, dtype=float)
-            if not (a.ndim == 0 or a.shape == (n,)):
-                raise ValueError(f"inputs must be scalars or of shape ({n},), got {a.shape}")
-            stride[k] = 1 if a.ndim else 0
-            inputs.append(np.ascontiguousarray(a.reshape(-1)))  # kept alive through the call
-        # One block for the outputs, a row each: one address to read (an array's ``ctypes``
-        # costs over a microsecond), the others by offset.
+    def __call__(self, inputs: np.ndarray) -> np.ndarray:
+        # One block in, one out, a row each: two addresses to read, the rows by offset.
+        if not (isinstance(inputs, np.ndarray) and inputs.dtype == np.float64 and inputs.ndim == 2
+                and inputs.shape[0] == self.n_in and inputs.flags.c_contiguous):
+            raise ValueError(f"inputs must be a C-contiguous float array of shape ({self.n_in}, n), "
+                             f"got {getattr(inputs, 'shape', type(inputs).__name__)}")
+        n = inputs.shape[1]
         outputs = np.empty((self.n_out, n))
-        arg = np.array([a.ctypes.data for a in inputs], dtype=np.uintp)
-        res = outputs.ctypes.data + np.arange(self.n_out, dtype=np.uintp) * np.uintp(8 * n)
-        if self._fn(n, arg.ctypes.data, stride.ctypes.data, res.ctypes.data) != 0:
+        if self._fn(n, address(inputs), address(outputs)) != 0:
             raise RuntimeError(f"native evaluation failed ({self.library.name})")
-        return list(outputs)
+        return outputs
 
 
 def _source(function: ca.Function) -> str:
@@ -83,8 +75,7 @@ def _source(function: ca.Function) -> str:
     cg.add(renamed)
     n_in, n_out = renamed.n_in(), renamed.n_out()
     loop = f"""
-CASADI_SYMBOL_EXPORT int {_SYMBOL}_loop(long long n, const casadi_real** in, const long long* stride,
-                                        casadi_real** out) {{
+CASADI_SYMBOL_EXPORT int {_SYMBOL}_loop(long long n, const casadi_real* in, casadi_real* out) {{
   const casadi_real* arg[{max(renamed.sz_arg(), 1)}];
   casadi_real* res[{max(renamed.sz_res(), 1)}];
   casadi_real w[{max(renamed.sz_w(), 1)}];
@@ -92,8 +83,8 @@ CASADI_SYMBOL_EXPORT int {_SYMBOL}_loop(long long n, const casadi_real** in, con
   long long i;
   int k;
   for (i = 0; i < n; ++i) {{
-    for (k = 0; k < {n_in}; ++k) arg[k] = in[k] + i * stride[k];
-    for (k = 0; k < {n_out}; ++k) res[k] = out[k] + i;
+    for (k = 0; k < {n_in}; ++k) arg[k] = in + k * n + i;
+    for (k = 0; k < {n_out}; ++k) res[k] = out + k * n + i;
     if ({_SYMBOL}(arg, res, iw, w, 0)) return 1;
   }}
   return 0;

@@ -11,6 +11,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
 
 import numpy as np
@@ -228,7 +229,11 @@ class RobotParams:
         return self.N0 * (1.0 - self.l2 / self.l)
 
     def vector(self) -> np.ndarray:
-        """The numeric parameter vector in the order of ``PARAM_NAMES``."""
+        """The numeric parameter vector in the order of ``PARAM_NAMES`` (a copy of its own)."""
+        return self._vector.copy()
+
+    @cached_property
+    def _vector(self) -> np.ndarray:  # once a design: every solve reads it
         return np.array([getattr(self, n) for n in PARAM_NAMES], dtype=float)
 
     @staticmethod

@@ -25,7 +25,7 @@ from .loads import parse_load_model
 from .params import RobotParams
 
 __all__ = ["Robot", "InverseDynamics", "ForwardDynamics", "model_functions", "bind_params",
-           "MappedEvaluator"]
+           "MappedEvaluator", "as_samples"]
 
 
 def model_functions(layout: Layout | str, wheel_loads: str = "paper") -> dict[str, ca.Function]:
@@ -112,43 +112,50 @@ class MappedEvaluator:
                     self.native, self.native_status = False, f"virtual machine ({exc})"
         return self._loop
 
-    def __call__(self, names, values) -> list[np.ndarray | float]:
-        arrays, n, scalar = _as_samples(names, values)
+    def __call__(self, names, values) -> np.ndarray | list[float]:
+        """The outputs at the samples ``values`` (floats or 1-D arrays of one length, one a
+        name of ``names``): an (n_out, n) array, a row an output; floats if every input is."""
+        inputs, scalar = as_samples(names, values)
+        outputs = self.on_block(inputs)
+        return [float(o[0]) for o in outputs] if scalar else outputs
+
+    def on_block(self, inputs: np.ndarray) -> np.ndarray:
+        """The outputs (n_out, n) at the inputs as one block (n_in, n), a row each, as
+        ``as_samples`` gives it (checked there)."""
+        n = inputs.shape[1]
         loop = self._native_loop(n)
         if loop is not None:
-            outputs = loop(arrays, n)
-            return [float(o[0]) for o in outputs] if scalar else outputs
+            return loop(inputs)
         fmap = self._maps.get(n)
         if fmap is None:
             fmap = self._maps[n] = InPlaceCall(self.function.map(n))
             if len(self._maps) > 16:  # keep the cache small in long sessions
                 self._maps.pop(next(iter(self._maps)))
-        outputs = [o.ravel() for o in fmap(*(np.broadcast_to(a, (n,)) for a in arrays))]
-        return [float(o[0]) for o in outputs] if scalar else outputs
+        return np.vstack([o.ravel() for o in fmap(*inputs)])
 
 
-def _as_samples(names, values) -> tuple[list[np.ndarray], int, bool]:
-    arrays = []
-    for name, value in zip(names, values, strict=True):
-        if isinstance(value, float):  # the common scalar: no array round trip
-            if not math.isfinite(value):
-                raise ValueError(f"{name} contains non-finite values")
-            arrays.append(np.float64(value))
-            continue
-        a = np.asarray(value, dtype=float)
+def as_samples(names, values) -> tuple[np.ndarray, bool]:
+    """The inputs as one block (n_in, n), a row each (a float broadcast along its row), and
+    whether every one was a float; checked: 1-D arrays of one length, finite."""
+    arrays = [np.asarray(value, dtype=float) for value in values]
+    if len(arrays) != len(names):
+        raise ValueError(f"expected {len(names)} inputs ({', '.join(names)}), got {len(arrays)}")
+    for name, a in zip(names, arrays, strict=True):
         if a.ndim > 1:
             raise ValueError(f"{name} must be a float or a 1-D array, got shape {a.shape}")
-        if not np.isfinite(a).all():
-            raise ValueError(f"{name} contains non-finite values")
-        arrays.append(a)
     lengths = {a.size for a in arrays if a.ndim == 1}
     if len(lengths) > 1:
         raise ValueError(f"array inputs must have equal lengths, got {sorted(lengths)}")
     n = lengths.pop() if lengths else 1
     if n == 0:
         raise ValueError(f"no samples: the inputs ({', '.join(names)}) are empty arrays")
-    scalar = all(a.ndim == 0 for a in arrays)
-    return arrays, n, scalar
+    block = np.empty((len(arrays), n))
+    for row, a in zip(block, arrays, strict=True):
+        row[...] = a
+    if not np.isfinite(block).all():  # one test for all: name the first input that fails it
+        bad = int(np.flatnonzero(~np.isfinite(block).all(axis=1))[0])
+        raise ValueError(f"{names[bad]} contains non-finite values")
+    return block, all(a.ndim == 0 for a in arrays)
 
 
 @dataclass(frozen=True)

@@ -28,7 +28,7 @@ import numpy as np
 from ..util.peaks import peak_rows, stacked
 
 __all__ = ["Finding", "Verdict", "FRICTION_CEILING", "FRICTION_TOL", "LOAD_TOL", "assumption_findings",
-           "verdict_of"]
+           "traction_rows", "verdict_of"]
 
 FRICTION_CEILING = 1.0
 FRICTION_TOL = 1e-3  # relative
@@ -106,8 +106,20 @@ def _place(samples: Mapping, k: int) -> tuple[float | None, float | None, str]:
     return t, p, where
 
 
+def traction_rows(samples: Mapping) -> tuple[list[str], list[str], list]:
+    """The loads and the wheels ``samples`` has, and their series as rows of
+    ``util.peaks.peak_rows``: -N for the loads, mu where the wheel is loaded (where it
+    lifts, mu is meaningless: reported as lift-off), -inf elsewhere."""
+    loads = [k for k in ("N1", "N2", "N3") if k in samples]
+    wheels = [k for k in ("mu1", "mu2") if k in samples]
+    rows = [(samples[name], -1.0, None) for name in loads]
+    rows += [(samples[name], 1.0, samples.get(f"N{name[2]}")) for name in wheels]
+    return loads, wheels, rows
+
+
 def assumption_findings(samples: Mapping, friction: float | None = None, lift_off: float = 0.0,
-                        ceiling: float = FRICTION_CEILING, per_interval: int | None = None) -> list[Finding]:
+                        ceiling: float = FRICTION_CEILING, per_interval: int | None = None,
+                        extremes: tuple[np.ndarray, np.ndarray] | None = None) -> list[Finding]:
     """The model's assumptions on sampled histories.
 
     Parameters
@@ -121,16 +133,14 @@ def assumption_findings(samples: Mapping, friction: float | None = None, lift_of
     per_interval : int, optional
         The samples are ``per_interval`` an interval (a dense check): the extremes
         are refined between the samples (``util.peaks``); the place is the nearest sample.
+    extremes : (ndarray, ndarray), optional
+        The peaks of the rows of ``traction_rows(samples)`` and their samples, where the
+        caller took them with its own in one pass (``util.peaks.peak_rows``).
     """
-    loads = [k for k in ("N1", "N2", "N3") if k in samples]
-    wheels = [k for k in ("mu1", "mu2") if k in samples]
-    if not loads and not wheels:
+    loads, wheels, rows = traction_rows(samples)
+    if not rows:
         return []
-    # The series as rows of util.peaks.peak_rows: -N for the loads, mu where the wheel is
-    # loaded (where it lifts, mu is meaningless: reported as lift-off), -inf elsewhere.
-    rows = [(samples[name], -1.0, None) for name in loads]
-    rows += [(samples[name], 1.0, samples.get(f"N{name[2]}")) for name in wheels]
-    extreme, index = _extremes(rows, per_interval)
+    extreme, index = extremes if extremes is not None else _extremes(rows, per_interval)
     found = []
     for name, least, k in zip(loads, -extreme[:len(loads)], index, strict=False):
         if least < lift_off - LOAD_TOL:

@@ -42,7 +42,7 @@ _OVERSHOOTS = (("torque", "torque_limit", "N m", "|M_i|"),
 def judge(fine: dict, per_interval: int, values: dict, overshoot: Overshoot, model_error: float,
           battery: tuple[float, float, float] = (math.nan,) * 3, speed_limit: float = math.inf,
           family: str = "trapezoidal", effort: tuple[float, float] = (math.nan,) * 2,
-          frictions: np.ndarray | None = None) -> Verdict:
+          frictions: np.ndarray | None = None, peaks: dict | None = None) -> Verdict:
     """The verdict of a solved profile (``model.validity``): the model's
     assumptions on the dense grid (``per_interval`` samples an interval), the limits
     between the nodes, the model error,
@@ -50,9 +50,14 @@ def judge(fine: dict, per_interval: int, values: dict, overshoot: Overshoot, mod
     (``battery``: the optimiser's, the exact model's and the smoothed model's on the
     dense grid, J; ``family`` the scheme's); ``speed_limit`` (m/s) the slowest of a
     route's segment speed limits, the scale of their tolerance; ``frictions`` the friction
-    limit per sample where a route's segments set their own (NaN: none), else the solve's."""
+    limit per sample where a route's segments set their own (NaN: none), else the solve's;
+    ``peaks`` what the caller took with its own series in one pass (``util.peaks.peak_rows``):
+    ``"torque"`` the largest |M_i| (the scale of the model error), ``"traction"`` the extremes
+    of ``traction_rows(fine)`` (``model.validity``); taken here where absent."""
+    peaks = peaks or {}
     friction = values.get("friction") if frictions is None else frictions
-    findings = _traction_findings(fine, per_interval, friction, values.get("lift_off", 0.0))
+    findings = _traction_findings(fine, per_interval, friction, values.get("lift_off", 0.0),
+                                  peaks.get("traction"))
     for field, name, unit, what in _OVERSHOOTS:
         excess = getattr(overshoot, field)
         if name in values and excess > BETWEEN_NODES_TOL * values[name]:
@@ -71,27 +76,31 @@ def judge(fine: dict, per_interval: int, values: dict, overshoot: Overshoot, mod
                                 f"{overshoot.speed:.3g} m/s between the nodes", overshoot.speed, 0.0))
     findings += _battery_findings(*battery, family, values.get("drive_eps", DRIVE_EPS))
     seen, exact = effort
-    if np.isfinite(seen) and np.isfinite(exact) and abs(seen - exact) > EFFORT_TOL * max(abs(exact), 1e-6):
+    if math.isfinite(seen) and math.isfinite(exact) and \
+            abs(seen - exact) > EFFORT_TOL * max(abs(exact), 1e-6):
         miss = abs(seen - exact) / abs(exact)
         findings.append(Finding("model error", f"the optimiser's int M^2 dt {seen:.4g} N^2 m^2 s misses the "
                                 f"full model's on the dense grid ({exact:.4g}) by {miss:.2%}: its quadrature "
                                 "does not resolve the torques (more intervals, or another scheme)",
                                 seen, exact))
-    peak = max(float(np.max(np.abs(fine["M1"]))), float(np.max(np.abs(fine["M2"]))), 1e-9)
+    peak = max(peaks["torque"] if "torque" in peaks else
+               max(float(np.max(np.abs(fine["M1"]))), float(np.max(np.abs(fine["M2"])))), 1e-9)
     if model_error > MODEL_ERROR_TOL * peak:
         findings.append(Finding("model error", f"the optimiser's torques miss the full model by "
                                 f"{model_error:.3g} N m", model_error, MODEL_ERROR_TOL * peak))
     return Verdict(tuple(findings), ("lift-off", "friction", "limits between nodes", "model error"))
 
 
-def _traction_findings(fine: dict, per_interval: int, friction, lift_off: float) -> list[Finding]:
+def _traction_findings(fine: dict, per_interval: int, friction, lift_off: float,
+                       extremes: tuple | None = None) -> list[Finding]:
     """``assumption_findings`` on the dense grid, ``friction`` the limit (None: the plausible
     ceiling) or, where a route's segments set their own, one per sample (NaN: the ceiling
-    there), judged in groups of the intervals with one limit."""
+    there), judged in groups of the intervals with one limit; ``extremes`` those of
+    ``traction_rows(fine)``, where taken."""
     if not isinstance(friction, np.ndarray):
-        return assumption_findings(fine, friction, lift_off, per_interval=per_interval)
-    found = [f for f in assumption_findings(fine, None, lift_off, per_interval=per_interval)
-             if f.check != "friction"]
+        return assumption_findings(fine, friction, lift_off, per_interval=per_interval, extremes=extremes)
+    found = [f for f in assumption_findings(fine, None, lift_off, per_interval=per_interval,
+                                            extremes=extremes) if f.check != "friction"]
     of_interval = np.reshape(friction, (-1, per_interval))[:, 0]  # at its first node: inside it
     for limit in np.unique(of_interval):
         group = np.repeat(np.isnan(of_interval) if np.isnan(limit) else of_interval == limit, per_interval)
@@ -103,8 +112,8 @@ def _traction_findings(fine: dict, per_interval: int, friction, lift_off: float)
 
 def _battery_miss(seen: float, exact: float) -> bool:
     """The optimiser's battery energy ``seen`` misses the exact model's by more than ``BATTERY_TOL``."""
-    return bool(np.isfinite(seen) and np.isfinite(exact)
-                and abs(seen - exact) > BATTERY_TOL * max(abs(exact), 1.0))
+    return math.isfinite(seen) and math.isfinite(exact) and \
+        abs(seen - exact) > BATTERY_TOL * max(abs(exact), 1.0)
 
 
 def _smoothing_misses(seen: float, exact: float, smoothed: float) -> bool:

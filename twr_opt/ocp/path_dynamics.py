@@ -29,7 +29,7 @@ import numpy as np
 
 from ..model.loads import parse_load_model
 from ..model.params import PARAM_NAMES, RobotParams
-from ..model.robot import MappedEvaluator, bind_params, model_functions
+from ..model.robot import MappedEvaluator, as_samples, bind_params, model_functions
 from ..path.tracking import PathTracking
 from ..util.uniform_cubic import UniformCubic
 from .conditions import RouteConditions
@@ -191,30 +191,36 @@ class PathDynamics:
         p, dp, ddp = (np.atleast_1d(np.asarray(x, dtype=float)) for x in (p, dp, ddp))
         if route_grades and self.conditions.has_grades and np.ndim(gamma) == 0:
             gamma = self.conditions.grade(p, gamma)
-        if beta is None and psi is None:
-            beta, psi = self._beta_psi(p).T
-        beta = self.beta_of(p) if beta is None else np.atleast_1d(np.asarray(beta, dtype=float))
-        psi = self.psi_of(p) if psi is None else np.atleast_1d(np.asarray(psi, dtype=float))
-        gamma = np.asarray(gamma, dtype=float)
-        arrays = (p, dp, ddp, beta, psi, gamma if gamma.ndim else float(gamma))
         params = _design_vector(params)
-        if params.tobytes() == self._own_params:
+        own = params.tobytes() == self._own_params
+        # Other designs share one library with the parameters as inputs; once it is
+        # compiled, every evaluation of them is native: one rounding for a result's numbers.
+        parametric = not own and (p.size >= NATIVE_SAMPLES or self._native is not None)
+        spline = beta is None and psi is None
+        if spline:
+            beta = psi = 0.0  # placeholders: the spline writes both into their rows of the inputs
+        else:
+            beta = self.beta_of(p) if beta is None else beta
+            psi = self.psi_of(p) if psi is None else psi
+        names = (*_INPUTS, *PARAM_NAMES) if parametric else _INPUTS
+        values = [p, dp, ddp, beta, psi, gamma, *(params if parametric else ())]
+        inputs, _ = as_samples(names, values)  # one block, a row each, checked
+        if spline:
+            self._beta_psi(inputs[0], out=inputs[3:5])
+            if not np.isfinite(inputs[3:5]).all():
+                raise ValueError("p lies where the path's spline of beta and psi overflows")
+        if own:
             # The path's own design: always its bound function (constants folded, half the
             # operations), native once an evaluation is large; the two round alike.
             evaluator = self._evaluator(params)
             if p.size >= NATIVE_SAMPLES:
                 evaluator.compile_now()
-            out = evaluator(_INPUTS, arrays)
-        elif p.size >= NATIVE_SAMPLES or self._native:
-            # Other designs share one library with the parameters as inputs; once it is
-            # compiled, every evaluation of them is native: one rounding for a result's numbers.
-            native = self._native_evaluator()
-            out = native((*_INPUTS, *PARAM_NAMES), (*arrays, *params)) if native is not None else \
-                self._evaluator(params)(_INPUTS, arrays)
         else:
-            out = self._evaluator(params)(_INPUTS, arrays)
-        named = zip(ALONG_PATH_OUTPUTS, out, strict=True)
-        return {"beta": beta, "psi": psi} | {k: np.asarray(v).ravel() for k, v in named}
+            evaluator = self._native_evaluator() if parametric else None
+            if evaluator is None:  # no compiler: the design's bound function, the inputs as they are
+                evaluator, inputs = self._evaluator(params), inputs[:len(_INPUTS)]
+        out = evaluator.on_block(inputs)
+        return {"beta": inputs[3], "psi": inputs[4]} | dict(zip(ALONG_PATH_OUTPUTS, out, strict=True))
 
     def holding(self, ends, gamma: float, params: np.ndarray) -> dict[str, np.ndarray]:
         """``evaluate`` at rest at the places ``ends`` (a route's segments with grades of their

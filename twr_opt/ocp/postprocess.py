@@ -15,6 +15,7 @@ import numpy as np
 
 from ..drive.electrical import electrical
 from ..drive.envelope import battery_power_at
+from ..model.validity import traction_rows
 from ..util.peaks import peak_rows
 from ..util.quadrature import simpson_weights
 from .conditions import ROUTE_ONLY_FRICTION
@@ -145,8 +146,8 @@ def profile_of(tr: Transcription, dynamics: PathDynamics, x, pvec, values: dict,
     gamma, params = values["gamma"], values["params"]
     # The waits at rest (an inactive one ends a hair above its bound: none), and
     # the node times of the motion between them.
-    dwell = np.asarray(parts["dwell"], dtype=float).ravel()
-    wait_start, wait_end = (float(w) if w > 1e-9 * float(parts["T"].item()) else 0.0 for w in dwell)
+    floor = 1e-9 * parts["T"].item()
+    wait_start, wait_end = (w if w > floor else 0.0 for w in parts["dwell"].ravel().tolist())
     moving = float(h.sum())
     T = wait_start + moving + wait_end
     node_times = wait_start + np.concatenate([[0.0], np.cumsum(h)])
@@ -193,10 +194,10 @@ def profile_of(tr: Transcription, dynamics: PathDynamics, x, pvec, values: dict,
         grade = np.where(np.isnan(own), gamma, own)
     p_model = _jump_sides(xs[0], interval, tr.model.p_nodes, tr.model.jump_nodes)
     out = dynamics.evaluate(p_model, xs[1], us[0], grade, params, route_grades=False)
-    model_error = float(max(np.max(np.abs(parts[key].ravel() - out[key][points])) for key in ("M1", "M2")))
+    model_error = max(float(np.max(np.abs(parts[key].ravel() - out[key][points]))) for key in ("M1", "M2"))
     n = fine_t.size
-    fine = {key: v[:n] for key, v in out.items()} | {"t": fine_t, "p": xs[0, :n], "dp": xs[1, :n],
-                                                     "ddp": us[0, :n]}
+    fine = (out if n == p_model.size else {key: v[:n] for key, v in out.items()}) | \
+        {"t": fine_t, "p": xs[0, :n], "dp": xs[1, :n], "ddp": us[0, :n]}
     fine_p, fine_dp = fine["p"], fine["dp"]
     # Each limit as smooth series (a signed quantity each, as ``util.peaks.peak_rows`` reads
     # them: sign and mask, no copies) and its bound: the excess is the series' largest peak
@@ -249,13 +250,20 @@ def profile_of(tr: Transcription, dynamics: PathDynamics, x, pvec, values: dict,
             rest = electrical(drive, zero, zero, zero, zero, zero, held["M1"], held["M2"])
             held_energy = wait_start * rest["P_battery"][0] + wait_end * rest["P_battery"][1]
             battery_energy, smoothed_energy = battery_energy + held_energy, smoothed_energy + held_energy
-    overshoot = Overshoot(**_excesses(limited, m))
+    # The peaks of every series in one pass (util.peaks): the limits' (their excesses over
+    # the bounds), the torques' (the scale of the model error) and the traction's (judge).
+    groups = {name: rows for name, (rows, _) in limited.items()} | {"traction": traction_rows(fine)[2]}
+    groups.setdefault("torque", signed_rows(fine, "M1", "M2"))
+    highest = _peaks_of(groups, m)
+    overshoot = Overshoot(**{name: max(0.0, float(np.max(highest[name][0])) - bound)
+                             for name, (_, bound) in limited.items()})
+    peaks = {"torque": float(np.max(highest["torque"][0])), "traction": highest["traction"]}
     slowest = np.nanmin(cond.speed_limits) if cond.has_speed_limits else math.inf
     # The optimiser's own battery energy is judged where it is what it minimised; elsewhere
     # it steers nothing, and the result reports the exact model's.
     seen = float(parts["battery"].item()) if battery_in_objective(tr.objective, tr.limits) else math.nan
     verdict = judge(fine, m, values, overshoot, model_error, (seen, battery_energy, smoothed_energy), slowest,
-                    tr.scheme.family, effort, frictions)
+                    tr.scheme.family, effort, frictions, peaks)
     objective = float(parts["f"].item())
     message = (f"{tr.objective.name}: objective {objective:.6g}, T = {T:.4g} s, "
                f"{iterations} iterations, {solve_time * 1e3:.0f} ms")
@@ -297,14 +305,12 @@ def signed_rows(h: dict, *keys) -> list[tuple[np.ndarray, float, None]]:
     return [(h[k], sign, None) for k in keys for sign in (1.0, -1.0)]
 
 
-def _excesses(limited: dict, per_interval: int) -> dict[str, float]:
-    """``{name: max(0, peak of its series - bound)}`` for ``limited`` ``{name: (rows, bound)}``
-    (``util.peaks.peak_rows``), the peaks of every series in one pass."""
-    if not limited:
-        return {}
-    highest = peak_rows([row for rows, _ in limited.values() for row in rows], per_interval)[0]
+def _peaks_of(groups: dict[str, list], per_interval: int) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """``{name: (peaks, samples)}`` of each group of rows of ``util.peaks.peak_rows``, every
+    series in one pass."""
+    highest, index = peak_rows([row for rows in groups.values() for row in rows], per_interval)
     found, k = {}, 0
-    for name, (series, bound) in limited.items():
-        found[name] = max(0.0, float(np.max(highest[k:k + len(series)])) - bound)
-        k += len(series)
+    for name, rows in groups.items():
+        found[name] = (highest[k:k + len(rows)], index[k:k + len(rows)])
+        k += len(rows)
     return found

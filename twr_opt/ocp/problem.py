@@ -63,9 +63,8 @@ MODEL_DEGREES = range(4, 13)
 MODEL_TOLERANCE = 1e-9
 _CHECKED_AT_REST = ("torque_limit", "drive_params", "friction", "lift_off", "wheel_speed_limit")  # at_rest
 _DESIGNS_KEPT = 16  # a sweep walks through designs: keep the latest path models
-# Beyond this the build alone takes minutes and gigabytes on a 2-core, 24 GB machine
-# (100 000 intervals: 130 s to build, 2.9 GB, and no solve in 3 minutes); a long
-# route wants a resolution per metre instead (``intervals_for``).
+# Beyond this the build alone takes minutes and gigabytes on a 2-core, 24 GB machine (100 000
+# intervals: 130 s to build, 2.9 GB, no solve in 3 min): a long route wants ``intervals_for``.
 MAX_INTERVALS = 20_000
 
 
@@ -133,6 +132,8 @@ class VelocityProfileProblem:
         self._oracle = nlp_oracle(self.nlp.nlp)
         self._solver(IPOPT_DEFAULTS)
         self._newton = WarmNewton(self._oracle)
+        self._newton_applies = newton_applies(self.spec.fixed_duration, self._oracle)
+        self._every_grade_set = bool(np.all(np.isfinite(dynamics.conditions.grades)))
         self.build_time = time.perf_counter() - t0
         self._last: dict | None = None
         self._stretched: dict[float, np.ndarray] = {}  # the paper's profile stretched to a duration
@@ -195,7 +196,7 @@ class VelocityProfileProblem:
         options = dict(IPOPT_DEFAULTS) | (ipopt or {})
         start, spent = "cold", (0, 0.0)
         # Newton's method first (warm_newton.py), but for options of the caller's own: IPOPT solves
-        newton = not ipopt and newton_applies(self.spec.fixed_duration, self._oracle)
+        newton = not ipopt and self._newton_applies
         if warm and self._last is not None:
             result = self._solve_once(values, options, "warm", warm=True, newton=newton)
             if result.success:
@@ -299,7 +300,7 @@ class VelocityProfileProblem:
     # ------------------------------------------------------------------ values
     def _check_values(self, gamma, duration, weight, torque_limit, wheel_speed_limit, friction,
                       lift_off, drive, params) -> dict:
-        if gamma is not None and np.all(np.isfinite(self.dynamics.conditions.grades)):
+        if gamma is not None and self._every_grade_set:
             raise ValueError("the route sets the grade of every segment: give no gamma")
         gamma, params = check_case(0.0 if gamma is None else gamma, params, self.params, self.vary_design)
         if self._route_friction_only and friction is None:

@@ -29,6 +29,7 @@ import numpy as np
 
 from ..drive.envelope import envelope_terms
 from ..drive.params import DRIVE_FIELDS
+from ..util.affine import AffineMap
 from ..util.in_place import InPlaceCall
 from .collocation import Scheme, make_collocation
 from .conditions import RouteConditions
@@ -123,7 +124,7 @@ class Transcription:
         T = ca.sum2(h) + (ca.sum1(dwell) if dwell is not None else 0)
         x, u = ca.SX.sym("x", 2), ca.SX.sym("u", 1)
         ode = ca.Function("path_ode", [x, u], [ca.vertcat(x[1], u)], ["x", "u"], ["xdot"])
-        col = self.collocation = make_collocation(opti, scheme, N, ode, h)
+        col = self.collocation = make_collocation(opti, scheme, N, ode, h, _path_ode_values)
         self.joints = JointSides(model, cond, self.interval_segment, col)
         out = self._outputs(par, col.interval, col.fraction, col.x, col.u)
         # What each column of ``out`` is, for the per-segment limits: segment, speed, |P'|.
@@ -199,6 +200,7 @@ class Transcription:
         self.nlp = {"x": opti.x, "p": opti.p, "f": opti.f, "g": opti.g}
         self.bounds = ca.Function("bounds", [opti.p], [opti.lbg, opti.ubg])
         self._bounds_call = InPlaceCall(self.bounds)
+        self._affine_bounds = AffineMap.of(self.bounds)
         self._simple_bounds(h, dwell, p_nodes, cond)
         # Opti keeps only the parameters the problem uses (a Legendre min-torque
         # problem has no node outputs, for instance).
@@ -358,13 +360,23 @@ class Transcription:
         return dict(zip(self.extract_names, outputs, strict=True))
 
     def bound_values(self, pvec) -> tuple[np.ndarray, np.ndarray]:
-        """``(lbg, ubg)`` at the parameter vector, 1-D: ``bounds`` evaluated."""
-        lbg, ubg = self._bounds_call(pvec)
-        return lbg.ravel(order="F"), ubg.ravel(order="F")
+        """``(lbg, ubg)`` at the parameter vector, 1-D: ``bounds`` evaluated (where they are
+        affine in it, as the limits and the duration enter them, by their few coefficients)."""
+        if self._affine_bounds is None:
+            lbg, ubg = self._bounds_call(pvec)
+            return lbg.ravel(order="F"), ubg.ravel(order="F")
+        both = self._affine_bounds(pvec)
+        half = both.size // 2
+        return both[:half], both[half:]
 
     def states(self, parts: dict) -> dict[str, np.ndarray]:
         """The collocation variables among unpacked ``parts`` (for ``Collocation.dense``)."""
         return {k: parts[k] for k in self.collocation.variables()}
+
+
+def _path_ode_values(X: np.ndarray, U: np.ndarray) -> np.ndarray:
+    """``path_ode`` on numpy arrays: ``(dp, ddp)`` of the states ``(p, dp)`` and the control ``ddp``."""
+    return np.concatenate((X[1:], U))
 
 
 _ENVELOPE_INPUTS = ("dalpha1", "dalpha2", "ddalpha1", "ddalpha2", "M1", "M2")

@@ -26,8 +26,10 @@ import tempfile
 import threading
 from pathlib import Path
 
+import numpy as np
+
 __all__ = ["NativeUnavailable", "native_allowed", "cache_dir", "library_path", "load_library",
-           "native_function", "FLAGS"]
+           "native_function", "address", "FLAGS"]
 
 FLAGS = ("-O3", "-fno-math-errno", "-ffp-contract=off", "-fno-semantic-interposition", "-fPIC", "-shared")
 _LOCK = threading.Lock()
@@ -115,3 +117,13 @@ def native_function(source: str, name: str, restype, argtypes: list):
                     fn = None
                 _FUNCTIONS[key] = fn
     return _FUNCTIONS[key]
+
+
+def address(a: np.ndarray) -> int:
+    """The address of contiguous ``a``'s first element, for a C call: through the buffer
+    protocol, a third of the time of ``a.ctypes.data`` (which a result's check after every
+    solve would read a dozen times); ``ctypes`` where the buffer is read-only or empty."""
+    try:
+        return ctypes.addressof(ctypes.c_char.from_buffer(a))
+    except (TypeError, ValueError, BufferError):
+        return a.ctypes.data

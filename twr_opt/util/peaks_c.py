@@ -16,7 +16,7 @@ import ctypes
 
 import numpy as np
 
-from .c_library import native_function
+from .c_library import address, native_function
 
 __all__ = ["native_peak", "native_peak_rows", "SOURCE", "MAX_PER_INTERVAL"]
 
@@ -75,8 +75,7 @@ def _run(R: int, n: int, per_interval: int, rows, signs, masks) -> tuple[np.ndar
     if fn is None or per_interval > MAX_PER_INTERVAL:
         return None
     top, index = np.empty(R), np.empty(R, dtype=np.longlong)
-    if fn(R, n, per_interval, rows.ctypes.data, signs.ctypes.data, masks.ctypes.data, top.ctypes.data,
-          index.ctypes.data):
+    if fn(R, n, per_interval, address(rows), address(signs), address(masks), address(top), address(index)):
         return None
     return top, index.astype(int, copy=False)
 
@@ -87,7 +86,7 @@ def native_peak(samples: np.ndarray, per_interval: int) -> tuple[np.ndarray, np.
     q = np.ascontiguousarray(samples, dtype=float)
     lead, n = q.shape[:-1], q.shape[-1]
     R = q.size // n
-    rows = q.ctypes.data + np.arange(R, dtype=np.uintp) * np.uintp(8 * n)
+    rows = address(q) + np.arange(R, dtype=np.uintp) * np.uintp(8 * n)
     found = _run(R, n, per_interval, rows, np.ones(R), np.zeros(R, dtype=np.uintp))
     return None if found is None else (found[0].reshape(lead), found[1].reshape(lead))
 
@@ -95,7 +94,7 @@ def native_peak(samples: np.ndarray, per_interval: int) -> tuple[np.ndarray, np.
 def native_peak_rows(rows: list, per_interval: int) -> tuple[np.ndarray, np.ndarray] | None:
     """``util.peaks.peak_rows`` natively, or None where it cannot be (``native_peak``).
     ``rows``: ``(x, sign, mask)`` of contiguous float arrays of one length (``peak_rows`` checks)."""
-    series = np.array([x.ctypes.data for x, _, _ in rows], dtype=np.uintp)
-    masks = np.array([0 if mask is None else mask.ctypes.data for _, _, mask in rows], dtype=np.uintp)
+    series = np.array([address(x) for x, _, _ in rows], dtype=np.uintp)
+    masks = np.array([0 if mask is None else address(mask) for _, _, mask in rows], dtype=np.uintp)
     signs = np.array([sign for _, sign, _ in rows], dtype=float)
     return _run(len(rows), rows[0][0].size, per_interval, series, signs, masks)

@@ -22,7 +22,7 @@ import ctypes
 import numpy as np
 from scipy.interpolate import make_interp_spline
 
-from .c_library import native_function
+from .c_library import address, native_function
 
 __all__ = ["UniformCubic"]
 
@@ -31,7 +31,7 @@ UNIFORM_TOL = 1e-9  # a grid whose points are this far (relative to a cell) from
 SOURCE = r"""
 /* Each of n points p in the cubic of its cell (clamped to 0..cells-1) on a uniform grid
    from x0, inv_dx = 1/dx; coef: cells x cols x 4 Taylor coefficients at the cells' left
-   ends left; out: n x cols. As numpy does it in util.uniform_cubic. */
+   ends left; out: cols x n (a row a column of values). As numpy does it in util.uniform_cubic. */
 void twr_uniform_cubic(long long n, const double* p, long long cells, double x0, double inv_dx,
                        const double* left, const double* coef, long long cols, double* out) {
   long long i, c, k;
@@ -43,7 +43,7 @@ void twr_uniform_cubic(long long n, const double* p, long long cells, double x0,
     u = p[i] - left[k];
     for (c = 0; c < cols; ++c) {
       const double* a = coef + (k * cols + c) * 4;
-      out[i * cols + c] = ((a[3] * u + a[2]) * u + a[1]) * u + a[0];
+      out[c * n + i] = ((a[3] * u + a[2]) * u + a[1]) * u + a[0];
     }
   }
 }
@@ -78,19 +78,27 @@ class UniformCubic:
         self._coef = np.ascontiguousarray(np.stack([t.reshape(x.size - 1, -1) for t in taylor], axis=-1))
         self._addresses = (self._left.ctypes.data, self._coef.ctypes.data)  # kept alive with the arrays
 
-    def __call__(self, p) -> np.ndarray:
+    def __call__(self, p, out: np.ndarray | None = None) -> np.ndarray:
+        """The values at ``p`` (a number or 1-D), shape ``p.shape + values.shape[1:]``;
+        with ``out``, a C-contiguous (cols, n) array, written there a column a row (a
+        caller's block of inputs) and returned as it is."""
         p = np.ascontiguousarray(np.atleast_1d(np.asarray(p, dtype=float)))
         if p.ndim != 1:
             raise ValueError(f"p must be a number or 1-D, got shape {p.shape}")
         cells, cols = self._coef.shape[:2]
-        out = np.empty((p.size, cols))
+        given = out is not None
+        if not given:
+            out = np.empty((cols, p.size))
+        elif not (out.shape == (cols, p.size) and out.dtype == np.float64 and out.flags.c_contiguous):
+            raise ValueError(f"out must be a C-contiguous float array of shape ({cols}, {p.size}), "
+                             f"got {out.shape}")
         fn = _native()
         if fn is not None:
-            fn(p.size, p.ctypes.data, cells, self._x0, self._inv_dx, *self._addresses, cols, out.ctypes.data)
+            fn(p.size, address(p), cells, self._x0, self._inv_dx, *self._addresses, cols, address(out))
         else:
             t = (p - self._x0) * self._inv_dx
             k = np.fmin(np.fmax(t, 0.0), cells - 1).astype(np.intp)  # NaN: cell 0, value NaN
-            u = (p - self._left[k])[:, None]
-            a = self._coef[k]
-            out[:] = ((a[..., 3] * u + a[..., 2]) * u + a[..., 1]) * u + a[..., 0]
-        return out.reshape(p.shape + self._shape)
+            u = p - self._left[k]
+            a = self._coef[k].transpose(1, 2, 0)  # (cols, 4, n)
+            out[:] = ((a[:, 3] * u + a[:, 2]) * u + a[:, 1]) * u + a[:, 0]
+        return out if given else out.T.reshape(p.shape + self._shape)

@@ -29,7 +29,8 @@ _FAMILIES = {"trapezoidal": Trapezoidal, "hermite-simpson": HermiteSimpson,
 
 
 def make_collocation(opti: ca.Opti, scheme: Scheme | str, intervals: int, ode: ca.Function,
-                     durations) -> Collocation:
-    """The collocation of ``ode`` on ``intervals`` intervals of ``durations`` by ``scheme``."""
+                     durations, ode_values=None) -> Collocation:
+    """The collocation of ``ode`` on ``intervals`` intervals of ``durations`` by ``scheme``
+    (``ode_values``: its numpy twin, ``Collocation``)."""
     scheme = Scheme.parse(scheme)
-    return _FAMILIES[scheme.family](opti, scheme, intervals, ode, durations)
+    return _FAMILIES[scheme.family](opti, scheme, intervals, ode, durations, ode_values)

@@ -20,6 +20,7 @@ neither: between two nodes it stays between their values.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from functools import cached_property
 
 import casadi as ca
@@ -54,6 +55,9 @@ class Collocation:
         ``(x, u) -> xdot``, ``x`` of size ``nx``, ``u`` of size ``nu``.
     durations : casadi.MX (1, N)
         Interval durations ``h_k`` (s): parameters, variables or expressions.
+    ode_values : callable, optional
+        ``(X, U) -> xdot`` of ``ode`` on numpy arrays (nx, n), (nu, n): its twin for the
+        dense check after every solve, where a CasADi call costs more than the arithmetic.
 
     Attributes
     ----------
@@ -75,13 +79,14 @@ class Collocation:
     # samples; odd, for Simpson's rule over them (the battery energy).
     dense_per_interval = 11
 
-    def __init__(self, opti: ca.Opti, scheme: Scheme, intervals: int, ode: ca.Function, durations):
+    def __init__(self, opti: ca.Opti, scheme: Scheme, intervals: int, ode: ca.Function, durations,
+                 ode_values: Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None):
         if not (isinstance(intervals, (int, np.integer)) and intervals >= 1):
             raise ValueError(f"the number of intervals must be a positive integer, got {intervals!r}")
         self.scheme = scheme
         self.N = int(intervals)
         self.nx, self.nu = ode.size1_in(0), ode.size1_in(1)
-        self.ode = ode
+        self.ode, self._ode_values = ode, ode_values
         self._ode_maps: dict[int, InPlaceCall] = {}
         self.h = durations
         self.X = opti.variable(self.nx, self.N + 1)
@@ -223,6 +228,8 @@ class Collocation:
         return h if h.size == self.N else np.broadcast_to(h, (self.N,))  # one per interval, or one for all
 
     def _f(self, X, U) -> np.ndarray:
+        if self._ode_values is not None:
+            return self._ode_values(X, U)
         n = X.shape[1]
         if n not in self._ode_maps:  # expanded where it can be: half the time of a map's calls
             mapped = self.ode.map(n)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from functools import cached_property
+
 import casadi as ca
 import numpy as np
 
@@ -40,13 +42,19 @@ class Trapezoidal(Collocation):
         # The check's grid is every interval's fractions in turn (its evaluation points are
         # nodes, among them): ``at``'s operations, broadcast over (interval, fraction) with
         # no gathers, after every solve.
-        X, U, s = values["X"], values["U"], self.check_fractions
+        X, U, (s, half_square, rest) = values["X"], values["U"], self._check_weights
         f = self._f(X, U)
         f0, f1 = f[:, :-1, None], f[:, 1:, None]
         h = self._durations(h_values)[None, :, None]
-        xs = X[:, :-1, None] + h * (s * f0 + s**2 / 2 * (f1 - f0))
-        us = U[:, :-1, None] * (1 - s) + U[:, 1:, None] * s
+        xs = X[:, :-1, None] + h * (s * f0 + half_square * (f1 - f0))
+        us = U[:, :-1, None] * rest + U[:, 1:, None] * s
         return xs.reshape(self.nx, -1), us.reshape(self.nu, -1)
+
+    @cached_property
+    def _check_weights(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``s, s**2 / 2, 1 - s`` at the check's fractions ``s``, as ``at`` computes them."""
+        s = self.check_fractions
+        return s, s**2 / 2, 1 - s
 
     def _dense_states(self, values, k, s, hk) -> np.ndarray:
         # The state's quadratic in each interval: its derivative is linear between the nodes.
