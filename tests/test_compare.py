@@ -36,7 +36,8 @@ QUICK = CompareSettings.quick()
 GAMMAS = (math.pi / 24, 0.0)
 PROFILES = ("paper", "min-torque", "min-time")
 FIGURE_KEYS = ("duration", "peak_M1", "peak_M2", "rms_M1", "rms_M2", "peak_lambda", "peak_wheel_speed",
-               "energy", "effort", "friction_needed", "mu1_needed", "mu2_needed", "least_load")
+               "energy", "positive_work", "effort", "friction_needed", "mu1_needed", "mu2_needed",
+               "least_load")
 NUMBER_KEYS = FIGURE_KEYS + ("saving", "time_saved", "duration_unlimited", "traction_cost", "objective",
                              "gamma")
 
@@ -207,6 +208,12 @@ def test_numbers_are_those_of_the_data_files(report):
                 assert row["effort"] == pytest.approx(np.sum(w * (s["M1"] ** 2 + s["M2"] ** 2)), rel=1e-12)
                 assert row["energy"] == pytest.approx(
                     np.sum(w * (s["M1"] * s["dalpha1"] + s["M2"] * s["dalpha2"])), rel=1e-12)
+                # the work put in: the power each drive gives, where it gives it (none regenerated)
+                given = np.maximum(s["M1"] * s["dalpha1"], 0) + np.maximum(s["M2"] * s["dalpha2"], 0)
+                assert row["positive_work"] == pytest.approx(np.sum(w * given), rel=1e-12)
+                # the net work is what was put in less what the braking gave back
+                taken = np.maximum(-s["M1"] * s["dalpha1"], 0) + np.maximum(-s["M2"] * s["dalpha2"], 0)
+                assert row["positive_work"] - row["energy"] == pytest.approx(np.sum(w * taken), abs=1e-9)
                 assert row["rms_M2"] == pytest.approx(math.sqrt(np.sum(w * s["M2"] ** 2) / s["t"][-1]),
                                                       rel=1e-12)
                 for i in ("1", "2"):

@@ -41,8 +41,9 @@ time (min int (M1^2 + M2^2) dt) and the min-time profile under torque and wheel-
 traction limits (each drive wheel's friction within --friction, every wheel and the caster loaded by
 at least --lift-off), held between the nodes. Writes report.md with its figures and the CSV/JSON
 behind every number into --out, prints the comparison table (peak and RMS torques, peak |lambda|,
-peak wheel speed, energy, int (M1^2 + M2^2) dt and its saving over the paper's motion, the friction
-each drive wheel needs, the least wheel load, the verdict) and what the traction limits cost in time.
+peak wheel speed, the drives' net work (Wnet: braking regenerated) and the work they put in (W+: none),
+int (M1^2 + M2^2) dt and its saving over the paper's motion, the friction each drive wheel needs,
+the least wheel load, the verdict) and what the traction limits cost in time.
 Exits with 1, after writing, if any run is invalid.
 """
 

@@ -43,19 +43,20 @@ __all__ = ["CSV_FIELDS", "FIELD_UNITS", "UNITS", "run_csv_name", "report_json", 
 
 #: Columns of ``comparison.csv``.
 CSV_FIELDS = ("layout", "gamma", "gamma_deg", "profile", "success", "valid", "reasons", "status", "duration",
-              "peak_M1", "peak_M2", "rms_M1", "rms_M2", "peak_lambda", "peak_wheel_speed", "energy", "effort",
-              "friction_needed", "mu1_needed", "mu2_needed", "least_load", "peak_torque", "rms_torque",
-              "saving", "time_saved", "duration_unlimited", "traction_cost", "objective")
+              "peak_M1", "peak_M2", "rms_M1", "rms_M2", "peak_lambda", "peak_wheel_speed", "energy",
+              "positive_work", "effort", "friction_needed", "mu1_needed", "mu2_needed", "least_load",
+              "peak_torque", "rms_torque", "saving", "time_saved", "duration_unlimited", "traction_cost",
+              "objective")
 #: The unit of each column of ``comparison.csv`` (``"-"``: dimensionless, ``""``: text or a flag);
 #: ``saving`` and ``time_saved`` are fractions (0.062 = 6.2 %); ``objective`` is N^2 m^2 s
 #: for min-torque, s for min-time.
 FIELD_UNITS = {"layout": "", "gamma": "rad", "gamma_deg": "deg", "profile": "", "success": "", "valid": "",
                "reasons": "", "status": "", "duration": "s", "peak_M1": "N m", "peak_M2": "N m",
                "rms_M1": "N m", "rms_M2": "N m", "peak_lambda": "N", "peak_wheel_speed": "rad/s",
-               "energy": "J", "effort": "N^2 m^2 s", "friction_needed": "-", "mu1_needed": "-",
-               "mu2_needed": "-", "least_load": "N", "peak_torque": "N m", "rms_torque": "N m",
-               "saving": "-", "time_saved": "-", "duration_unlimited": "s", "traction_cost": "s",
-               "objective": "N^2 m^2 s (min-torque) or s (min-time)"}
+               "energy": "J", "positive_work": "J", "effort": "N^2 m^2 s", "friction_needed": "-",
+               "mu1_needed": "-", "mu2_needed": "-", "least_load": "N", "peak_torque": "N m",
+               "rms_torque": "N m", "saving": "-", "time_saved": "-", "duration_unlimited": "s",
+               "traction_cost": "s", "objective": "N^2 m^2 s (min-torque) or s (min-time)"}
 #: Units of every CSV the report writes: the samples' columns and ``comparison.csv``'s.
 UNITS = {"samples": {k: COLUMN_UNITS[k] for k in SAMPLE_COLUMNS}, "comparison_csv": FIELD_UNITS}
 

@@ -30,7 +30,8 @@ TABLE_COLUMNS = (
     ("rms_torque", "Mrms", "[N m]", "RMS torque [N m]", "{:.4f}"),
     ("peak_lambda", "|lam|max", "[N]", "max \\|λ\\| [N]", "{:.3f}"),
     ("peak_wheel_speed", "|dalp|max", "[rad/s]", "max \\|dα_i\\| [rad/s]", "{:.3f}"),
-    ("energy", "energy", "[J]", "energy [J]", "{:.3f}"),
+    ("energy", "Wnet", "[J]", "net work [J]", "{:.3f}"),
+    ("positive_work", "W+", "[J]", "work put in [J]", "{:.3f}"),
     ("effort", "int M^2", "[N2m2s]", "∫(M1²+M2²)dt [N² m² s]", "{:.4f}"),
     ("saving", "saving", "[%]", "saving [%]", "{:+.1f}"),
     ("mu1_needed", "mu1", "[-]", "μ1 needed", "{:.3f}"),
@@ -38,10 +39,10 @@ TABLE_COLUMNS = (
     ("least_load", "Nmin", "[N]", "least load [N]", "{:.2f}"),
     ("valid", "verdict", "", "verdict", "{}"),
 )
-_WIDTHS = (10, 6, 10, 7, 8, 8, 7, 9, 9, 8, 8, 7, 6, 6, 6, 7)
+_WIDTHS = (10, 6, 10, 7, 8, 8, 7, 9, 9, 8, 8, 8, 7, 6, 6, 6, 7)
 _LABELS = {"duration": "T", "peak_torque": "peak torque", "rms_torque": "RMS torque",
            "peak_lambda": "peak \\|λ\\|", "peak_wheel_speed": "peak wheel speed", "effort": "∫(M1²+M2²)dt",
-           "energy": "energy", "friction_needed": "μ needed (worst wheel)"}
+           "energy": "net work", "positive_work": "work put in", "friction_needed": "μ needed (worst wheel)"}
 
 
 def _cell(key: str, fmt: str, value) -> str:
@@ -315,9 +316,10 @@ def render_markdown(comparison: Comparison, figures: dict[str, dict], files: lis
         "an INVALID run is marked so in the table and left out of the figures.",
         f"- Figures of merit from the time histories: peaks over every sample, integrals by Simpson's rule "
         f"(paper) or {s.quadrature_points} Gauss-Legendre points per collocation interval (optimal); "
-        "*energy* is ∫(M1 dα1 + M2 dα2)dt; *saving* (min-torque only) is 1 − ∫(M1²+M2²)dt / that of "
-        "the paper's motion in the same time; *μ1, μ2 needed* the largest friction each drive wheel needs "
-        "to roll without slipping; *least load* the smallest of N1, N2, N3.",
+        "*net work* is ∫(M1 dα1 + M2 dα2)dt (all braking regenerated), *work put in* "
+        "∫(max(M1 dα1, 0) + max(M2 dα2, 0))dt (none); *saving* (min-torque only) is 1 − ∫(M1²+M2²)dt / "
+        "that of the paper's motion in the same time; *μ1, μ2 needed* the largest friction each drive wheel "
+        "needs to roll without slipping; *least load* the smallest of N1, N2, N3.",
         "",
         "## Comparison",
         "",

@@ -52,7 +52,7 @@ __all__ = ["PROFILES", "LAYOUT_QUANTITIES", "CompareSettings", "ProfileRun", "Co
 PROFILES = ("paper", "min-torque", "min-time")
 #: Keys of ``Comparison.rows()`` compared between the layouts (``layout_differences``).
 LAYOUT_QUANTITIES = ("duration", "peak_torque", "rms_torque", "peak_lambda", "peak_wheel_speed", "effort",
-                     "energy", "friction_needed")
+                     "energy", "positive_work", "friction_needed")
 
 
 @dataclass(frozen=True)

@@ -52,7 +52,11 @@ class Figures:
         ``max |dalpha_i|`` over both drive wheels (rad/s).
     energy : float
         ``int (M1 dalpha1 + M2 dalpha2) dt`` (J), the net work of the drives
-        (negative power counted as returned).
+        (negative power counted as returned: every joule of braking regenerated).
+    positive_work : float
+        ``int (max(M1 dalpha1, 0) + max(M2 dalpha2, 0)) dt`` (J): the work the drives put in,
+        what a supply that takes nothing back gives at the wheels (the motor's and the
+        gearbox's losses not included: ``twr_opt.drive`` has those).
     effort : float
         ``int (M1^2 + M2^2) dt`` (N^2 m^2 s): the min-torque objective.
     friction_needed : float
@@ -75,6 +79,7 @@ class Figures:
     peak_lambda: float
     peak_wheel_speed: float
     energy: float
+    positive_work: float
     effort: float
     friction_needed: float
     mu1_needed: float
@@ -97,6 +102,7 @@ def figures_of(samples: dict[str, np.ndarray]) -> Figures:
     """
     t, w = samples["t"], samples["w"]
     M1, M2 = samples["M1"], samples["M2"]
+    P1, P2 = M1 * samples["dalpha1"], M2 * samples["dalpha2"]  # each drive's power (W)
     duration = float(t[-1] - t[0])
     lam = np.hypot(samples["lam1"], samples["lam2"])
     mu = [float(np.max(samples[f"mu{i}"], where=samples[f"N{i}"] > 0, initial=-np.inf)) for i in (1, 2)]
@@ -108,7 +114,8 @@ def figures_of(samples: dict[str, np.ndarray]) -> Figures:
         rms_M2=math.sqrt(float(np.sum(w * M2**2)) / duration),
         peak_lambda=float(np.max(lam)),
         peak_wheel_speed=float(max(np.max(np.abs(samples["dalpha1"])), np.max(np.abs(samples["dalpha2"])))),
-        energy=float(np.sum(w * (M1 * samples["dalpha1"] + M2 * samples["dalpha2"]))),
+        energy=float(np.sum(w * (P1 + P2))),
+        positive_work=float(np.sum(w * (np.maximum(P1, 0.0) + np.maximum(P2, 0.0)))),
         effort=float(np.sum(w * (M1**2 + M2**2))),
         friction_needed=max(mu), mu1_needed=mu[0], mu2_needed=mu[1],
         least_load=float(min(np.min(samples[k]) for k in ("N1", "N2", "N3"))))
