@@ -240,9 +240,9 @@ INTERRUPTED = ["sweep", "--objective", "min-time", "--layout", "dragging", "--va
 
 def test_ctrl_c_leaves_nothing_a_resume_would_trust(tmp_path):
     """SIGINT to the process group (a terminal's Ctrl-C: the command and its worker)
-    while points are being solved: exit 130; every row on disk is a finished point,
-    whole; the points being solved are not recorded, and the resume solves exactly
-    those not on disk, keeping the others as they were."""
+    while points are being solved: exit 130 and one line, no worker's traceback; every row
+    on disk is a finished point, whole; the points being solved are not recorded, and the
+    resume solves exactly those not on disk, keeping the others as they were."""
     out = tmp_path / "s"
     csv_path = out / "points.csv"
     argv = INTERRUPTED + ["--out", str(out)]
@@ -266,6 +266,8 @@ def test_ctrl_c_leaves_nothing_a_resume_would_trust(tmp_path):
     log_text = (tmp_path / "first.log").read_text()
     assert rc == 130, log_text
     assert "twr-opt sweep: interrupted" in log_text
+    # the workers ignore the Ctrl-C the terminal sends them too: this process stops them
+    assert "Traceback" not in log_text and "KeyboardInterrupt" not in log_text, log_text
     before = {r["id"]: r for r in read_rows(csv_path)}
     assert 2 <= len(before) < 8
     assert all(r["success"] and r["valid"] for r in before.values())

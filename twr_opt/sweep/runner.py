@@ -29,11 +29,14 @@ from __future__ import annotations
 import logging
 import math
 import os
+import signal
 import statistics
 import sys
+import threading
 import time
 import uuid
 from collections.abc import Callable
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from pathlib import Path
@@ -100,6 +103,22 @@ def _worker_version() -> str:
     return twr_opt.__version__
 
 
+@contextmanager
+def _workers_ignore_sigint():
+    """SIGINT ignored while the embedded cluster starts its worker processes, which keep that
+    (Python installs no KeyboardInterrupt in a process started so): a terminal's Ctrl-C, sent to
+    the whole process group, then stops this process alone, which closes them (each printed a
+    KeyboardInterrupt traceback). A Ctrl-C in the second or two of the start is lost."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
 class _Cluster:
     """A Dask client on an embedded LocalCluster or an existing scheduler."""
 
@@ -114,7 +133,7 @@ class _Cluster:
             # port (its default, 8787, is often taken by another cluster). No statistical
             # profiler on the workers (a stack sample every 10 ms, for a dashboard nobody
             # sees): measured, it cost about 5 % of each point's CPU time.
-            with dask.config.set({"distributed.worker.profile.enabled": False}):
+            with dask.config.set({"distributed.worker.profile.enabled": False}), _workers_ignore_sigint():
                 self.cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
                                             host="127.0.0.1", dashboard_address=None,
                                             scheduler_kwargs={"dashboard": False,
