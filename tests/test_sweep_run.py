@@ -195,7 +195,7 @@ def test_killed_sweep_resumes_without_redoing_points(tmp_path):
             proc.wait(timeout=10)
     before = {r["id"]: r for r in read_rows(csv_path)}
     assert 4 <= len(before) < 16
-    assert json.loads((out / "sweep.json").read_text())["state"] == "running"
+    assert json.loads((out / "sweep.json").read_text())["state"] == "running"  # killed: no word
 
     second = subprocess.run([sys.executable, "-c", f"import sys; from twr_opt.cli import main; "
                              f"sys.exit(main({SWEEP + ['--out', str(out)]!r}))"],
@@ -272,7 +272,8 @@ def test_ctrl_c_leaves_nothing_a_resume_would_trust(tmp_path):
     assert 2 <= len(before) < 8
     assert all(r["success"] and r["valid"] for r in before.values())
     assert all(r["finished_at"] and r["worker"] for r in before.values())  # whole rows
-    assert json.loads((out / "sweep.json").read_text())["state"] == "running"
+    manifest = json.loads((out / "sweep.json").read_text())  # it said 'running', 0 done
+    assert manifest["state"] == "interrupted" and manifest["counts"]["done"] == len(before)
     second = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300,
                             cwd=ROOT)
     assert second.returncode == 0, second.stderr

@@ -205,9 +205,8 @@ def run_sweep(definition: SweepDefinition, out_dir: str | Path, *, scheduler: st
     if workers is not None:
         workers = check_integer("workers", workers, minimum=1)
     clock = time.perf_counter()
-    store = SweepStore(out_dir, definition)
-    store.open()
-    try:
+    # As a context: a Ctrl-C on the way leaves the manifest 'interrupted', with what it has.
+    with SweepStore(out_dir, definition) as store:
         points = definition.points()
         pending = definition.submission_order(store.pending(points, retry_failed))
         resumed = len(store.rows)
@@ -223,8 +222,6 @@ def run_sweep(definition: SweepDefinition, out_dir: str | Path, *, scheduler: st
         written = []
         if figures and counts["done"] == len(points):
             written = write_figures(definition, rows, store.out_dir)
-    finally:
-        store.close()
     return SweepOutcome(out_dir=store.out_dir, rows=rows, counts=counts, solved=len(pending),
                         resumed=resumed, elapsed=time.perf_counter() - clock, startup=startup,
                         figures=written)
