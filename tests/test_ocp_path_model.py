@@ -144,10 +144,17 @@ def test_evaluate_names_what_it_cannot_take(paper_dynamics):
              (([0.5, 0.6], [0.3, np.inf], [0.0, 0.0], 0.1), "dp contains non-finite"),
              (([0.5, 0.6], [0.3, 0.3], [0.0], 0.1), "equal lengths"),
              (([0.5], [0.3], [0.0], np.nan), "gamma contains non-finite"),
-             (([1e200], [0.3], [0.0], 0.1), "overflows"))
+             (([1e200], [0.3], [0.0], 0.1), "overflows"),
+             (([0.5, 0.6], [0.3, 0.3], [0.0, 0.0], [0.1, 0.1, 0.1]), "equal lengths"),
+             (([0.5, 0.6], [0.3, 0.3], [0.0, 0.0], [0.1, np.nan]), "gamma contains non-finite"),
+             (([[0.5, 0.6]], [0.3, 0.3], [0.0, 0.0], 0.1), "p must be a float or a 1-D array"))
     for (p, dp, ddp, gamma), message in cases:
         with pytest.raises(ValueError, match=message):
             paper_dynamics.evaluate(p, dp, ddp, gamma, params)
+    # a list of grades as an array of them
+    listed = paper_dynamics.evaluate([0.5, 0.6], [0.3, 0.3], [0.0, 0.0], [0.1, 0.1], params)
+    scalar = paper_dynamics.evaluate([0.5, 0.6], [0.3, 0.3], [0.0, 0.0], 0.1, params)
+    np.testing.assert_array_equal(listed["M1"], scalar["M1"])
     # beta and psi given: read as given, the same numbers as the spline's
     spline = paper_dynamics.evaluate([0.5, 1.2], [0.3, 0.2], [0.1, -0.1], 0.1, params)
     given = paper_dynamics.evaluate([0.5, 1.2], [0.3, 0.2], [0.1, -0.1], 0.1, params,

@@ -191,24 +191,22 @@ class PathDynamics:
         p, dp, ddp = (np.atleast_1d(np.asarray(x, dtype=float)) for x in (p, dp, ddp))
         if route_grades and self.conditions.has_grades and np.ndim(gamma) == 0:
             gamma = self.conditions.grade(p, gamma)
-        params = _design_vector(params)
-        own = params.tobytes() == self._own_params
+        # The path's own design, as its vector (what a result's check passes): known finite.
+        own = isinstance(params, np.ndarray) and params.dtype == np.float64 and params.ndim == 1 \
+            and params.tobytes() == self._own_params
+        if not own:
+            params = _design_vector(params)
+            own = params.tobytes() == self._own_params
         # Other designs share one library with the parameters as inputs; once it is
         # compiled, every evaluation of them is native: one rounding for a result's numbers.
         parametric = not own and (p.size >= NATIVE_SAMPLES or self._native is not None)
-        spline = beta is None and psi is None
-        if spline:
-            beta = psi = 0.0  # placeholders: the spline writes both into their rows of the inputs
+        names = (*_INPUTS, *PARAM_NAMES) if parametric else _INPUTS
+        if beta is None and psi is None:
+            inputs = self._spline_block(names, p, dp, ddp, gamma, params if parametric else ())
         else:
             beta = self.beta_of(p) if beta is None else beta
             psi = self.psi_of(p) if psi is None else psi
-        names = (*_INPUTS, *PARAM_NAMES) if parametric else _INPUTS
-        values = [p, dp, ddp, beta, psi, gamma, *(params if parametric else ())]
-        inputs, _ = as_samples(names, values)  # one block, a row each, checked
-        if spline:
-            self._beta_psi(inputs[0], out=inputs[3:5])
-            if not np.isfinite(inputs[3:5]).all():
-                raise ValueError("p lies where the path's spline of beta and psi overflows")
+            inputs, _ = as_samples(names, [p, dp, ddp, beta, psi, gamma, *(params if parametric else ())])
         if own:
             # The path's own design: always its bound function (constants folded, half the
             # operations), native once an evaluation is large; the two round alike.
@@ -221,6 +219,25 @@ class PathDynamics:
                 evaluator, inputs = self._evaluator(params), inputs[:len(_INPUTS)]
         out = evaluator.on_block(inputs)
         return {"beta": inputs[3], "psi": inputs[4]} | dict(zip(ALONG_PATH_OUTPUTS, out, strict=True))
+
+    def _spline_block(self, names, p, dp, ddp, gamma, params) -> np.ndarray:
+        """The model's inputs as one block (``as_samples``), ``beta`` and ``psi`` written into
+        their rows by the path's spline, the block checked once (a result's check reads this
+        right after a solve: a pass fewer over it than ``as_samples`` and a check of the spline's)."""
+        shape = p.shape
+        gamma = gamma if isinstance(gamma, float) else np.asarray(gamma, dtype=float)
+        if not (p.size and len(shape) == 1 and dp.shape == shape and ddp.shape == shape
+                and getattr(gamma, "shape", ()) in ((), shape)):
+            as_samples(names, [p, dp, ddp, 0.0, 0.0, gamma, *params])  # names what is wrong
+        inputs = np.empty((len(names), p.size))
+        inputs[0], inputs[1], inputs[2], inputs[5] = p, dp, ddp, gamma
+        if len(params):
+            inputs[6:] = np.asarray(params, dtype=float)[:, None]
+        self._beta_psi(inputs[0], out=inputs[3:5])
+        if not np.isfinite(inputs).all():
+            as_samples(names, [p, dp, ddp, 0.0, 0.0, gamma, *params])  # names a non-finite input
+            raise ValueError("p lies where the path's spline of beta and psi overflows")
+        return inputs
 
     def holding(self, ends, gamma: float, params: np.ndarray) -> dict[str, np.ndarray]:
         """``evaluate`` at rest at the places ``ends`` (a route's segments with grades of their
