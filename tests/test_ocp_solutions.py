@@ -151,21 +151,13 @@ def test_path_constraint(objective, layout, scheme):
 
 
 # With dp >= 0 imposed at the points only, the polynomials of p could run back
-# between them, and the Gauss points are bounded to their interval only at a joint
-# where the dynamics jump (transcription.py). Before the min-torque problem could
-# wait at rest (problem.py, ``dwell``), its optimum on a slope crawled through the
-# first interval instead, and there the Gauss points ran back past p = 0 (radau-3
-# -2.3e-4 m, legendre-2 -7.3e-3 m at N = 30). Now radau-3 stays on the path;
-# legendre-2 (quadratic states) still runs back as it sets off after the wait
-# (-3.5e-3 / -7.0e-3 m at N = 30).
-LEGENDRE2_RUNS_BACK = pytest.mark.xfail(
-    strict=True, reason="legendre-2 points are not bounded to their interval's p range: "
-                        "setting off after the wait on a slope, the quadratic p runs back past 0")
+# between them: the Gauss points are bounded to their interval at a joint where the
+# dynamics jump, and to the path in the first and last intervals where the motion
+# can wait at rest (transcription.py). Before that, legendre-2 (quadratic states) ran
+# back past p = 0 as it set off after the wait on a slope (-3.5e-3 / -7.0e-3 m at N = 30).
 
 
-@pytest.mark.parametrize("objective, layout, scheme", [
-    pytest.param(o, lay, s, marks=LEGENDRE2_RUNS_BACK) if (o, s) == ("min-torque", "legendre-2")
-    else (o, lay, s) for o, lay, s in CASES])
+@pytest.mark.parametrize("objective, layout, scheme", CASES)
 def test_solution_grid_stays_within_the_path(objective, layout, scheme):
     """On the solution grid p stays within [0, p_end] and never decreases (to
     IPOPT's bound relaxation, 1e-8): H on the path itself, not on its continuation."""

@@ -327,13 +327,17 @@ class Transcription:
             # to 300 iterations on the benchmark set, and they were not needed.)
             self.lbx[index(inside[0, :])] = p_nodes[:-1]
             self.ubx[index(inside[0, :])] = p_nodes[1:]
-        elif hasattr(col, "Xc") and (steps := self.joints.steps()).any():
+        elif hasattr(col, "Xc"):
             # The Gauss points keep to their interval's side of a joint where the dynamics
             # jump (the curvature or the grade): beyond it the interval's polynomials are
             # extrapolated across the change, and a slow optimum crawled 3 cm back onto the arc
             # before a line, where its torques came out 0.6 N m cheaper than they are. (Not
             # everywhere: on every interval they took a drive's min-time from 58 to 101
-            # iterations, median of the robustness suite's.)
+            # iterations, median of the robustness suite's.) And to the path where the motion
+            # sets off after a wait or comes to one (the waits: min-torque): legendre-2's
+            # quadratic p ran 7 mm back past p = 0 setting off on a slope.
+            steps = self.joints.steps()
+            steps[[0, -1]] |= dwell is not None
             k = col.interval
             self.lbx[index(col.Xc[0, :])] = np.where(steps[k], p_nodes[k], -np.inf)
             self.ubx[index(col.Xc[0, :])] = np.where(steps[k + 1], p_nodes[k + 1], np.inf)
