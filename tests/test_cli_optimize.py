@@ -353,7 +353,8 @@ def test_route_file(tmp_path):
     assert summary["route"]["length"] == pytest.approx(length, rel=1e-9)
     assert summary["route"]["curvature_max"] == pytest.approx(1 / 0.6, rel=1e-6)
     case = summary["cases"][0]
-    assert case["gamma"] == 0.0 and case["success"] and case["valid"], case["reasons"]
+    assert case["gamma"] is None and summary["route_grades"] == [0.0] * 5  # the route's own grades
+    assert case["success"] and case["valid"], case["reasons"]
     _, cols = read_csv(out / case["csv"])
     assert cols["p"][-1] == pytest.approx(length, rel=1e-9)  # p is arc length on these segments
     end_heading = (cols["beta"][-1] - cols["beta"][0]) % (2 * math.pi)

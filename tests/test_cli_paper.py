@@ -207,7 +207,8 @@ def test_route_segment_gamma_applies_to_its_samples(tmp_path, capsys):
     capsys.readouterr()
     summary, route = runs["route"]
     assert summary["route"]["segment_lengths"][0] == pytest.approx(2.0)
-    assert summary["cases"][0]["gamma"] == pytest.approx(math.radians(5))
+    assert summary["cases"][0]["gamma"] is None  # no single gamma: the route's grades
+    assert summary["route_grades"] == pytest.approx([math.radians(5), 0.0, 0.0, 0.0, 0.0])
     assert summary["cases"][0]["gamma_per_sample"]["min"] == 0.0
     p = route[:, CSV_COLUMNS.index("p")]
     on_ramp = p < summary["route"]["breakpoints"][1]

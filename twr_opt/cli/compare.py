@@ -25,6 +25,7 @@ from ..output.report import write_report
 from ..output.report_text import comparison_table, traction_table
 from ..paper.case import LOAD_MODEL_TEXT, check_feasible
 from ..path.geometry import paper_path
+from ..path.grade_label import grade_label, route_grades
 from ..studies.compare_drives import drive_verdicts
 from ..studies.comparison import CompareSettings, run_comparison
 from . import common
@@ -105,11 +106,12 @@ def run(args) -> int:
     settings = _settings(args)
     out_dir, params, progress = common.prepare(args, "compare")
     path = load_route(args.route, params.l5, paper_path())
-    own = getattr(path, "gammas", ())
-    if own and all(g is not None for g in own):  # the route's grades replace the paper's two
-        settings = replace(settings, gammas=(float(own[0]),))
+    grades = route_grades(path)
+    if grades is not None:  # the route's grades replace the paper's two (the first is the case's key)
+        settings = replace(settings, gammas=grades[:1])
     check_feasible(params, settings.paper_settings(), path)  # a bad setting: one error line, before any work
-    progress(f"{len(settings.layouts)} layouts x {len(settings.gammas)} inclinations x 3 profiles; "
+    inclinations = grade_label(settings.gammas[0], grades, f"x {len(settings.gammas)} inclinations")
+    progress(f"{len(settings.layouts)} layouts x 3 profiles {inclinations}; "
              f"{LOAD_MODEL_TEXT[settings.wheel_loads]}; friction {settings.friction:g} per wheel, "
              f"loads >= {settings.lift_off:g} N; min-torque {settings.scheme}, N = {settings.intervals}; "
              f"N0 {N0_SOURCES[params.n0_mode]}")
@@ -129,6 +131,6 @@ def run(args) -> int:
         print()
         print(drives_table(rows))
     for run in invalid:
-        print(f"INVALID: {run.layout.value}, gamma = {run.gamma:.6g} rad, {run.profile}: "
+        print(f"INVALID: {run.layout.value}, {grade_label(run.gamma, grades)}, {run.profile}: "
               + "; ".join(run.reasons))
     return 1 if invalid else 0

@@ -18,7 +18,8 @@ from ..ocp.spec import DEFAULT_TRACTION
 from ..output.optimize_files import check_case_names, optimize_table, write_outputs
 from ..paper.case import PaperSettings
 from ..path.geometry import paper_path
-from ..studies.optimization import MESHES, OptimizeSettings, check_case, grades_everywhere, solve_layout
+from ..path.grade_label import grade_label, route_grades
+from ..studies.optimization import MESHES, OptimizeSettings, check_case, solve_layout
 from . import common
 from .scenario import add_drive_options, add_route_option, add_wheel_loads_option, load_route
 
@@ -87,11 +88,13 @@ def register(sub) -> None:
 def route_inclinations(route, texts, default) -> tuple[float, ...]:
     """The inclinations to solve on ``route``: those given (or ``default``), or, when the
     route sets the grade of every segment (the solve's gamma then applies nowhere),
-    that of its first segment alone; ``--gamma`` is then refused."""
-    if route is not None and grades_everywhere(route):
+    that of its first segment alone, the case's key (the outputs name the route's grades,
+    ``path.grade_label``); ``--gamma`` is then refused."""
+    grades = route_grades(route)
+    if grades is not None:
         if texts is not None:
             raise ValueError("--gamma: the route sets the grade of every segment; it applies nowhere")
-        return (float(route.gammas[0]),)
+        return grades[:1]
     return common.parse_inclinations(texts, default)
 
 
@@ -146,8 +149,10 @@ def run(args) -> int:
                  f"{settings.paper.take_off:.3g} s each")
     n = "refined from the default grid" if settings.intervals is None and settings.mesh == "refined" else \
         f"N = {settings.intervals or 100}" + (" (first grid, refined)" if settings.mesh == "refined" else "")
-    progress(f"{settings.objective}: {len(settings.paper.layouts)} layout(s) x "
-             f"{len(settings.paper.gammas)} inclination(s), {settings.scheme or 'scheme by objective'}, {n}, "
+    gammas = settings.paper.gammas
+    inclinations = grade_label(gammas[0], route_grades(settings.path()), f"x {len(gammas)} inclination(s)")
+    progress(f"{settings.objective}: {len(settings.paper.layouts)} layout(s) "
+             f"{inclinations}, {settings.scheme or 'scheme by objective'}, {n}, "
              f"{settings.wheel_loads} wheel loads, limits {', '.join(settings.problem_limits) or 'none'}")
     outcomes, build_times = [], {}
     for layout in settings.paper.layouts:

@@ -20,6 +20,7 @@ from ..output.paper_files import write_results
 from ..output.records import N0_SOURCES
 from ..output.tables import paper_table
 from ..paper.case import LOAD_MODEL_TEXT, PaperSettings, case_verdict, check_feasible, run_paper
+from ..path.grade_label import grade_label, route_grades
 from . import common
 from .scenario import add_route_option, add_wheel_loads_option, load_route
 
@@ -76,14 +77,14 @@ def _settings(args) -> PaperSettings:
 
 def route_gammas(path, gammas: tuple[float, ...], given: bool) -> tuple[float, ...]:
     """The inclinations to run along ``path``: ``gammas``, unless a route sets its own
-    ``gamma`` on every segment; then one case, named by the first segment's (and
-    ``--gamma`` given as well is a ValueError)."""
-    own = getattr(path, "gammas", ())
-    if not own or any(g is None for g in own):
+    ``gamma`` on every segment; then one case, keyed by the first segment's (the outputs
+    name the route's grades, ``path.grade_label``; ``--gamma`` given as well is a ValueError)."""
+    grades = route_grades(path)
+    if grades is None:
         return gammas
     if given:
         raise ValueError("--gamma does not apply: the route sets gamma on every segment")
-    return (float(own[0]),)
+    return grades[:1]
 
 
 def run(args) -> int:
@@ -94,7 +95,9 @@ def run(args) -> int:
     path = load_route(args.route, settings.track_offset or params.l5, settings.path())
     settings = replace(settings, gammas=route_gammas(path, settings.gammas, args.gamma is not None))
     check_feasible(params, settings, path)  # a bad setting: one error line, before any progress
-    progress(f"{len(settings.layouts)} layout(s) x {len(settings.gammas)} inclination(s), "
+    gammas = settings.gammas
+    inclinations = grade_label(gammas[0], route_grades(path), f"x {len(gammas)} inclination(s)")
+    progress(f"{len(settings.layouts)} layout(s) {inclinations}, "
              f"{LOAD_MODEL_TEXT[settings.wheel_loads]}, N0 {N0_SOURCES[params.n0_mode]}")
     results = run_paper(params, settings, progress=progress, path=path)
     if friction is not None:
@@ -108,7 +111,7 @@ def run(args) -> int:
     print(f"wheel loads: {settings.wheel_loads} ({LOAD_MODEL_TEXT[settings.wheel_loads]})")
     print(paper_table(results))
     for c in results.cases:
-        where = f"{c.layout.value}, gamma = {c.gamma:.6g} rad"
+        where = f"{c.layout.value}, {grade_label(c.gamma, c.route_grades)}"
         print(f"{where}: valid ({', '.join(c.verdict.checks)} checked)" if c.valid else
               f"{where}: INVALID: " + "; ".join(c.verdict.reasons))
     print(results.claim().line())

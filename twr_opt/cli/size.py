@@ -10,8 +10,8 @@ from ..drive.params import load_drives
 from ..output.records import route_record
 from ..output.sizing_files import sizing_table, write_sizing
 from ..path.geometry import paper_path
+from ..path.grade_label import grade_label, route_grades
 from ..studies.gear_ratio import GEAR_OBJECTIVES, gear_ratio_study
-from ..studies.optimization import grades_everywhere
 from ..studies.sizing import DUTIES, SizingSettings, size_drives
 from ..util.checks import parse_angle, parse_integer, parse_number
 from .common import add_command, add_output_options, add_params_option, parse_layouts, prepare, report_written
@@ -82,10 +82,10 @@ def run(args) -> int:
     drives = load_drives(args.drive)
     out_dir, params, progress = prepare(args, "size")
     route = load_route(args.route, track_offset or params.l5, paper_path())
-    graded = grades_everywhere(route)
-    if graded and args.gamma is not None:
+    grades = route_grades(route)
+    if grades is not None and args.gamma is not None:
         raise ValueError("--gamma: the route sets the grade of every segment; it applies nowhere")
-    gamma = float(route.gammas[0]) if graded else parse_angle("--gamma", args.gamma or "pi/24")
+    gamma = grades[0] if grades is not None else parse_angle("--gamma", args.gamma or "pi/24")
     settings = SizingSettings(duty=duty, gamma=gamma, duration=duration,
                               layouts=parse_layouts(args.layout),
                               intervals=parse_integer("--intervals", args.intervals, minimum=2),
@@ -96,14 +96,14 @@ def run(args) -> int:
         raise ValueError(f"--gear-objective must be one of {', '.join(GEAR_OBJECTIVES)}, "
                          f"got {args.gear_objective!r}")
     progress(f"{len(drives)} drive(s) x {len(settings.layouts)} layout(s), {duty} duty, "
-             + ("the route's grades" if graded else f"gamma = {settings.gamma:.6g} rad")
+             + grade_label(settings.gamma, grades)
              + f", wheel loads {settings.wheel_loads}")
     records = size_drives(params, drives, route, settings, progress)
     studies = [gear_ratio_study(params, route, layout, drive, ratios, gear_objective, settings.gamma,
                                 settings.duration, settings.intervals, track_offset, progress=progress)
                for drive in drives for layout in settings.layouts] if ratios is not None else None
     written = write_sizing(params, settings, route_record(route), records, out_dir,
-                           figures=not args.no_figures, gear_studies=studies)
+                           figures=not args.no_figures, gear_studies=studies, grades=grades)
     every_layout = [d.name for d in drives if all(r.passed for r in records if r.drive.name == d.name)]
     report_written(progress, written, out_dir, clock,
                    "" if every_layout else "; no drive passes on every layout")

@@ -2,8 +2,7 @@
 
 from __future__ import annotations
 
-import math
-
+from ..path.grade_label import grade_label
 from ..studies.compare_drives import DriveRun
 
 __all__ = ["drives_table", "drives_markdown"]
@@ -14,7 +13,8 @@ _HEAD = ("drive", "layout", "gamma [deg]", "profile", "pass", "I_pk / rating", "
 
 
 def _cells(row: DriveRun) -> list[str]:
-    lead = [row.drive.name, row.layout.value, f"{math.degrees(row.gamma):.4g}", row.profile]
+    gamma = grade_label(row.gamma, row.grades, "{deg:.4g}", "cell")
+    lead = [row.drive.name, row.layout.value, gamma, row.profile]
     v = row.verdict
     if v is None:
         return lead + ["-", "the run is invalid or failed", "", "", "", ""]

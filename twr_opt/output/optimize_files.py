@@ -15,6 +15,11 @@ model on the same samples); ``summary.json`` gives the unit of every column
 (``units``, from ``output.units``), the load model (``wheel_loads``), the
 route as read (``route``), the drive as read (``drive``) and per case its
 verdict, battery energy and the solves of its mesh.
+
+On a route that sets the grade of every segment no single gamma applies
+(``path.grade_label``): a case's files are named ``{layout}_route-grades.csv``
+and ``optimal_{layout}_route-grades.png``, its ``gamma`` in ``summary.json``
+is ``null``, and ``route_grades`` lists the grades (rad; ``null`` otherwise).
 """
 
 from __future__ import annotations
@@ -29,6 +34,7 @@ from ..model.params import RobotParams
 from ..ocp.histories import HISTORY_COLUMNS
 from ..ocp.result import OptimalProfile
 from ..ocp.spec import auto_scheme
+from ..path.grade_label import gamma_value, grade_label, route_grades
 from ..plots.optimal import optimal_figure, optimal_figure_name
 from ..plots.paper import case_name, gamma_label, save_figure
 from ..studies.optimization import CaseOutcome, OptimizeSettings
@@ -83,8 +89,8 @@ def _paper_record(outcome: CaseOutcome) -> dict:
 def _case_record(outcome: CaseOutcome, csv: str | None, figure: str | None) -> dict:
     pr = outcome.profile
     verdict = pr.verdict.as_dict()
-    return {"layout": outcome.layout.value, "gamma": outcome.gamma, "csv": csv,
-            "success": bool(pr.success), "valid": bool(pr.valid),
+    return {"layout": outcome.layout.value, "gamma": gamma_value(outcome.gamma, outcome.paper.route_grades),
+            "csv": csv, "success": bool(pr.success), "valid": bool(pr.valid),
             "reasons": verdict["reasons"] if pr.success else [f"{pr.status}: {pr.message}"],
             "findings": verdict["findings"], "checks": verdict["checks"],
             "status": pr.status, "message": pr.message,
@@ -108,6 +114,7 @@ def summary_dict(params: RobotParams, settings: OptimizeSettings, outcomes: list
                  build_times: dict, files: dict) -> dict:
     """The JSON record of a run; ``files[case name] = (csv, figure)`` (None where not written)."""
     path = settings.path()
+    grades = route_grades(path)
     d = params.l5 if settings.paper.track_offset is None else settings.paper.track_offset
     columns = csv_columns(settings.drive)
     return {
@@ -120,11 +127,12 @@ def summary_dict(params: RobotParams, settings: OptimizeSettings, outcomes: list
         **params_record(params),
         "track_offset": d,
         "route": route_record(path),
+        "route_grades": None if grades is None else list(grades),
         "path": {"spec": path.spec, "p_end": path.p_end},
         "drive": drive_record(settings.drive), "rms_current": settings.rms_current,
         "columns": list(columns), "units": column_units(columns),
         "build_time_s": build_times,
-        "cases": [_case_record(o, *files[case_name(o.layout, o.gamma)]) for o in outcomes],
+        "cases": [_case_record(o, *files[case_name(o.layout, o.gamma, grades)]) for o in outcomes],
         "all_succeeded": all(o.profile.success for o in outcomes),
         "all_valid": all(o.profile.valid for o in outcomes),
     }
@@ -136,13 +144,14 @@ def write_outputs(params: RobotParams, settings: OptimizeSettings, outcomes: lis
     all or nothing; returns the paths."""
     writers, files = {}, {}
     columns = csv_columns(settings.drive)
+    grades = route_grades(settings.path())
     for o in outcomes:
-        name, csv, figure = case_name(o.layout, o.gamma), None, None
+        name, csv, figure = case_name(o.layout, o.gamma, grades), None, None
         if o.profile.success:
             csv = f"{name}.csv"
             writers[csv] = partial(write_columns, case_columns(o.profile), columns)
             if figures:
-                figure = optimal_figure_name(o.layout, o.gamma)
+                figure = optimal_figure_name(o.layout, o.gamma, grades)
                 writers[figure] = partial(_write_figure, o)
         files[name] = (csv, figure)
     if figures:
@@ -161,7 +170,7 @@ def _write_figure(outcome: CaseOutcome, path: Path) -> None:
     reasons = "\n".join(r if len(r) <= 150 else r[:147] + "..." for r in profile.verdict.reasons[:4])
     fig = optimal_figure(profile, outcome.paper)
     fig.suptitle(f"{INVALID_TITLE}: {profile.objective_name}, {outcome.layout.value}, "
-                 f"gamma = {outcome.gamma:.6g} rad, not to be trusted\n{reasons}",
+                 f"{grade_label(outcome.gamma, outcome.paper.route_grades)}, not to be trusted\n{reasons}",
                  color="red", fontsize=8, fontweight="bold")
     fig.subplots_adjust(top=0.80)
     save_figure(fig, path)
@@ -173,6 +182,7 @@ def optimize_table(outcomes: list[CaseOutcome]) -> str:
     layouts = list(dict.fromkeys(o.layout for o in outcomes))
     gammas = list(dict.fromkeys(o.gamma for o in outcomes))
     by_key = {(o.layout, o.gamma): o for o in outcomes}
+    grades = outcomes[0].paper.route_grades if outcomes else None
     width = 16
     drive = any(o.profile.drive is not None for o in outcomes)
 
@@ -204,15 +214,15 @@ def optimize_table(outcomes: list[CaseOutcome]) -> str:
     rows = [f"{'gamma[rad]':>10}  {'':<22}" + "".join(f"{x.value:>{width}}" for x in layouts)]
     for g in gammas:
         for i, (label, what) in enumerate(quantities):
-            lead = f"{g:>10.6g}" if i == 0 else f"{'':>10}"
+            lead = f"{grade_label(g, grades, '{rad:.6g}', 'cell'):>10}" if i == 0 else f"{'':>10}"
             cells = [by_key.get((x, g)) for x in layouts]
             rows.append(f"{lead}  {label:<22}" + "".join(f"{'-' if o is None else what(o):>{width}}"
                                                          for o in cells))
     for o in outcomes:
         if not o.profile.success:
-            rows.append(f"FAILED {o.layout.value}, gamma = {o.gamma:.6g}: {o.profile.status}: "
-                        f"{o.profile.message}")
+            rows.append(f"FAILED {o.layout.value}, {grade_label(o.gamma, grades, 'gamma = {rad:.6g}')}: "
+                        f"{o.profile.status}: {o.profile.message}")
         elif not o.profile.valid:
-            rows.append(f"INVALID {o.layout.value}, gamma = {o.gamma:.6g}: "
+            rows.append(f"INVALID {o.layout.value}, {grade_label(o.gamma, grades, 'gamma = {rad:.6g}')}: "
                         + "; ".join(o.profile.verdict.reasons))
     return "\n".join(rows)

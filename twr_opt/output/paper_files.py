@@ -2,6 +2,11 @@
 
 Writing is all or nothing (``output.atomic.write_files``): an error on the
 way leaves ``DIR`` as it was.
+
+On a route that sets the grade of every segment no single gamma applies
+(``path.grade_label``): the files are named ``{layout}_route-grades.csv`` (and
+``dynamics_``, ``loads_{layout}_route-grades.png``), a case's ``gamma`` in
+``summary.json`` is ``null`` and ``route_grades`` lists the grades (rad).
 """
 
 from __future__ import annotations
@@ -13,6 +18,7 @@ from pathlib import Path
 from .. import __version__
 from ..model.validity import FRICTION_CEILING
 from ..paper.case import COLUMN_UNITS, CSV_COLUMNS, LOAD_MODEL_TEXT, ROUND_TRIP_TOL, CaseResult, PaperResults
+from ..path.grade_label import gamma_value, route_grades
 from ..path.route import Route
 from ..plots.paper import case_name, figure_set, save_figure
 from ..util.progress import Progress, quiet
@@ -23,8 +29,8 @@ __all__ = ["case_csv_name", "summary_dict", "write_case_csv", "write_results"]
 
 
 def case_csv_name(case: CaseResult) -> str:
-    """``dragging_gamma_7.5deg.csv``."""
-    return f"{case_name(case.layout, case.gamma)}.csv"
+    """``dragging_gamma_7.5deg.csv`` (``dragging_route-grades.csv`` on the route's own grades)."""
+    return f"{case_name(case.layout, case.gamma, case.route_grades)}.csv"
 
 
 def write_case_csv(case: CaseResult, path: str | Path) -> None:
@@ -37,10 +43,11 @@ def summary_dict(results: PaperResults, figures: list[str] | None = None,
     """The JSON record of a run: parameters, load model, column units, path, settings,
     cases with their verdicts, the claim."""
     params, path = results.params, results.path
+    grades = route_grades(path)
     cases = []
     for c in results.cases:
         dy = c.dynamics
-        entry = {"layout": c.layout.value, "gamma": c.gamma, "csv": case_csv_name(c),
+        entry = {"layout": c.layout.value, "gamma": gamma_value(c.gamma, grades), "csv": case_csv_name(c),
                  "wheel_loads": c.wheel_loads, "valid": c.valid, "reasons": c.verdict.reasons,
                  "findings": [f.as_dict() for f in c.verdict.findings], "checks": list(c.verdict.checks),
                  "samples": int(c.trajectory.t.size), "duration": c.duration,
@@ -58,7 +65,8 @@ def summary_dict(results: PaperResults, figures: list[str] | None = None,
                                    "tol": rt.tol, "steps": rt.steps}
         cases.append(entry)
     claim = results.claim()
-    settings = results.settings.describe() | {"track_offset": results.track_offset}
+    settings = results.settings.describe() | {"track_offset": results.track_offset} \
+        | ({"gammas": None} if grades is not None else {})  # the route's grades, not one gamma
     wheel_loads = results.settings.wheel_loads
     record = {
         "tool": "twr-opt paper", "version": __version__,
@@ -82,7 +90,7 @@ def summary_dict(results: PaperResults, figures: list[str] | None = None,
                   "checked": claim.checked,
                   "holds": {q: claim.holds(q) for q in claim.comparisons} if claim.checked else None,
                   "tie_rtol": claim.TIE_RTOL,
-                  "comparisons": {q: [{"gamma": g, "dragging": d, "propelling": p,
+                  "comparisons": {q: [{"gamma": gamma_value(g, grades), "dragging": d, "propelling": p,
                                        "propelling_is": claim.verdict(d, p)} for g, d, p in rows]
                                   for q, rows in claim.comparisons.items()},
                   "line": claim.line()},
@@ -90,6 +98,7 @@ def summary_dict(results: PaperResults, figures: list[str] | None = None,
     }
     if isinstance(path, Route):
         record["route"] = route_record(path)
+        record["route_grades"] = None if grades is None else list(grades)
     return record
 
 

@@ -16,12 +16,17 @@
   that run is ``max`` or ``sum(w * ...)`` over its rows, and
   ``profiles_*.png`` plot them;
 - ``profiles_{layout}_gamma_{g}.png`` and ``summary.png``.
+
+On a route that sets the grade of every segment no single gamma applies
+(``path.grade_label``): the files are named ``{layout}_route-grades_{profile}.csv``
+and ``profiles_{layout}_route-grades.png``, the ``gamma`` and ``gamma_deg``
+columns are empty (``null`` in the JSON), and ``comparison.json`` holds the
+grades under ``route_grades`` (rad, one per segment; ``null`` otherwise).
 """
 
 from __future__ import annotations
 
 import csv
-import math
 import time
 from collections.abc import Callable
 from functools import partial
@@ -29,6 +34,7 @@ from pathlib import Path
 
 from .. import __version__
 from ..paper.case import COLUMN_UNITS, LOAD_MODEL_TEXT
+from ..path.grade_label import gamma_value, grade_label, route_grades
 from ..plots.comparison import profiles_figure, profiles_figure_name, summary_figure
 from ..plots.paper import case_name, save_figure
 from ..studies.comparison import PROFILES, Comparison, ProfileRun
@@ -61,15 +67,24 @@ FIELD_UNITS = {"layout": "", "gamma": "rad", "gamma_deg": "deg", "profile": "", 
 UNITS = {"samples": {k: COLUMN_UNITS[k] for k in SAMPLE_COLUMNS}, "comparison_csv": FIELD_UNITS}
 
 
-def run_csv_name(run: ProfileRun) -> str:
-    """``dragging_gamma_7.5deg_min-time.csv``."""
-    return f"{case_name(run.layout, run.gamma)}_{run.profile}.csv"
+def run_csv_name(run: ProfileRun, grades=None) -> str:
+    """``dragging_gamma_7.5deg_min-time.csv`` (``dragging_route-grades_min-time.csv`` on a route's
+    own ``grades``, ``path.grade_label.route_grades``)."""
+    return f"{case_name(run.layout, run.gamma, grades)}_{run.profile}.csv"
+
+
+def _written(row: dict, grades) -> dict:
+    """A row of ``Comparison.rows()`` (or ``layout_differences``) as written: its ``gamma`` and
+    ``gamma_deg`` None (empty, ``null``) on the route's own ``grades``; the rows keep their key."""
+    return row if grades is None else row | {k: None for k in ("gamma", "gamma_deg") if k in row}
 
 
 def _run_record(comparison: Comparison, run: ProfileRun) -> dict:
     figures = None if not run.success else {k: _json_value(v) for k, v in run.figures.as_dict().items()}
-    return {"layout": run.layout.value, "gamma": run.gamma, "profile": run.profile,
-            "csv": run_csv_name(run) if run.success else None, "success": run.success, "valid": run.valid,
+    grades = route_grades(comparison.paper.path)
+    return {"layout": run.layout.value, "gamma": gamma_value(run.gamma, grades), "profile": run.profile,
+            "csv": run_csv_name(run, grades) if run.success else None, "success": run.success,
+            "valid": run.valid,
             "reasons": run.reasons, "findings": [f.as_dict() for f in run.verdict.findings],
             "checks": list(run.verdict.checks), "figures": figures, "saving": comparison.saving(run),
             "time_saved": comparison.time_saved(run), "solver": _solver_record(run), "note": run.note}
@@ -101,9 +116,11 @@ def report_json(comparison: Comparison, figures: dict[str, dict], files: list[st
     params = comparison.params
     paper = comparison.paper
     s = comparison.settings
+    grades = route_grades(paper.path)
     runs = [_run_record(comparison, run) for run in comparison.runs]
     unlimited = [_run_record(comparison, run) for run in comparison.unlimited.values()]
-    rows = [{k: _json_value(v) for k, v in row.items()} for row in comparison.rows()]
+    rows = [{k: _json_value(v) for k, v in _written(row, grades).items()} for row in comparison.rows()]
+    gammas = {"gammas": None} if grades is not None else {}  # the route's grades, not one gamma
     claim = paper.claim()
     return {
         "tool": "twr-opt compare", "version": __version__,
@@ -113,8 +130,9 @@ def report_json(comparison: Comparison, figures: dict[str, dict], files: list[st
         "traction_limits": {"friction": s.friction, "lift_off_N": s.lift_off,
                             "source": "ocp.spec.DEFAULT_TRACTION unless --friction / --lift-off",
                             "applies_to": "a limit of the min-time profiles; every run is judged against it"},
-        "settings": s.describe(),
-        "paper_settings": paper.settings.describe() | {"track_offset": paper.track_offset},
+        "settings": s.describe() | gammas,
+        "paper_settings": paper.settings.describe() | {"track_offset": paper.track_offset} | gammas,
+        "route_grades": None if grades is None else list(grades),
         "path": {"spec": paper.path.spec, "p_end": paper.path.p_end, "length_m": paper.path.arc_length()},
         "route": route_record(paper.path),
         "columns": {"samples": list(SAMPLE_COLUMNS), "comparison_csv": list(CSV_FIELDS)},
@@ -122,7 +140,7 @@ def report_json(comparison: Comparison, figures: dict[str, dict], files: list[st
         "rows": rows,
         "runs": runs,
         "unlimited": unlimited,
-        "layout_differences": [{k: _json_value(v) for k, v in d.items()}
+        "layout_differences": [{k: _json_value(v) for k, v in _written(d, grades).items()}
                                for d in comparison.layout_differences()],
         "claim": {"line": claim.line(), "holds": {q: claim.holds(q) for q in claim.comparisons}
                   if claim.checked else None},
@@ -136,28 +154,31 @@ def report_json(comparison: Comparison, figures: dict[str, dict], files: list[st
 
 def _figure_captions(comparison: Comparison) -> dict[str, dict]:
     captions = {}
+    grades = route_grades(comparison.paper.path)
     for layout in comparison.settings.layouts:
         for gamma in comparison.settings.gammas:
             runs = [comparison.run(layout, gamma, p) for p in PROFILES]
-            captions[profiles_figure_name(layout, gamma)] = {
-                "caption": f"{layout.value}, γ = {math.degrees(gamma):.4g}°: speed of A, driving torques, "
-                           "the friction each drive wheel needs and the least normal load, the paper's "
-                           "motion against the min-torque and min-time profiles, over the position x_H of "
-                           "the tracked point (left) and over time (right: the waits at rest show)"
+            captions[profiles_figure_name(layout, gamma, grades)] = {
+                "caption": f"{layout.value}, {grade_label(gamma, grades, 'γ = {deg:.4g}°')}: speed of A, "
+                           "driving torques, the friction each drive wheel needs and the least normal load, "
+                           "the paper's motion against the min-torque and min-time profiles, over the "
+                           "position x_H of the tracked point (left) and over time (right: the waits at rest "
+                           "show)"
                            + ("" if all(r.valid for r in runs) else "; INVALID runs are not drawn") + ".",
-                "data": [run_csv_name(r) for r in runs if r.valid]}
+                "data": [run_csv_name(r, grades) for r in runs if r.valid]}
     captions["summary.png"] = {"caption": "The figures of merit of every valid run, dragging against "
                                           "propelling.", "data": ["comparison.csv"]}
     return captions
 
 
 def _write_rows(comparison: Comparison, path: Path) -> None:
+    grades = route_grades(comparison.paper.path)
     with open(path, "w", newline="") as f:
         writer = csv.DictWriter(f, fieldnames=CSV_FIELDS, extrasaction="ignore")
-        writer.writeheader()
+        writer.writeheader()  # units: FIELD_UNITS, in comparison.json
         for row in comparison.rows():
             writer.writerow({k: ("" if v is None else repr(v) if isinstance(v, float) else v)
-                             for k, v in row.items()})  # units: FIELD_UNITS, in comparison.json
+                             for k, v in _written(row, grades).items()})
 
 
 def write_report(comparison: Comparison, out_dir: str | Path,
@@ -168,18 +189,19 @@ def write_report(comparison: Comparison, out_dir: str | Path,
     drives section in ``report.md`` and ``comparison.json``."""
     clock = time.perf_counter()
     writers: dict[str, Callable[[Path], None]] = {}
+    grades = route_grades(comparison.paper.path)
     for run in comparison.runs:
         if run.success:
-            writers[run_csv_name(run)] = partial(write_columns, run.samples, SAMPLE_COLUMNS)
+            writers[run_csv_name(run, grades)] = partial(write_columns, run.samples, SAMPLE_COLUMNS)
     writers["comparison.csv"] = lambda path: _write_rows(comparison, path)
     figures = _figure_captions(comparison)
     for layout in comparison.settings.layouts:
         for gamma in comparison.settings.gammas:
-            writers[profiles_figure_name(layout, gamma)] = (
+            writers[profiles_figure_name(layout, gamma, grades)] = (
                 lambda path, layout=layout, gamma=gamma:
                 save_figure(profiles_figure(comparison, layout, gamma), path))
     writers["summary.png"] = lambda path: save_figure(
-        summary_figure([r for r in comparison.rows() if r["valid"]]), path)
+        summary_figure([r for r in comparison.rows() if r["valid"]], grades), path)
     paper = comparison.paper
     writers |= route_figure_writers(paper.path, comparison.params, comparison.settings.layouts,
                                     paper.settings.track_offset)

@@ -11,10 +11,11 @@ import math
 import numpy as np
 
 from .. import __version__
-from ..model.params import PARAM_NAMES, RobotParams
 from ..paper.case import LOAD_MODEL_TEXT
+from ..path.grade_label import grade_label, route_grades
 from ..studies.comparison import LAYOUT_QUANTITIES, PROFILES, Comparison
 from .records import N0_SOURCES
+from .report_setup import grades_lines, overrides, path_text
 
 __all__ = ["TABLE_COLUMNS", "table_cells", "comparison_table", "markdown_table", "differences_table",
            "traction_table", "traction_markdown", "findings", "render_markdown"]
@@ -62,6 +63,7 @@ def table_cells(comparison: Comparison) -> list[list[str]]:
     out = []
     for row in comparison.rows():
         cells = [_cell(key, fmt, row[key]) for key, _, _, _, fmt in TABLE_COLUMNS]
+        cells[1] = _at(comparison, row["gamma"])
         if not row["success"]:
             cells[3] = f"FAILED:{row['status']}"
         out.append(cells)
@@ -98,7 +100,7 @@ def _traction_cells(comparison: Comparison) -> list[list[str]]:
         if run.profile != "min-time":
             continue
         free = comparison.unlimited.get((run.layout, run.gamma))
-        cells = [run.layout.value, f"{math.degrees(run.gamma):.4g}",
+        cells = [run.layout.value, _at(comparison, run.gamma),
                  f"{run.figures.duration:.3f}" if run.success else "failed"]
         if free is None or not free.success:
             cells += ["failed"] + ["-"] * 6
@@ -150,7 +152,7 @@ def differences_table(comparison: Comparison) -> str:
     head = ["γ [deg]", "profile"] + [_LABELS[q] for q in LAYOUT_QUANTITIES]
     lines = ["| " + " | ".join(head) + " |", "|" + "|".join("---" for _ in head) + "|"]
     for d in comparison.layout_differences():
-        lines.append("| " + " | ".join([f"{math.degrees(d['gamma']):.4g}", d["profile"]]
+        lines.append("| " + " | ".join([_at(comparison, d["gamma"]), d["profile"]]
                                        + [_verdict(d[q]) for q in LAYOUT_QUANTITIES]) + " |")
     return "\n".join(lines)
 
@@ -170,7 +172,8 @@ def findings(comparison: Comparison) -> list[str]:
     layouts = " / ".join(x.value for x in comparison.settings.layouts)
     settings = comparison.settings
     for gamma in settings.gammas:
-        g = f"At γ = {math.degrees(gamma):.4g}°"
+        g = _at(comparison, gamma, "At γ = {deg:.4g}°", "text")
+        g = g[:1].upper() + g[1:]  # "On the route's grades (...)"
         savings = _per_layout(comparison, gamma, "min-torque", lambda run: _percent(comparison.saving(run)))
         out.append(f"{g} the min-torque profile, in the paper's time "
                    f"({_pair(comparison, gamma, 'paper', 'duration', '{:.2f}')} s), lowers ∫(M1²+M2²)dt "
@@ -237,39 +240,25 @@ def findings(comparison: Comparison) -> list[str]:
         out.append("The valid min-time profiles' limits hold between the collocation nodes as well (dense "
                    "sampling, the grid "
                    "refined where one did not; worst torque excess "
-                   f"{worst.optimal.overshoot.torque:.2g} N m, {worst.layout.value} at "
-                   f"γ = {math.degrees(worst.gamma):.4g}°; the table's peaks "
+                   f"{worst.optimal.overshoot.torque:.2g} N m, {worst.layout.value} "
+                   f"{_at(comparison, worst.gamma, 'at γ = {deg:.4g}°', 'text')}; the table's peaks "
                    "include it).")
     mu = [(run.figures.friction_needed, run) for run in comparison.runs if run.valid]
     if mu:
         value, run = max(mu, key=lambda x: x[0])
         out.append(f"For every valid run to roll without slipping each drive wheel needs a friction "
-                   f"coefficient of at most {value:.2f}, set by {run.layout.value} at "
-                   f"γ = {math.degrees(run.gamma):.4g}°, {run.profile}.")
+                   f"coefficient of at most {value:.2f}, set by {run.layout.value} "
+                   f"{_at(comparison, run.gamma, 'at γ = {deg:.4g}°', 'text')}, {run.profile}.")
     out.append(comparison.paper.claim().line() + ".")
     invalid = comparison.invalid
     out.append("Every run is valid: every solve converged, no wheel or the caster lifts off, and each drive "
                f"wheel rolls within friction {settings.friction:g}." if not invalid else
                "INVALID runs (not drawn in the figures, marked INVALID in the table, left out of the "
                "layout comparison): " + "; ".join(
-                   f"{r.layout.value}, γ = {math.degrees(r.gamma):.4g}°, {r.profile}: {'; '.join(r.reasons)}"
+                   f"{r.layout.value}, {_at(comparison, r.gamma, 'γ = {deg:.4g}°', 'text')}, {r.profile}: "
+                   f"{'; '.join(r.reasons)}"
                    for r in invalid))
     return out
-
-
-def _path_text(paper) -> str:
-    spec = paper.path.spec
-    if spec.get("type") != "paper":
-        return "a custom path"
-    return (f"one period of y = {spec['amplitude']:g} sin(2π x / {spec['period']:g}) between tangent lines "
-            f"of {spec['lead_in']:g} m and {spec['lead_out']:g} m")
-
-
-def _overrides(params: RobotParams) -> str:
-    table = RobotParams.paper()
-    changed = [f"{n} = {getattr(params, n):g} {params.unit(n)}".rstrip() for n in PARAM_NAMES
-               if not (n == "N0" and params.n0_mode != "set") and getattr(params, n) != getattr(table, n)]
-    return f" with {', '.join(changed)}" if changed else ""
 
 
 def render_markdown(comparison: Comparison, figures: dict[str, dict], files: list[str],
@@ -289,9 +278,10 @@ def render_markdown(comparison: Comparison, figures: dict[str, dict], files: lis
         "",
         "## Setup",
         "",
-        f"- Path: {_path_text(paper)}, {paper.path.arc_length():.4g} m long; the tracked point H is "
+        f"- Path: {path_text(paper)}, {paper.path.arc_length():.4g} m long; the tracked point H is "
         f"d = {paper.track_offset:g} m ahead of the axle.",
-        f"- Robot: the paper's table{_overrides(params)}; N0: {n0}.",
+        *grades_lines(paper),
+        f"- Robot: the paper's table{overrides(params)}; N0: {n0}.",
         f"- Wheel loads: {LOAD_MODEL_TEXT[s.wheel_loads]} (`--wheel-loads {s.wheel_loads}`), the same for "
         "every motion.",
         f"- *paper*: the paper's motion (take-off {paper.settings.take_off:g} s, "
@@ -357,7 +347,7 @@ def render_markdown(comparison: Comparison, figures: dict[str, dict], files: lis
         o = run.optimal
         numbers = (f"{o.objective:.6g} | {o.effort:.6g} | {o.model_error:.2e} | "
                    f"{o.dwell[0]:.3f} / {o.dwell[1]:.3f}" if o.success else "- | - | - | -")
-        lines.append(f"| {run.layout.value} | {math.degrees(run.gamma):.4g} | {run.profile} | {o.status} | "
+        lines.append(f"| {run.layout.value} | {_at(comparison, run.gamma)} | {run.profile} | {o.status} | "
                      f"{o.iterations} | {1e3 * o.solve_time:.0f} | {o.start} | {numbers} | {run.note} |")
     rt = [c.round_trip_error for c in paper.cases if c.round_trip_error is not None]
     if rt:
@@ -384,6 +374,11 @@ def render_markdown(comparison: Comparison, figures: dict[str, dict], files: lis
 # Where the route's ends have speeds of their own the optima keep them; the paper's motion does not.
 _LEG = (" (not given: the route's leg starts or ends moving, the optima keep its end speeds and the "
         "paper's motion runs from rest to rest)")
+
+
+def _at(comparison: Comparison, gamma: float, single: str = "{deg:.4g}", form: str = "cell") -> str:
+    """``gamma`` as the report names it: ``single`` (``path.grade_label``), or the route's grades."""
+    return grade_label(gamma, route_grades(comparison.paper.path), single, form)
 
 
 def _percent(fraction: float | None) -> str:

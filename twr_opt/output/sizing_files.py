@@ -25,6 +25,7 @@ from ..drive.params import DRIVE_FIELDS
 from ..drive.sizing import RATIO_TOL
 from ..model.params import RobotParams
 from ..ocp.histories import HISTORY_COLUMNS
+from ..path.grade_label import gamma_value
 from ..plots.drive import sizing_figure
 from ..plots.gear_ratio import gear_ratio_figure
 from ..plots.paper import save_figure
@@ -73,12 +74,15 @@ def sizing_record(record: SizingRecord, csv: str | None, figure: str | None) -> 
 
 
 def sizing_summary(params: RobotParams, settings: SizingSettings, route: dict, records: list[SizingRecord],
-                   files: dict) -> dict:
-    """The JSON record of a sizing run; ``files[name] = (csv, figure)``."""
+                   files: dict, grades=None) -> dict:
+    """The JSON record of a sizing run; ``files[name] = (csv, figure)``; ``grades``: the route's,
+    where it grades every segment (``path.grade_label``: the settings' ``gamma`` is then null)."""
     drives = {r.drive.name: drive_record(r) for r in records}
+    values = dataclasses.asdict(settings) | {"gamma": gamma_value(settings.gamma, grades)}
     return {"tool": "twr-opt size", "version": __version__,
             "settings": {k: (v if not isinstance(v, tuple) else [getattr(x, "value", x) for x in v])
-                         for k, v in dataclasses.asdict(settings).items()},
+                         for k, v in values.items()},
+            "route_grades": None if grades is None else list(grades),
             **params_record(params), "route": route, "drives": list(drives.values()),
             "ratio_units": RATIO_UNITS,
             "records": [sizing_record(r, *files[record_name(r)]) for r in records],
@@ -123,9 +127,10 @@ def write_gear_csv(studies: list[GearRatioStudy], path) -> None:
 
 def write_sizing(params: RobotParams, settings: SizingSettings, route: dict, records: list[SizingRecord],
                  out_dir: str | Path, figures: bool = True,
-                 gear_studies: list[GearRatioStudy] | None = None) -> list[Path]:
+                 gear_studies: list[GearRatioStudy] | None = None, grades=None) -> list[Path]:
     """Every CSV, figure and ``summary.json`` of a sizing run (and of its gear-ratio
-    studies: ``gear_ratio.csv``, ``gear_ratio.png``), all or nothing."""
+    studies: ``gear_ratio.csv``, ``gear_ratio.png``), all or nothing; ``grades`` as for
+    ``sizing_summary``."""
     writers, files = {}, {}
     if gear_studies:
         writers["gear_ratio.csv"] = partial(write_gear_csv, gear_studies)
@@ -141,7 +146,7 @@ def write_sizing(params: RobotParams, settings: SizingSettings, route: dict, rec
                 figure = f"{name}.png"
                 writers[figure] = partial(_write_figure, r)
         files[name] = (csv, figure)
-    summary = sizing_summary(params, settings, route, records, files)
+    summary = sizing_summary(params, settings, route, records, files, grades)
     if gear_studies:
         summary["gear_ratio"] = [s.as_dict() for s in gear_studies]
     writers["summary.json"] = partial(write_json, data=summary)

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from ..model.params import PARAM_NAMES, RobotParams
 from ..paper.case import PaperResults
+from ..path.grade_label import grade_label
 from .records import N0_SOURCES
 
 __all__ = ["params_table", "paper_table"]
@@ -32,7 +33,8 @@ def params_table(p: RobotParams) -> str:
 
 
 def paper_table(results: PaperResults) -> str:
-    """The summary figures of every case of the paper's motion, one row each."""
+    """The summary figures of every case of the paper's motion, one row each (gamma ``route`` on
+    the route's own grades, ``path.grade_label``)."""
     head = (f"{'layout':<11} {'gamma[rad]':>10} {'T[s]':>7} {'|M1|max':>8} {'|M2|max':>8} "
             f"{'|lam1|max':>9} {'|lam2|max':>9} {'M1rms':>7} {'M2rms':>7} {'energy':>8} {'round trip':>10}")
     units = (f"{'':<11} {'':>10} {'':>7} {'[N m]':>8} {'[N m]':>8} {'[N]':>9} {'[N]':>9} "
@@ -41,7 +43,8 @@ def paper_table(results: PaperResults) -> str:
     for c in results.cases:
         pk, rms = c.peaks, c.rms
         rt = "-" if c.round_trip_error is None else f"{c.round_trip_error:.3e}"
-        lines.append(f"{c.layout.value:<11} {c.gamma:>10.6g} {c.duration:>7.3f} {pk['M1']:>8.4f} "
+        gamma = grade_label(c.gamma, c.route_grades, "{rad:.6g}", "cell")
+        lines.append(f"{c.layout.value:<11} {gamma:>10} {c.duration:>7.3f} {pk['M1']:>8.4f} "
                      f"{pk['M2']:>8.4f} {pk['lam1']:>9.4f} {pk['lam2']:>9.4f} {rms['M1']:>7.4f} "
                      f"{rms['M2']:>7.4f} {c.energy:>8.3f} {rt:>10}")
     return "\n".join(lines)

@@ -32,6 +32,7 @@ from ..model.params import RobotParams
 from ..model.robot import InverseDynamics, Robot
 from ..model.validity import Verdict
 from ..path.geometry import Path
+from ..path.grade_label import grade_label, route_grades
 from ..path.inverse_kinematics import KINEMATIC_COLUMNS, Trajectory, inverse_kinematics
 from ..path.phases import PhaseProfile
 from ..path.tracking import PathTracking
@@ -75,6 +76,8 @@ class CaseResult:
     ``wheel_loads`` the load model; ``gammas`` the inclination per sample (rad,
     (n,)) where a route sets its own on some segment, else None (``gamma``
     everywhere); ``verdict`` whether the case can be trusted (``case_verdict``).
+    ``gamma`` is the case's key; on a route that grades every segment (``route_grades``
+    not None) it is the first segment's grade, and the outputs name the route's grades.
     """
 
     layout: Layout
@@ -94,6 +97,11 @@ class CaseResult:
     def valid(self) -> bool:
         """Every check of ``verdict`` passed."""
         return self.verdict.valid
+
+    @property
+    def route_grades(self) -> tuple[float, ...] | None:
+        """The grade of every segment (rad) where the route sets each, else None (``path.grade_label``)."""
+        return route_grades(self.path)
 
     @property
     def duration(self) -> float:
@@ -182,6 +190,7 @@ class ClaimCheck:
     """
 
     comparisons: dict[str, list[tuple[float, float, float]]]
+    grades: tuple[float, ...] | None = None  # the route's, where it grades every segment
     TIE_RTOL = 1e-9
 
     @property
@@ -213,8 +222,9 @@ class ClaimCheck:
             for g, drag, prop in rows:
                 v = self.verdict(drag, prop)
                 if v != "higher":
-                    failing.setdefault(v, []).append(f"{g:.6g}")
-            where = ", ".join(f"{'lower' if v == 'lower' else 'equal'} at gamma = {' and '.join(gs)}"
+                    failing.setdefault(v, []).append(grade_label(g, self.grades, "{rad:.6g}"))
+            at = "" if self.grades is not None else "at gamma = "
+            where = ", ".join(f"{'lower' if v == 'lower' else 'equal'} {at}{' and '.join(gs)}"
                               for v, gs in failing.items())
             parts.append(f"{q} does not hold ({where})")
         verdict = "holds" if all(self.holds(q) for q in self.comparisons) else "does not hold in full"
@@ -231,7 +241,7 @@ def check_propelling_claim(cases: Sequence[CaseResult]) -> ClaimCheck:
         drag, prop = by_key[(Layout.DRAGGING, g)].peaks, by_key[(Layout.PROPELLING, g)].peaks
         for q in PEAK_QUANTITIES:
             comparisons[q].append((g, drag[q], prop[q]))
-    return ClaimCheck(comparisons)
+    return ClaimCheck(comparisons, cases[0].route_grades if cases else None)
 
 
 def run_layout(params: RobotParams, layout: Layout | str, settings: PaperSettings | None = None,
@@ -270,6 +280,7 @@ def run_layout(params: RobotParams, layout: Layout | str, settings: PaperSetting
              f"{trajectory.duration:.4g} s of motion ({kinematics_time:.2f} s)")
 
     r = params.r
+    grades = route_grades(path)
     checker = None
     results = []
     for gamma in gammas:
@@ -295,7 +306,7 @@ def run_layout(params: RobotParams, layout: Layout | str, settings: PaperSetting
         case = replace(case, verdict=case_verdict(case))
         results.append(case)
         rt = "" if check is None else f", round trip {check.max_path_distance:.3g} m"
-        progress(f"{layout.value}, gamma = {gamma:.6g} rad: inverse dynamics "
+        progress(f"{layout.value}, {grade_label(gamma, grades)}: inverse dynamics "
                  f"({timings['inverse_dynamics_s'] * 1e3:.1f} ms){rt}"
                  + ("" if case.valid else "; INVALID: " + "; ".join(case.verdict.reasons)))
     return results

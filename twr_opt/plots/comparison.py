@@ -17,6 +17,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from ..model.layout import Layout
+from ..path.grade_label import grade_label, route_grades
 from ..studies.comparison import PROFILES, Comparison
 from .paper import LOAD_MODEL_LABELS, case_name
 
@@ -37,9 +38,10 @@ def _figure(width: float, height: float) -> Figure:
     return fig
 
 
-def profiles_figure_name(layout: Layout, gamma: float) -> str:
-    """``profiles_dragging_gamma_7.5deg.png``."""
-    return f"profiles_{case_name(layout, gamma)}.png"
+def profiles_figure_name(layout: Layout, gamma: float, grades=None) -> str:
+    """``profiles_dragging_gamma_7.5deg.png`` (``profiles_dragging_route-grades.png`` on a route's
+    own ``grades``, ``path.grade_label``)."""
+    return f"profiles_{case_name(layout, gamma, grades)}.png"
 
 
 def profiles_figure(comparison: Comparison, layout: Layout | str, gamma: float) -> Figure:
@@ -100,15 +102,16 @@ def profiles_figure(comparison: Comparison, layout: Layout | str, gamma: float) 
                frameon=False)
     if notes:
         fig.text(0.5, 0.905, "\n".join(notes), ha="center", va="center", fontsize=8, color="tab:red")
-    fig.suptitle(f"{layout.value} system, gamma = {math.degrees(gamma):.4g} deg: the paper's motion and the "
+    where = grade_label(gamma, route_grades(comparison.paper.path), "gamma = {deg:.4g} deg")
+    fig.suptitle(f"{layout.value} system, {where}: the paper's motion and the "
                  f"optimal profiles ({LOAD_MODEL_LABELS[s.wheel_loads]})", fontsize=11)
     return fig
 
 
-def summary_figure(rows: Sequence[dict]) -> Figure:
+def summary_figure(rows: Sequence[dict], grades=None) -> Figure:
     """Bars of the figures of merit (``SUMMARY_QUANTITIES``) per layout and inclination,
     one bar per profile. ``rows`` as from ``Comparison.rows()`` (invalid runs left out: their
-    bars stay empty)."""
+    bars stay empty); ``grades``: the route's own, where it grades every segment (``path.grade_label``)."""
     groups = []
     for row in rows:
         key = (row["layout"], row["gamma"])
@@ -128,7 +131,8 @@ def summary_figure(rows: Sequence[dict]) -> Figure:
                 values.append(match[0][key] if match else np.nan)
             ax.bar(x + (j - 1) * width, values, width, color=PROFILE_COLOURS[profile], label=profile)
         ax.set_title(label, fontsize=10)
-        ax.set_xticks(x, [f"{layout}\n{math.degrees(g):.4g} deg" for layout, g in groups], fontsize=8)
+        ax.set_xticks(x, [f"{layout}\n{grade_label(g, grades, '{deg:.4g} deg', 'cell')}"
+                          for layout, g in groups], fontsize=8)
         ax.grid(True, axis="y", lw=0.4, alpha=0.6)
     handles, labels = axes[0].get_legend_handles_labels()
     fig.legend(handles, labels, loc="lower center", ncol=len(PROFILES), fontsize=9)
@@ -156,7 +160,8 @@ def speed_figure(comparison: Comparison, profile: str, gamma: float) -> Figure:
     for ax in (a, b):
         ax.grid(True, lw=0.4, alpha=0.6)
         ax.legend(loc="upper right", fontsize=8)
-    fig.suptitle(f"{profile} profile, gamma = {math.degrees(gamma):.4g} deg: dragging vs propelling")
+    where = grade_label(gamma, route_grades(comparison.paper.path), "gamma = {deg:.4g} deg")
+    fig.suptitle(f"{profile} profile, {where}: dragging vs propelling")
     return fig
 
 

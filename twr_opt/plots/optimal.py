@@ -11,22 +11,22 @@ same ``p``.
 
 from __future__ import annotations
 
-import math
-
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from ..model.layout import Layout
 from ..ocp import OptimalProfile
 from ..paper.case import CaseResult
+from ..path.grade_label import grade_label
 from .paper import case_name
 
 __all__ = ["optimal_figure", "optimal_figure_name"]
 
 
-def optimal_figure_name(layout: Layout | str, gamma: float) -> str:
-    """``optimal_dragging_gamma_7.5deg.png``."""
-    return f"optimal_{case_name(layout, gamma)}.png"
+def optimal_figure_name(layout: Layout | str, gamma: float, grades=None) -> str:
+    """``optimal_dragging_gamma_7.5deg.png`` (``optimal_dragging_route-grades.png`` on a route's
+    own ``grades``, ``path.grade_label``)."""
+    return f"optimal_{case_name(layout, gamma, grades)}.png"
 
 
 def optimal_figure(profile: OptimalProfile, paper: CaseResult | None = None,
@@ -40,7 +40,8 @@ def optimal_figure(profile: OptimalProfile, paper: CaseResult | None = None,
     paper : CaseResult, optional
         The paper's profile on the same path, layout and inclination, drawn dashed.
     title : str, optional
-        Figure title; by default the objective, scheme, grid and inclination.
+        Figure title; by default the objective, scheme, grid and inclination (the route's
+        grades where ``paper``'s route grades every segment).
     """
     if not profile.success:
         raise ValueError(f"no optimal profile to plot: {profile.message}")
@@ -78,7 +79,8 @@ def optimal_figure(profile: OptimalProfile, paper: CaseResult | None = None,
     axes[0, 1].legend(loc="upper right", fontsize=8)
     axes[1, 1].legend(loc="upper right", fontsize=7, ncol=2)
     if title is None:
+        grades = None if paper is None else paper.route_grades
         title = (f"{profile.objective_name}, {profile.scheme}, N = {profile.intervals}, "
-                 f"gamma = {profile.gamma:.6g} rad ({math.degrees(profile.gamma):.4g} deg)")
+                 + grade_label(profile.gamma, grades, "gamma = {rad:.6g} rad ({deg:.4g} deg)"))
     fig.suptitle(title)
     return fig

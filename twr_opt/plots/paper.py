@@ -24,6 +24,7 @@ from matplotlib.figure import Figure
 from ..model.layout import Layout
 from ..model.validity import FRICTION_CEILING
 from ..paper.case import CaseResult
+from ..path.grade_label import grade_label
 
 __all__ = ["wheels_figure", "chassis_figure", "dynamics_figure", "loads_figure", "overlay_figure",
            "figure_set", "save_figure", "gamma_label", "case_name", "LOAD_MODEL_LABELS"]
@@ -42,9 +43,10 @@ def gamma_label(gamma: float) -> str:
     return f"{math.degrees(gamma):.6g}deg"
 
 
-def case_name(layout: Layout | str, gamma: float) -> str:
-    """A layout at an inclination, as every file name of it begins: ``dragging_gamma_7.5deg``."""
-    return f"{Layout.parse(layout).value}_gamma_{gamma_label(gamma)}"
+def case_name(layout: Layout | str, gamma: float, grades=None) -> str:
+    """A layout at an inclination, as every file name of it begins: ``dragging_gamma_7.5deg``;
+    on a route's own ``grades`` (``path.grade_label.route_grades``) ``dragging_route-grades``."""
+    return f"{Layout.parse(layout).value}_{grade_label(gamma, grades, 'gamma_{deg:.6g}deg', 'file')}"
 
 
 def _cf(number: int | None) -> str:
@@ -123,8 +125,8 @@ def dynamics_figure(case: CaseResult) -> Figure:
     a.set_title("(a) driving torques", fontsize=10)
     b.set_title("(b) Lagrange multipliers", fontsize=10)
     number = _paper_dynamics_number(case)
-    fig.suptitle(f"{case.layout.value} system, gamma = {case.gamma:.6g} rad "
-                 f"({math.degrees(case.gamma):.4g} deg){_cf(number)}\n{_loads_label(case)}", fontsize=11)
+    where = grade_label(case.gamma, case.route_grades, "gamma = {rad:.6g} rad ({deg:.4g} deg)")
+    fig.suptitle(f"{case.layout.value} system, {where}{_cf(number)}\n{_loads_label(case)}", fontsize=11)
     _finish([a, b], case)
     return fig
 
@@ -153,13 +155,20 @@ def loads_figure(case: CaseResult) -> Figure:
     a.set_ylim(bottom=min(0.0, float(min(dy.N1.min(), dy.N2.min(), dy.N3.min()))) - 2.0)
     b.set_ylim(0.0, max(1.1 * FRICTION_CEILING, 1.05 * float(max(dy.mu1.max(), dy.mu2.max()))))
     verdict = "valid" if case.valid else "INVALID: " + case.verdict.reasons[0][:80]
-    fig.suptitle(f"Loads, {case.layout.value} system, gamma = {math.degrees(case.gamma):.4g} deg ({verdict})"
+    fig.suptitle(f"Loads, {case.layout.value} system, {_deg(case)} ({verdict})"
                  f"\n{_loads_label(case)}", fontsize=11)
     _finish([a, b], case)
     return fig
 
 
+def _deg(case: CaseResult) -> str:
+    """``gamma = 7.5 deg``, or the route's grades."""
+    return grade_label(case.gamma, case.route_grades, "gamma = {deg:.4g} deg")
+
+
 def _paper_dynamics_number(case: CaseResult) -> int | None:
+    if case.route_grades is not None:  # the route's grades: none of the paper's figures
+        return None
     for (layout, gamma), number in _PAPER_DYNAMICS.items():
         if layout is case.layout and math.isclose(case.gamma, gamma, abs_tol=1e-12):
             return number
@@ -181,7 +190,7 @@ def overlay_figure(cases: Sequence[CaseResult]) -> Figure:
         for c in cases:
             ax.plot(c.trajectory.t, getattr(c.dynamics, name), color=colours[c.layout],
                     ls=styles[gammas.index(c.gamma) % len(styles)], lw=1.0,
-                    label=f"{c.layout.value}, gamma = {math.degrees(c.gamma):.4g} deg")
+                    label=f"{c.layout.value}, {_deg(c)}")
         ax.set_ylabel(label)
         ax.grid(True, lw=0.4, alpha=0.6)
     for ax in axes[-1]:
@@ -205,8 +214,9 @@ def figure_set(cases: Sequence[CaseResult]) -> dict[str, Figure]:
             figures[f"kinematics_{c.layout.value}_wheels.png"] = wheels_figure(c)
             figures[f"kinematics_{c.layout.value}_chassis.png"] = chassis_figure(c)
     for c in cases:
-        figures[f"dynamics_{case_name(c.layout, c.gamma)}.png"] = dynamics_figure(c)
-        figures[f"loads_{case_name(c.layout, c.gamma)}.png"] = loads_figure(c)
+        name = case_name(c.layout, c.gamma, c.route_grades)
+        figures[f"dynamics_{name}.png"] = dynamics_figure(c)
+        figures[f"loads_{name}.png"] = loads_figure(c)
     if len(seen) == len(Layout):
         figures["overlay_dragging_vs_propelling.png"] = overlay_figure(cases)
     return figures

@@ -40,11 +40,11 @@ from ..ocp.conditions import RouteConditions
 from ..ocp.spec import DEFAULT_TRACTION
 from ..paper.case import CaseResult, PaperResults, PaperSettings, case_verdict, check_feasible, run_layout
 from ..path.geometry import Path
+from ..path.grade_label import grade_label, grades_everywhere
 from ..path.tracking import PathTracking
 from ..util.checks import check_integer, check_number
 from ..util.progress import Progress, quiet
 from .metrics import Figures, figures_of, optimal_samples, paper_samples
-from .optimization import grades_everywhere
 from .traction import fastest, judged
 
 __all__ = ["PROFILES", "LAYOUT_QUANTITIES", "CompareSettings", "ProfileRun", "Comparison", "run_comparison"]
@@ -331,7 +331,7 @@ def run_comparison(params: RobotParams | None = None, settings: CompareSettings 
         progress(f"{layout.value}: min-torque problem built, {s.scheme}, N = {s.intervals} "
                  f"({build_times[f'{layout.value} min-torque']:.2f} s)")
         for case in layout_cases:
-            label = f"{layout.value}, gamma = {case.gamma:.6g} rad"
+            label = f"{layout.value}, {grade_label(case.gamma, case.route_grades)}"
             verdict = case_verdict(case, s.friction, s.lift_off)
             samples = paper_samples(case)
             runs.append(ProfileRun(layout, case.gamma, "paper", samples, figures_of(samples), case=case,

@@ -54,6 +54,7 @@ from ..ocp.spec import (
 )
 from ..paper.case import CaseResult, PaperSettings, run_layout
 from ..path.geometry import Path
+from ..path.grade_label import grade_label, grades_everywhere, route_grades
 from ..path.phases import PhaseProfile
 from ..path.route import Route
 from ..path.tracking import PathTracking
@@ -75,13 +76,6 @@ MESHES = ("refined", "fixed")
 #: shows as an invalid result, not as no result).
 TRACTION_OBJECTIVES = tuple(name for name in OBJECTIVES if name != "min-torque")
 _FIXED_INTERVALS = 100  # the fixed mesh's default N
-
-
-def grades_everywhere(path: Path) -> bool:
-    """Whether the route sets the grade of every segment: the solve's gamma then applies
-    nowhere, and the problem takes none (``solve(gamma=None)``)."""
-    grades = getattr(path, "gammas", ())
-    return bool(grades) and all(g is not None for g in grades)
 
 
 def path_length(path: Path) -> float:
@@ -296,7 +290,7 @@ def solve_layout(params: RobotParams, layout: Layout, settings: OptimizeSettings
 
     On a route that sets the grade of every segment (``grades_everywhere``) the
     problem takes no gamma: ``settings.paper.gammas`` then holds the first
-    segment's grade alone, for the case's name and the paper's reference motion."""
+    segment's grade alone, the case's key (``path.grade_label``: no output shows it)."""
     path = settings.path()
     paper = settings.paper
     if params.m3 > 0 and paper.wheel_loads == "paper":  # its loads have a massless caster: the design's
@@ -305,7 +299,7 @@ def solve_layout(params: RobotParams, layout: Layout, settings: OptimizeSettings
     tracking = PathTracking(path, params, layout, settings.paper.track_offset)
     dynamics = PathDynamics(tracking, wheel_loads=settings.wheel_loads)
     values = settings.solve_values(papers[0].duration)
-    graded = grades_everywhere(path)  # the route's grades; the case's gamma its first segment's
+    grades = route_grades(path)  # the route's own (the case's gamma its first segment's), or None
     outcomes, build_time, problem = [], None, None
     if settings.mesh == "fixed":
         problem = VelocityProfileProblem(dynamics, settings.objective,
@@ -317,13 +311,14 @@ def solve_layout(params: RobotParams, layout: Layout, settings: OptimizeSettings
                  f"built in {build_time:.2f} s")
     for paper in papers:
         clock = time.perf_counter()
-        gamma = None if graded else paper.gamma
+        gamma = None if grades is not None else paper.gamma
+        where = f"{layout.value}, {grade_label(paper.gamma, grades)}"
         if problem is not None:
             profile = problem.solve(gamma=gamma, warm=True, **values)
             rounds = [solve_record(profile.intervals, profile.success, profile.status,
                                    iterations=profile.iterations, solve_time=profile.solve_time)]
         else:
-            label = f"{layout.value}, gamma = {paper.gamma:.6g}: "
+            label = f"{layout.value}, {grade_label(paper.gamma, grades, 'gamma = {rad:.6g}')}: "
             profile, rounds = refine_case(dynamics, settings.objective, settings.problem_limits,
                                           values | {"gamma": gamma}, settings.scheme,
                                           settings.intervals, progress=progress, label=label)
@@ -331,6 +326,6 @@ def solve_layout(params: RobotParams, layout: Layout, settings: OptimizeSettings
         outcomes.append(CaseOutcome(layout, paper.gamma, profile, paper, tuple(rounds), wall,
                                     paper_reference(dynamics, paper, params)))
         verdict = "valid" if profile.valid else ("INVALID" if profile.success else "FAILED")
-        progress(f"{layout.value}, gamma = {paper.gamma:.6g} rad ({profile.start}, {len(rounds)} solve(s), "
+        progress(f"{where} ({profile.start}, {len(rounds)} solve(s), "
                  f"N = {profile.intervals}, {wall:.2f} s): {profile.status}, {verdict}; {profile.message}")
     return outcomes, build_time

@@ -10,16 +10,15 @@ relies on it), whatever the grid order or the order of the ``--vary`` options.
 
 Resolution of a point (``SweepDefinition.inputs``):
 
-- A fixed value the user did not give takes the default ``twr-opt
-  optimize`` uses: ``gamma = pi/24``; for the fixed-duration objectives
-  ``T`` = the duration of the paper's profile on the point's path (resolved
-  by the worker that builds the problem, and recorded); the torque and
-  wheel-speed limits of ``ocp.DEFAULT_LIMITS`` for the time objectives
-  without a drive (none for min-torque unless given); the friction and
-  lift-off limits of ``ocp.spec.DEFAULT_TRACTION`` for all objectives but
-  min-torque (``studies.optimization.TRACTION_OBJECTIVES``; ``no_default``
-  drops them); the paper's path (``PaperSettings``: A0 = 1 m, L = 2.45 m,
-  0.5 m lines), or the route given.
+- A fixed value the user did not give takes the default ``twr-opt optimize`` uses:
+  ``gamma = pi/24`` (none on a route that sets the grade of every segment: ``gamma`` is then
+  None, empty in ``points.csv``); for the fixed-duration objectives ``T`` = the duration of the
+  paper's profile on the point's path (resolved by the worker that builds the problem, and
+  recorded); the torque and wheel-speed limits of ``ocp.DEFAULT_LIMITS`` for the time objectives
+  without a drive (none for min-torque unless given); the friction and lift-off limits of
+  ``ocp.spec.DEFAULT_TRACTION`` for all objectives but min-torque
+  (``studies.optimization.TRACTION_OBJECTIVES``; ``no_default`` drops them); the paper's path
+  (``PaperSettings``: A0 = 1 m, L = 2.45 m, 0.5 m lines), or the route given.
 - The load model (``wheel_loads``), the route and the drive are the sweep's,
   the same at every point; a varied ``gear_ratio`` is the drive's ratio at
   the point (the drive's numbers are parameters of the problem: one problem
@@ -55,6 +54,7 @@ from ..output.optimize_files import drive_record
 from ..output.records import params_record, route_record
 from ..paper.case import PaperSettings, check_inclination
 from ..path.geometry import Path, paper_path
+from ..path.grade_label import grades_everywhere
 from ..studies.optimization import MESHES, TRACTION_OBJECTIVES, VALUE_LIMITS
 from ..util.checks import check_integer, check_number
 from .spec import NON_NEGATIVE_FIELDS, PATH_FIELDS, SWEEP_FIELDS, VarySpec, check_scenario, check_specs
@@ -98,13 +98,13 @@ class PointInputs:
     ``duration`` is None when the worker takes the paper profile's duration;
     ``torque_limit``, ``wheel_speed_limit``, ``weight``, ``friction``,
     ``lift_off`` are None where the problem has no such value; ``amplitude``
-    ... ``lead_out`` None on a route; ``gear_ratio`` and ``drive`` (the
-    sweep's drive at this point's ratio) None without a drive.
+    ... ``lead_out`` None on a route, ``gamma`` on one that grades every segment;
+    ``gear_ratio`` and ``drive`` (the sweep's drive at this point's ratio) None without a drive.
     """
 
     layout: Layout
     params: RobotParams
-    gamma: float
+    gamma: float | None
     duration: float | None
     torque_limit: float | None
     wheel_speed_limit: float | None
@@ -221,8 +221,9 @@ class SweepDefinition:
         if "l5" in varied and values["track_offset"] is not None:
             raise ValueError(f"--vary {varied['l5'].text!r}: l5 only sets the default track offset d, "
                              f"which --track-offset {values['track_offset']:g} fixes; vary one of them")
+        graded = route is not None and grades_everywhere(route)  # no gamma applies: the route's grades
         for name, default in FIXED_DEFAULTS.items():
-            on_route = route is not None and name in PATH_FIELDS
+            on_route = route is not None and name in PATH_FIELDS or graded and name == "gamma"
             if values[name] is None and name not in varied and not on_route:
                 values[name] = default
         limits = {name: values[name] for name in VALUE_LIMITS}

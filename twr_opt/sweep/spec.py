@@ -33,7 +33,7 @@ from ..ocp.spec import objective_spec
 from ..output.units import column_units
 from ..paper.case import NON_NEGATIVE_FIELDS as PATH_NON_NEGATIVE
 from ..paper.case import check_inclination
-from ..studies.optimization import grades_everywhere
+from ..path.grade_label import grades_everywhere
 from ..util.checks import parse_angle, parse_integer, parse_number
 
 __all__ = ["VarySpec", "parse_vary", "check_specs", "SWEEP_FIELDS", "PATH_FIELDS", "FIELD_UNITS",
@@ -183,9 +183,9 @@ def check_specs(specs: list[VarySpec], objective: str) -> None:
 def check_scenario(specs: list[VarySpec], objective, fixed: dict, drive=None, rms_current: bool = False,
                    route=None) -> dict:
     """The specifications and fixed values against the drive and the route (ValueError
-    on a fault); returns ``fixed``, with ``gamma`` set to the first segment's grade when
-    the route sets the grade of every segment (the solve's gamma then applies nowhere:
-    it may not be given, and the worker solves with none).
+    on a fault); returns ``fixed``. When the route sets the grade of every segment the
+    solve's gamma applies nowhere: it may not be given, and it stays None (the worker solves
+    with none, and ``points.csv`` leaves its ``gamma`` column empty: ``path.grade_label``).
 
     ``objective`` is an ``ocp.spec.Objective``, ``drive`` a ``DriveParams`` or
     None, ``route`` a ``Path`` or None.
@@ -209,5 +209,4 @@ def check_scenario(specs: list[VarySpec], objective, fixed: dict, drive=None, rm
     if grades_everywhere(route):
         if "gamma" in varied or fixed.get("gamma") is not None:
             raise ValueError("gamma: the route sets the grade of every segment; it applies nowhere")
-        fixed = dict(fixed, gamma=float(route.gammas[0]))
     return fixed

@@ -7,8 +7,10 @@ An output directory holds
 - ``points.csv``, one row per point (``columns``): its id and grid index,
   its layout and resolved inputs (``duration`` is the fixed ``T`` of
   min-torque, empty for the time objectives; limits are empty where the
-  problem has none), then ``success``, ``valid`` (solved and its verdict
-  passed: no wheel lifts off or slips, the limits hold between the nodes),
+  problem has none; ``gamma`` is empty on a route that sets the grade of
+  every segment, where no single gamma applies), then ``success``,
+  ``valid`` (solved and its verdict passed: no wheel lifts off or slips,
+  the limits hold between the nodes),
   ``status``, ``reasons`` (why not valid, `` | ``-separated), ``objective``,
   ``T`` (the solution's duration, s), ``peak_M1``, ``peak_M2`` (N m),
   ``peak_lam1``, ``peak_lam2`` (N), the least loads ``min_N1``, ``min_N2``,

@@ -46,7 +46,6 @@ from ..ocp import PathDynamics, VelocityProfileProblem
 from ..ocp.spec import auto_scheme, objective_spec, solve_values
 from ..path.inverse_kinematics import inverse_kinematics
 from ..path.tracking import PathTracking
-from ..studies.optimization import grades_everywhere
 from ..studies.refined_mesh import refine_case
 from .points import PointInputs, SweepDefinition, SweepPoint
 
@@ -120,8 +119,7 @@ def _solve_kwargs(definition: SweepDefinition, inputs: PointInputs, duration: fl
     limits = definition.problem_limits
     spec = objective_spec(definition.objective)
     numbers = {n: getattr(inputs, n) for n in limits if n not in ("drive", "current_rms")}
-    gamma = None if definition.route is not None and grades_everywhere(definition.route) else inputs.gamma
-    kwargs = {"gamma": gamma} | solve_values(spec, limits, duration if spec.fixed_duration else None,
+    kwargs = {"gamma": inputs.gamma} | solve_values(spec, limits, duration if spec.fixed_duration else None,
                                                     inputs.weight, numbers)
     if definition.vary_design:
         kwargs["params"] = inputs.params
