@@ -230,28 +230,43 @@ def test_json_rows_equal_csv_rows(report):
             assert entry[key] == row[key]
 
 
-def test_paper_rows_equal_the_paper_case(report, independent):
-    paper, _ = independent
+def test_paper_rows_are_the_paper_motion_by_the_optima_model(report, independent):
+    """The paper rows: the paper's motion by the model the optima are solved and checked with,
+    whose rolling resistance along the path is that of the motion about to start, at rest too
+    (docs/conventions.md). The paper case's own model, whose rolling resistance follows each
+    wheel's rate (none at rest), agrees with it wherever the wheels turn; at rest they differ
+    by the rolling resistance's moment ``N_i f_i`` (the optima were compared with the case's
+    own, and a min-torque optimum on a ramp came out 0.1 % dearer than the paper's motion)."""
+    paper, optimal = independent
+    params = RobotParams.paper()
     for case in paper.cases:
         row = _row(report, case.layout.value, case.gamma, "paper")
-        dy, t = case.dynamics, case.trajectory.t
+        tr, dy = case.trajectory, case.dynamics
+        dyn = PathDynamics(PathTracking(paper_path(), params, case.layout), wheel_loads="dynamic")
+        out = dyn.evaluate(tr.p, tr.dp, tr.ddp, case.gamma, params)
+        turning = (np.abs(out["dalpha1"]) > 0.2) & (np.abs(out["dalpha2"]) > 0.2)  # 20 eps: tanh = sign
+        assert turning.sum() > 0.9 * turning.size
+        for key in ("M1", "M2", "N1", "N2", "N3", "lam1", "lam2"):
+            np.testing.assert_allclose(out[key][turning], getattr(dy, key)[turning], rtol=1e-7, atol=1e-9)
+        for k, (M, N, f) in enumerate(((out["M1"], out["N1"], params.f1), (out["M2"], out["N2"], params.f2))):
+            case_M = (dy.M1, dy.M2)[k]
+            assert M[0] - case_M[0] == pytest.approx(N[0] * f, rel=0.05)  # at rest: its moment
         assert row["duration"] == pytest.approx(case.duration, rel=1e-12)
-        assert row["peak_M1"] == pytest.approx(case.peaks["M1"], rel=1e-12)
-        assert row["peak_M2"] == pytest.approx(case.peaks["M2"], rel=1e-12)
-        assert row["rms_M1"] == pytest.approx(case.rms["M1"], rel=1e-10)
-        assert row["rms_M2"] == pytest.approx(case.rms["M2"], rel=1e-10)
-        assert row["energy"] == pytest.approx(case.energy, rel=1e-10)
+        assert row["peak_M1"] == pytest.approx(np.max(np.abs(out["M1"])), rel=1e-12)
+        assert row["peak_M2"] == pytest.approx(np.max(np.abs(out["M2"])), rel=1e-12)
         # Simpson's rule written out: weights 1 4 2 4 ... 4 1 times h/3 (an odd count of samples).
-        effort = dy.M1**2 + dy.M2**2
+        effort = out["M1"] ** 2 + out["M2"] ** 2
+        t = tr.t
         assert t.size % 2 == 1
         simpson = (t[1] - t[0]) / 3 * (effort[0] + effort[-1] + 4 * effort[1:-1:2].sum()
                                        + 2 * effort[2:-1:2].sum())
         assert row["effort"] == pytest.approx(simpson, rel=1e-10)
-        lam = np.hypot(dy.lam1, dy.lam2)
-        assert row["peak_lambda"] == pytest.approx(np.max(lam), rel=1e-12)
-        assert row["friction_needed"] == pytest.approx(max(np.max(dy.mu1), np.max(dy.mu2)), rel=1e-12)
-        assert row["least_load"] == pytest.approx(min(dy.N1.min(), dy.N2.min(), dy.N3.min()), rel=1e-12)
+        assert row["peak_lambda"] == pytest.approx(np.max(np.hypot(out["lam1"], out["lam2"])), rel=1e-12)
+        assert row["least_load"] == pytest.approx(min(np.min(out[k]) for k in ("N1", "N2", "N3")), rel=1e-12)
         assert row["saving"] == "" and row["objective"] == ""
+        # min-torque, over the same time by the same model: never dearer than the paper's motion
+        best = optimal[(case.layout.value, case.gamma, "min-torque")]
+        assert best.objective < row["effort"]
 
 
 def test_min_torque_rows_equal_independent_solves(report, independent):

@@ -53,7 +53,7 @@ def optimal_figure(profile: OptimalProfile, paper: CaseResult | None = None,
     limit = profile.limits.get("torque_limit")
     paper_label = None if paper is None else f"paper (T = {paper.duration:.4g} s)"
     for col, (x, x_paper, xlabel) in enumerate((
-            ("t", "t", "t [s]"), ("p", "p", "path parameter p (x of H from the start) [m]"))):
+            ("t", "t", "t [s]"), ("p", "p", "path parameter p of H [m]"))):
         a, b = axes[0, col], axes[1, col]
         a.plot(h[x], h["v_A"], color="tab:blue", label=f"optimal (T = {profile.duration:.4g} s)")
         b.plot(h[x], h["M1"], color="tab:blue", label="$M_1$ optimal")

@@ -333,7 +333,7 @@ def run_comparison(params: RobotParams | None = None, settings: CompareSettings 
         for case in layout_cases:
             label = f"{layout.value}, {grade_label(case.gamma, case.route_grades)}"
             verdict = case_verdict(case, s.friction, s.lift_off)
-            samples = paper_samples(case)
+            samples = paper_samples(case, dynamics)  # by the optima's model
             runs.append(ProfileRun(layout, case.gamma, "paper", samples, figures_of(samples), case=case,
                                    verdict=verdict))
             runs.append(_min_torque(problems, dynamics, case, s, label, progress))

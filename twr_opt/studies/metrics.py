@@ -24,7 +24,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..ocp import OptimalProfile
+from ..ocp import OptimalProfile, PathDynamics
+from ..ocp.histories import motion_histories
 from ..paper.case import CSV_COLUMNS, CaseResult
 from ..util.quadrature import simpson_weights
 
@@ -121,10 +122,16 @@ def figures_of(samples: dict[str, np.ndarray]) -> Figures:
         least_load=float(min(np.min(samples[k]) for k in ("N1", "N2", "N3"))))
 
 
-def paper_samples(case: CaseResult) -> dict[str, np.ndarray]:
-    """The samples of the paper's motion: its uniform grid, Simpson weights."""
-    columns = case.columns()
+def paper_samples(case: CaseResult, dynamics: PathDynamics | None = None) -> dict[str, np.ndarray]:
+    """The samples of the paper's motion: its uniform grid, Simpson weights; with ``dynamics``
+    (the optima's model) its outputs by that model, not by the case's own. The two differ
+    where a wheel turns slowly: the case's rolling resistance follows the wheel's rate, and
+    is none at rest; along the path it is that of the motion about to start
+    (docs/conventions.md), which the optima are solved and checked with. Compared by the
+    case's own, a min-torque optimum on a ramp cost more than the paper's motion (-0.1 %)."""
     tr = case.trajectory
+    columns = case.columns() if dynamics is None else motion_histories(
+        dynamics, tr.t, tr.p, tr.dp, tr.ddp, case.gamma, dynamics.tracking.params.vector())
     return {k: np.asarray(columns[k], dtype=float) for k in CSV_COLUMNS} | {
         "dp": tr.dp, "ddp": tr.ddp, "w": simpson_weights(tr.t)}
 
