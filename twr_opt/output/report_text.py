@@ -308,8 +308,9 @@ def render_markdown(comparison: Comparison, figures: dict[str, dict], files: lis
         f"(paper) or {s.quadrature_points} Gauss-Legendre points per collocation interval (optimal); "
         "*net work* is ∫(M1 dα1 + M2 dα2)dt (all braking regenerated), *work put in* "
         "∫(max(M1 dα1, 0) + max(M2 dα2, 0))dt (none); *saving* (min-torque only) is 1 − ∫(M1²+M2²)dt / "
-        "that of the paper's motion in the same time; *μ1, μ2 needed* the largest friction each drive wheel "
-        "needs to roll without slipping; *least load* the smallest of N1, N2, N3.",
+        "that of the paper's motion in the same time (every row by the optima's model); *μ1, μ2 needed* "
+        "the largest friction each drive wheel needs to roll without slipping; *least load* the smallest "
+        "of N1, N2, N3.",
         "",
         "## Comparison",
         "",
