@@ -161,3 +161,26 @@ def test_evaluate_names_what_it_cannot_take(paper_dynamics):
                                     beta=spline["beta"], psi=spline["psi"])
     for key, value in spline.items():
         np.testing.assert_array_equal(given[key], value, err_msg=key)
+
+
+def test_a_long_route_keeps_the_dynamics_polynomials_close():
+    """On an 83 m route the geometry's grid grows with the length (``geometry_samples``): with
+    the 4001 points of the paper's path (48 a metre) the splines' kinks left the interval
+    polynomials of the dynamics 3.4e-6 off at N = 100, and a valid optimum was judged INVALID
+    for the model error; 1000 a metre bring it to 2e-7."""
+    from twr_opt.ocp.path_dynamics import GEOMETRY_SAMPLES, geometry_samples
+    from twr_opt.path.route import Route
+
+    assert geometry_samples(paper_path().p_end) == GEOMETRY_SAMPLES == 4001
+    route = Route.from_dict({"start": [0.0, 0.0], "heading": 0.0, "segment": [
+        {"type": "line", "length": 40.0}, {"type": "arc", "radius": 2.0, "angle": "pi/2"},
+        {"type": "line", "length": 40.0}]}, track_offset=RobotParams.paper().l5)
+    assert geometry_samples(route.p_end) == math.ceil(1000 * route.p_end) + 1
+    params = RobotParams.paper()
+    misses = {}
+    for samples in (4001, None):
+        dynamics = PathDynamics(PathTracking(route, params, Layout.DRAGGING), samples=samples)
+        problem = VelocityProfileProblem(dynamics, "min-time", scheme="radau-3", intervals=100)
+        vector = params.vector()
+        misses[samples] = problem.model.check(vector, problem._design_model(vector)["model"])
+    assert misses[4001] > 1e-6 > 4 * misses[None]

@@ -22,6 +22,7 @@ carry the rolling resistance, as in the paper's model).
 
 from __future__ import annotations
 
+import math
 from functools import cached_property
 
 import casadi as ca
@@ -34,7 +35,7 @@ from ..path.tracking import PathTracking
 from ..util.uniform_cubic import UniformCubic
 from .conditions import RouteConditions
 
-__all__ = ["PathDynamics", "ALONG_PATH_OUTPUTS", "SIGN_WIDTH"]
+__all__ = ["PathDynamics", "ALONG_PATH_OUTPUTS", "SIGN_WIDTH", "geometry_samples"]
 
 ALONG_PATH_OUTPUTS = ("M1", "M2", "lam1", "lam2", "N1", "N2", "dalpha1", "dalpha2",
                       "dbeta", "ddbeta", "v_A", "dv_A", "ddalpha1", "ddalpha2",
@@ -50,6 +51,17 @@ SIGN_WIDTH = 0.01
 NATIVE_SAMPLES = 1000
 _SPLINE_NAMES = ("beta", "psi", "alpha1", "alpha2", "alpha3")
 _INPUTS = ("p", "dp", "ddp", "beta", "psi", "gamma")
+# The geometry's grid: 4001 points on the paper's path (2.8 m, 1400 a metre), and on a longer
+# route SAMPLES_PER_METRE. With 4001 on an 83 m route (48 a metre) the splines' kinks left the
+# interval polynomials of the dynamics 3e-6 off (MODEL_TOLERANCE 1e-9), and a min-time result
+# was judged invalid for a model error of 2e-6 N m; 1000 a metre: 2e-7 at N = 100, 2e-8 at 300
+# (0.6 s to build at 64001). MAX_SAMPLES bounds the memory (30 bytes a point a spline).
+GEOMETRY_SAMPLES, SAMPLES_PER_METRE, MAX_SAMPLES = 4001, 1000, 400_001
+
+
+def geometry_samples(p_end: float) -> int:
+    """The default grid of ``PathDynamics`` on a path ``p_end`` m long (module notes)."""
+    return int(min(MAX_SAMPLES, max(GEOMETRY_SAMPLES, math.ceil(SAMPLES_PER_METRE * p_end) + 1)))
 
 
 class PathDynamics:
@@ -58,14 +70,16 @@ class PathDynamics:
     Parameters
     ----------
     tracking : PathTracking
-    samples : int
-        Grid of the geometry integration and of the splines (uniform in p).
+    samples : int, optional
+        Grid of the geometry integration and of the splines (uniform in p); by default
+        ``geometry_samples(p_end)``.
     wheel_loads : {"dynamic", "paper"}
         The load model (module notes).
     """
 
-    def __init__(self, tracking: PathTracking, samples: int = 4001, wheel_loads: str = "dynamic"):
+    def __init__(self, tracking: PathTracking, samples: int | None = None, wheel_loads: str = "dynamic"):
         self.tracking = tracking
+        samples = geometry_samples(tracking.path.p_end) if samples is None else samples
         self.layout = tracking.layout
         self.wheel_loads = parse_load_model(wheel_loads)
         self.profile = tracking.geometry(n=samples, margin=0.02 * tracking.path.p_end)
