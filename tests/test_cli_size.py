@@ -94,7 +94,8 @@ def test_csv_columns_follow_the_drive_formulas(tmp_path):
     np.testing.assert_allclose(rows["P_battery"], battery, rtol=1e-9, atol=1e-9)
     # The record's energy is the weighted sum of the CSV's battery power.
     record = json.loads((out / "summary.json").read_text())["records"][0]
-    assert record["battery_energy_J"] == pytest.approx(float(np.sum(rows["w"] * rows["P_battery"])), rel=1e-9)
+    energy = float(np.sum(rows["quadrature_weight"] * rows["P_battery"]))
+    assert record["battery_energy_J"] == pytest.approx(energy, rel=1e-9)
 
 
 def test_min_energy_duty_and_figures(tmp_path):

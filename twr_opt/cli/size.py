@@ -7,6 +7,7 @@ import time
 import numpy as np
 
 from ..drive.params import load_drives
+from ..ocp.spec import DEFAULT_TRACTION
 from ..output.records import route_record
 from ..output.sizing_files import sizing_table, write_sizing
 from ..path.geometry import paper_path
@@ -41,9 +42,14 @@ def register(sub) -> None:
                     "voltage and peak-current envelope), and its verdict on a duty (the paper's motion, "
                     "that min-time profile, or the min-energy profile at --duration): peak current / "
                     "rating, RMS current / continuous rating, peak voltage / supply, peak motor speed / "
-                    "no-load speed, battery energy per run. Writes summary.json, a CSV and the "
-                    "torque-speed figure per drive and layout. Exits with 1 if no drive passes on every "
-                    "layout asked.")
+                    "no-load speed, battery energy per run. Every duty is judged against the model's "
+                    "assumptions as the other commands judge their motions (no wheel or the caster "
+                    f"below {DEFAULT_TRACTION['lift_off']:g} N, the friction each wheel needs within "
+                    f"{DEFAULT_TRACTION['friction']:g} or a route segment's own, H within a segment's "
+                    "speed limit): a duty that fails is INVALID, with the reasons, "
+                    "and passes no drive. Writes summary.json, a CSV and the torque-speed figure per "
+                    "drive and layout. Exits with 1, after writing, if a duty is INVALID or no drive "
+                    "passes on every layout asked.")
     parser.add_argument("--drive", action="append", metavar="FILE|DIR", required=True,
                         help="a drive file (.toml, [drive] table) or a folder of them; repeat for several")
     parser.add_argument("--layout", default="both", metavar="dragging|propelling|both",
@@ -51,7 +57,9 @@ def register(sub) -> None:
     parser.add_argument("--duty", default="paper", metavar="|".join(DUTIES),
                         help="the motion judged: the paper's (default), the drive's min-time, or min-energy")
     parser.add_argument("--duration", metavar="S", default=None,
-                        help="T of the min-energy duty (s; default the paper motion's duration)")
+                        help="T of the min-energy duty, and of the min-energy gear objective (s; default "
+                             "the paper motion's duration); only with --duty min-energy or "
+                             "--gear-objective min-energy")
     parser.add_argument("--gamma", metavar="RAD", default=None,
                         help="inclination of the motion plane (rad; 'pi/24' accepted; default pi/24; "
                              "none with a route that grades every segment)")
@@ -62,10 +70,10 @@ def register(sub) -> None:
     parser.add_argument("--gear-ratio", dest="gear_ratio", metavar="START:STOP:COUNT", default=None,
                         help="also vary each drive's gear ratio over this grid and find the best ratio "
                              "per layout (gear_ratio.csv, gear_ratio.png, summary.json 'gear_ratio')")
-    parser.add_argument("--gear-objective", dest="gear_objective", default="min-time",
+    parser.add_argument("--gear-objective", dest="gear_objective", default=None,
                         metavar="min-time|min-energy",
-                        help="what the best gear ratio minimises (default min-time; min-energy "
-                             "at --duration)")
+                        help="what the best gear ratio of --gear-ratio minimises (default min-time; "
+                             "min-energy at --duration); only with --gear-ratio")
     add_route_option(parser)
     add_wheel_loads_option(parser, "dynamic")
     add_params_option(parser)
@@ -79,6 +87,11 @@ def run(args) -> int:
         raise ValueError(f"--duty must be one of {', '.join(DUTIES)}, got {args.duty!r}")
     track_offset = parse_number("--track-offset", args.track_offset, positive=True, required=False)
     duration = parse_number("--duration", args.duration, positive=True, required=False)
+    gear_objective = _gear_objective(args)
+    if duration is not None and duty != "min-energy" and gear_objective != "min-energy":
+        raise ValueError(f"--duration sets T of the min-energy duty or gear objective: it has no effect "
+                         f"with --duty {duty}" + ("" if args.gear_ratio is None else
+                                                  f" and --gear-objective {gear_objective}"))
     drives = load_drives(args.drive)
     out_dir, params, progress = prepare(args, "size")
     route = load_route(args.route, track_offset or params.l5, paper_path())
@@ -91,10 +104,6 @@ def run(args) -> int:
                               intervals=parse_integer("--intervals", args.intervals, minimum=2),
                               track_offset=track_offset, wheel_loads=args.wheel_loads)
     ratios = None if args.gear_ratio is None else parse_grid("--gear-ratio", args.gear_ratio)
-    gear_objective = args.gear_objective.strip().lower()
-    if gear_objective not in GEAR_OBJECTIVES:
-        raise ValueError(f"--gear-objective must be one of {', '.join(GEAR_OBJECTIVES)}, "
-                         f"got {args.gear_objective!r}")
     progress(f"{len(drives)} drive(s) x {len(settings.layouts)} layout(s), {duty} duty, "
              + grade_label(settings.gamma, grades)
              + f", wheel loads {settings.wheel_loads}")
@@ -105,9 +114,14 @@ def run(args) -> int:
     written = write_sizing(params, settings, route_record(route), records, out_dir,
                            figures=not args.no_figures, gear_studies=studies, grades=grades)
     every_layout = [d.name for d in drives if all(r.passed for r in records if r.drive.name == d.name)]
+    invalid = sum(r.invalid for r in records)
     report_written(progress, written, out_dir, clock,
-                   "" if every_layout else "; no drive passes on every layout")
+                   ("" if every_layout else "; no drive passes on every layout")
+                   + (f"; {invalid} record(s) with an INVALID duty" if invalid else ""))
     print(sizing_table(records))
+    for r in records:
+        if r.invalid:
+            print(f"{r.layout.value}, {r.drive.name}: {r.reason}")
     for s in studies or ():
         edge = " at the edge of the grid" if s.best_at_edge else ""
         verdict = "" if s.best_valid else "; INVALID: " + "; ".join(
@@ -117,4 +131,19 @@ def run(args) -> int:
               f"({s.objective} {s.best_value:.6g} {s.unit}, N = {s.best.intervals if s.best else '-'}){edge}"
               f"{verdict}")
     print("passes on every layout: " + (", ".join(every_layout) if every_layout else "none"))
-    return 0 if every_layout and all(s.best_valid for s in studies or ()) else 1
+    valid = not any(r.invalid for r in records)
+    return 0 if valid and every_layout and all(s.best_valid for s in studies or ()) else 1
+
+
+def _gear_objective(args) -> str | None:
+    """``--gear-objective`` checked (``min-time`` by default with ``--gear-ratio``; None without:
+    it applies to nothing else)."""
+    if args.gear_objective is None:
+        return None if args.gear_ratio is None else "min-time"
+    if args.gear_ratio is None:
+        raise ValueError("--gear-objective applies to the gear-ratio study only: give --gear-ratio too")
+    objective = args.gear_objective.strip().lower()
+    if objective not in GEAR_OBJECTIVES:
+        raise ValueError(f"--gear-objective must be one of {', '.join(GEAR_OBJECTIVES)}, "
+                         f"got {args.gear_objective!r}")
+    return objective

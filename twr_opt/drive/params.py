@@ -10,7 +10,7 @@ A drive file is TOML with one table::
     resistance = 1.2           # R, ohm, terminal
     voltage = 12.0             # V, supply at the drive
     current_peak = 5.0         # A
-    current_continuous = 1.5   # A, thermal limit on the RMS current over the duty
+    current_continuous = 1.5   # A, thermal limit on the RMS current over the duty, <= current_peak
     rotor_inertia = 1.0e-6     # J_m, kg m^2 at the motor shaft
     regeneration = 0.0         # share of generated power returned to the battery, 0..1
 
@@ -70,7 +70,8 @@ class DriveParams:
     ValueError
         Naming the field: a value that is not a finite number, non-positive
         (negative for ``rotor_inertia`` and ``regeneration``), an efficiency
-        outside (0, 1] or a regeneration outside [0, 1].
+        outside (0, 1], a regeneration outside [0, 1], or a ``current_continuous``
+        above ``current_peak``.
     """
 
     name: str
@@ -95,6 +96,10 @@ class DriveParams:
             raise ValueError(f"efficiency must be in (0, 1], got {self.efficiency!r}")
         if self.regeneration > 1:
             raise ValueError(f"regeneration must be in [0, 1], got {self.regeneration!r}")
+        if self.current_continuous > self.current_peak:
+            raise ValueError(f"current_continuous ({self.current_continuous:g} A) must not exceed "
+                             f"current_peak ({self.current_peak:g} A): the RMS of a current bounded by "
+                             "the peak rating never exceeds it")
 
     # ---------------------------------------------------------------- files
     @classmethod

@@ -2,12 +2,17 @@
 
 All or nothing (``atomic.write_files``). ``summary.json`` holds one record
 per drive and layout with ``drive`` (its name), ``layout``, ``pass``
-(true/false), the ratios ``current_peak``, ``current_continuous``,
-``voltage``, ``no_load_speed`` (needed / rated), ``battery_energy_J``, the
-minimum time the drive allows (``minimum_time_s``) and the reasons of a
-failure; and the drives as read. Each CSV holds the duty on its dense grid:
-the paper's columns, then ``ddalpha1, ddalpha2, w1, w2, tau1, tau2, I1, I2,
-V1, V2, P1, P2, P_battery`` and the quadrature weight ``w`` (s).
+(true/false), ``valid`` (the duty's motion holds the model's assumptions,
+``duty_verdict`` its checks and findings), the ratios ``current_peak``,
+``current_continuous``, ``voltage``, ``no_load_speed`` (needed / rated),
+``battery_energy_J``, the minimum time the drive allows (``minimum_time_s``)
+and the reasons of a failure (the duty's invalidity first); and the drives as
+read. Each CSV holds the duty on its dense grid: the paper's columns, then
+``ddalpha1, ddalpha2, w1, w2, tau1, tau2, I1, I2, V1, V2, P1, P2, P_battery``
+and ``quadrature_weight`` (s, each sample's share of the duty's time integrals;
+``w1, w2`` are the motor speeds). The unit of every column is in ``units``
+(``output.units``), of the drives' fields in ``drive_units``, of the settings
+in ``settings_units``, of the ratios' two sides in ``ratio_units``.
 """
 
 from __future__ import annotations
@@ -33,13 +38,17 @@ from ..studies.gear_ratio import GearRatioStudy
 from ..studies.sizing import SizingRecord, SizingSettings
 from .atomic import write_files
 from .records import finite, params_record, write_columns, write_json
+from .units import DRIVE_UNITS, column_units
 
 __all__ = ["SIZING_COLUMNS", "RATIO_UNITS", "record_name", "sizing_record", "sizing_summary",
            "sizing_table", "write_sizing", "write_gear_csv"]
 
-SIZING_COLUMNS = HISTORY_COLUMNS + ELECTRICAL_COLUMNS + ("w",)
+SIZING_COLUMNS = HISTORY_COLUMNS + ELECTRICAL_COLUMNS + ("quadrature_weight",)
 # What each ratio compares (both sides in these units).
 RATIO_UNITS = {"current_peak": "A", "current_continuous": "A (RMS)", "voltage": "V", "no_load_speed": "rad/s"}
+# The settings of summary.json (SizingSettings), as the sweeps' fields name them.
+SETTINGS_UNITS = {"duty": "", "gamma": "rad", "duration": "s", "layouts": "", "intervals": "",
+                  "track_offset": "m", "wheel_loads": "", "friction": "-", "lift_off": "N"}
 
 
 def record_name(record: SizingRecord) -> str:
@@ -56,16 +65,19 @@ def drive_record(record: SizingRecord) -> dict:
 def sizing_record(record: SizingRecord, csv: str | None, figure: str | None) -> dict:
     """One drive on one layout, for ``summary.json``."""
     v = record.verdict
+    dv = record.duty_verdict
     out = {"drive": record.drive.name, "layout": record.layout.value, "duty": record.duty,
-           "pass": bool(record.passed), "minimum_time_s": finite(record.minimum_time),
+           "pass": bool(record.passed), "valid": record.valid,
+           "duty_verdict": None if dv is None else dv.as_dict(),
+           "minimum_time_s": finite(record.minimum_time),
            "minimum_time_status": record.min_time.status, "csv": csv, "figure": figure}
     if v is None:
-        return out | {"battery_energy_J": None, "reasons": [record.reason]}
+        return out | {"battery_energy_J": None, "reasons": record.reasons}
     out |= {name: finite(ratio) for name, ratio in v.ratios.items()}
     out |= {"battery_energy_J": finite(v.energy), "battery_energy_Wh": finite(v.energy_wh),
             "duration_s": finite(v.duration), "margins": {k: finite(m) for k, m in v.margins.items()},
             "needed": {k: finite(x) for k, x in v.needed.items()}, "rated": dict(v.rated),
-            "limiting": v.limiting, "reasons": list(v.reasons)}
+            "limiting": v.limiting, "reasons": record.reasons}
     if record.profile is not None:
         pr = record.profile
         out["profile"] = {"status": pr.status, "iterations": pr.iterations,
@@ -84,7 +96,9 @@ def sizing_summary(params: RobotParams, settings: SizingSettings, route: dict, r
                          for k, v in values.items()},
             "route_grades": None if grades is None else list(grades),
             **params_record(params), "route": route, "drives": list(drives.values()),
-            "ratio_units": RATIO_UNITS,
+            "columns": list(SIZING_COLUMNS), "units": column_units(SIZING_COLUMNS),
+            "drive_units": DRIVE_UNITS, "settings_units": SETTINGS_UNITS, "ratio_units": RATIO_UNITS,
+            "all_valid": all(r.valid for r in records),
             "records": [sizing_record(r, *files[record_name(r)]) for r in records],
             "all_layouts_passed_by": [name for name in drives
                                       if all(r.passed for r in records if r.drive.name == name)]}
@@ -99,15 +113,17 @@ def sizing_table(records: list[SizingRecord]) -> str:
         t_min = f"{r.minimum_time:10.3f}" if r.minimum_time is not None else f"{'-':>10}"
         v = r.verdict
         if v is None:
-            rows.append(f"{r.layout.value:<11}{r.drive.name[:25]:<26}{'FAIL':>5}  {r.reason[:60]}")
+            rows.append(f"{r.layout.value:<11}{r.drive.name[:25]:<26}{'INV' if r.invalid else 'FAIL':>5}"
+                        f"  {r.reason[:60]}")
             continue
         ratios = "".join(f"{v.ratios[k]:7.3f}" for k in ("current_peak", "current_continuous", "voltage",
                                                           "no_load_speed"))
-        rows.append(f"{r.layout.value:<11}{r.drive.name[:25]:<26}{'ok' if v.passed else 'FAIL':>5}{ratios}"
+        mark = "INV" if r.invalid else "ok" if r.passed else "FAIL"
+        rows.append(f"{r.layout.value:<11}{r.drive.name[:25]:<26}{mark:>5}{ratios}"
                     f"{v.energy:9.2f}{v.energy_wh:8.4f}{t_min}")
     rows.append("ratios: needed / rated, at the worse wheel (I_pk peak current, I_rms RMS current over the "
                 "duty, V terminal voltage, w motor speed / no-load speed); "
-                f"pass: all <= 1 (to {RATIO_TOL:g})")
+                f"pass: all <= 1 (to {RATIO_TOL:g}); INV: the duty itself is INVALID (below)")
     return "\n".join(rows)
 
 
@@ -159,4 +175,7 @@ def _write_gear_figure(studies: list[GearRatioStudy], path) -> None:
 
 def _write_figure(record: SizingRecord, path) -> None:
     title = f"{record.drive.name}, {record.layout.value}, {record.duty} duty"
+    if record.invalid:
+        checks = ", ".join(dict.fromkeys(f.check for f in record.duty_verdict.findings))
+        title = f"INVALID duty ({checks}): {title}"
     save_figure(sizing_figure(record.drive, record.samples, record.verdict, title=title), path)

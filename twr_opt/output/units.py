@@ -17,7 +17,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 
-__all__ = ["COLUMN_UNITS", "OBJECTIVE_UNITS", "column_units"]
+__all__ = ["COLUMN_UNITS", "DRIVE_UNITS", "OBJECTIVE_UNITS", "column_units"]
 
 _HISTORY = {
     "t": "s", "p": "m", "dp": "m/s", "ddp": "m/s^2",
@@ -30,9 +30,16 @@ _HISTORY = {
     "M1": "N m", "M2": "N m", "lam1": "N", "lam2": "N", "N1": "N", "N2": "N", "N3": "N",
     "mu1": "-", "mu2": "-",
 }
-# The drive's electrical side (drive.electrical): motor speed, motor torque, current, voltage, power.
+# The drive's electrical side (drive.electrical): motor speed, motor torque, current, voltage, power;
+# and the quadrature weight of a sample (s): ``w`` in the comparison's CSVs, ``quadrature_weight``
+# in a sizing CSV, where ``w1, w2`` are the motor speeds beside it.
 _ELECTRICAL = {"w1": "rad/s", "w2": "rad/s", "tau1": "N m", "tau2": "N m", "I1": "A", "I2": "A",
-               "V1": "V", "V2": "V", "P1": "W", "P2": "W", "P_battery": "W", "w": "s"}
+               "V1": "V", "V2": "V", "P1": "W", "P2": "W", "P_battery": "W", "w": "s",
+               "quadrature_weight": "s"}
+# The fields of a drive file (drive.params.DRIVE_FIELDS), SI.
+DRIVE_UNITS = {"gear_ratio": "-", "efficiency": "-", "torque_constant": "N m/A", "resistance": "ohm",
+               "voltage": "V", "current_peak": "A", "current_continuous": "A", "rotor_inertia": "kg m^2",
+               "regeneration": "-"}
 # The columns of a sweep's points.csv besides its inputs (sweep.store.OUTPUT_COLUMNS).
 _SWEEP = {
     "id": "", "index": "", "layout": "", "gamma": "rad", "duration": "s", "torque_limit": "N m",

@@ -4,11 +4,14 @@ A case is valid when no drive wheel or the caster lifts off, the friction
 each drive wheel needs stays within the floor's (a route segment's own, or
 ``model.validity.FRICTION_CEILING``), H keeps to a route segment's own speed
 limit, and the round trip through the forward dynamics keeps H within
-``ROUND_TRIP_TOL`` of the path (``model.validity``).
+``ROUND_TRIP_TOL`` of the path (``model.validity``). ``motion_verdict`` is that
+verdict without the round trip, on any sampled motion: the paper's motion as a
+drive's duty (``twr-opt size``) is judged by it.
 """
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -20,7 +23,7 @@ from ..path.route import Route
 if TYPE_CHECKING:
     from .case import CaseResult
 
-__all__ = ["ROUND_TRIP_TOL", "case_verdict", "sample_gammas"]
+__all__ = ["ROUND_TRIP_TOL", "SPEED_TOL", "case_verdict", "motion_verdict", "sample_gammas"]
 
 #: The largest distance (m) of the round trip's simulated H from the path for a valid case:
 #: the integration error is about 1e-5 m on the paper's slope (propelling), a model that
@@ -58,39 +61,51 @@ def case_verdict(case: CaseResult, friction: float | None = None, lift_off: floa
         The largest distance (m) of the round trip's H from the path.
     """
     dy, tr = case.dynamics, case.trajectory
-    samples = {"t": tr.t, "p": tr.p} | {k: getattr(dy, k) for k in ("N1", "N2", "N3", "mu1", "mu2")}
-    own = case.path.frictions if isinstance(case.path, Route) else ()
+    samples = {"t": tr.t, "p": tr.p, "dp": tr.dp} | {k: getattr(dy, k)
+                                                      for k in ("N1", "N2", "N3", "mu1", "mu2")}
+    verdict = motion_verdict(case.path, samples, friction, lift_off)
+    if case.round_trip is None:
+        return verdict
+    distance = case.round_trip.max_path_distance
+    found = [] if distance <= round_trip_tol else [
+        Finding("round trip", f"the simulated H leaves the path by {distance:.3g} m "
+                f"(tolerance {round_trip_tol:g} m): the forward dynamics does not "
+                "return the motion the torques were computed for", distance, round_trip_tol)]
+    return verdict.with_findings(found, ("round trip",))
+
+
+def motion_verdict(path: Path, samples: Mapping, friction: float | None = None,
+                   lift_off: float = 0.0) -> Verdict:
+    """The model's assumptions on a sampled motion along ``path``: no wheel or the caster
+    lifts off, the friction each drive wheel needs within a route segment's own or
+    ``friction`` (None: ``FRICTION_CEILING``), and H within a route segment's own speed
+    limit (``SPEED_TOL``). ``samples``: ``t`` (s), ``p``, ``dp``, ``N1, N2, N3`` (N),
+    ``mu1, mu2``: the paper's motion of a case, or the same motion as a drive's duty."""
+    own = path.frictions if isinstance(path, Route) else ()
     per_segment = any(f is not None for f in own)
     findings = [f for f in assumption_findings(samples, friction, lift_off)
                 if not (per_segment and f.check == "friction")]
     if per_segment:
-        limits = np.array([np.nan if f is None else f for f in own])[case.path.segment_at(tr.p)]
+        limits = np.array([np.nan if f is None else f for f in own])[path.segment_at(samples["p"])]
         for value in np.unique(limits):  # NaN (the ceiling's samples) is its own group
             mask = np.isnan(limits) if np.isnan(value) else limits == value
             if mask.any():
                 part = {k: samples[k][mask] for k in ("t", "p", "mu1", "mu2")}
                 findings += assumption_findings(part, friction if np.isnan(value) else float(value))
     checks = ["lift-off", "friction"]
-    limits = case.path.speed_limits if isinstance(case.path, Route) else ()
-    if any(v is not None for v in limits):
+    speed_limits = path.speed_limits if isinstance(path, Route) else ()
+    if any(v is not None for v in speed_limits):
         checks.append("speed limit")
-        findings += _speed_findings(case.path, tr)
-    if case.round_trip is not None:
-        checks.append("round trip")
-        distance = case.round_trip.max_path_distance
-        if not distance <= round_trip_tol:
-            findings.append(Finding("round trip", f"the simulated H leaves the path by {distance:.3g} m "
-                                    f"(tolerance {round_trip_tol:g} m): the forward dynamics does not "
-                                    "return the motion the torques were computed for", distance,
-                                    round_trip_tol))
+        findings += _speed_findings(path, samples)
     return Verdict(tuple(findings), tuple(checks))
 
 
-def _speed_findings(route: Route, tr) -> list[Finding]:
-    """H's speed on the samples of trajectory ``tr`` against each segment's own speed limit
+def _speed_findings(route: Route, samples: Mapping) -> list[Finding]:
+    """H's speed on ``samples`` (``t``, ``p``, ``dp``) against each segment's own speed limit
     (relative tolerance ``SPEED_TOL``), the worst sample of each segment that exceeds it."""
-    v_H = tr.dp * route.parameter_speed(tr.p)
-    segment = route.segment_at(tr.p)
+    t, p = samples["t"], samples["p"]
+    v_H = samples["dp"] * route.parameter_speed(p)
+    segment = route.segment_at(p)
     found = []
     for k, limit in enumerate(route.speed_limits):
         on = np.flatnonzero(segment == k)
@@ -99,6 +114,6 @@ def _speed_findings(route: Route, tr) -> list[Finding]:
         worst = on[np.argmax(v_H[on])]
         if v_H[worst] > limit * (1 + SPEED_TOL):
             found.append(Finding("speed limit", f"H's speed {v_H[worst]:.4g} m/s exceeds segment {k}'s speed "
-                                 f"limit {limit:g} m/s at t = {tr.t[worst]:.4g} s, p = {tr.p[worst]:.4g}",
-                                 float(v_H[worst]), float(limit), float(tr.t[worst]), float(tr.p[worst])))
+                                 f"limit {limit:g} m/s at t = {t[worst]:.4g} s, p = {p[worst]:.4g}",
+                                 float(v_H[worst]), float(limit), float(t[worst]), float(p[worst])))
     return found

@@ -18,6 +18,14 @@ between the nodes shows. Each optimal motion is
 solved on a refined mesh, for every drive; an optimal duty that fails its own
 verdict (a wheel slips or lifts, a limit breaks between the nodes) is no duty
 to judge a drive on: the record fails with the reason.
+
+Every duty carries the verdict of the model's assumptions (``model.validity``),
+as every other command's motion does: an optimal duty its profile's, the paper's
+motion ``paper.verdict.motion_verdict`` (no wheel or the caster below ``lift_off``,
+the friction each wheel needs within a route segment's own or ``friction``, H within
+a segment's speed limit). A record whose duty fails it is *invalid*: it never
+passes, its ``reasons`` say why; the paper's motion, the same for every drive,
+keeps the drive's ratios and its CSV for a look.
 """
 
 from __future__ import annotations
@@ -33,9 +41,11 @@ from ..drive.sizing import SizingVerdict, size_duty
 from ..model.layout import Layout
 from ..model.loads import parse_load_model
 from ..model.params import RobotParams
+from ..model.validity import Verdict
 from ..ocp import OptimalProfile, PathDynamics
 from ..ocp.histories import motion_histories
 from ..ocp.spec import DEFAULT_TRACTION
+from ..paper.verdict import motion_verdict
 from ..path.geometry import Path
 from ..path.inverse_kinematics import inverse_kinematics
 from ..path.tracking import PathTracking
@@ -72,9 +82,10 @@ class SizingSettings:
         The load model (``model.loads``).
     friction, lift_off : float
         The traction limits of the optimal motions (the minimum time, the
-        min-energy duty): each drive wheel's friction and the least normal load
-        (N); by default ``ocp.spec.DEFAULT_TRACTION``, so that the motion a drive
-        is judged on is one the model describes.
+        min-energy duty), and what every duty is judged against: each drive
+        wheel's friction (where a route segment sets none of its own) and the
+        least normal load (N); by default ``ocp.spec.DEFAULT_TRACTION``, so that
+        the motion a drive is judged on is one the model describes.
     """
 
     duty: str = "paper"
@@ -118,13 +129,19 @@ class SizingRecord:
     profile : OptimalProfile or None
         The optimal duty (min-time or min-energy); None for the paper's motion.
     verdict : SizingVerdict or None
-        None where the duty could not be computed (``reason`` says why): the drive fails.
+        The drive's ratios on the duty; None where the duty could not be computed
+        or its profile is invalid (``reason`` says why): the drive fails.
     duty_figures : Duty or None
     samples : dict of ndarray
         The duty's histories on the dense grid (the paper's CSV columns, the
-        electrical columns of ``drive.ELECTRICAL_COLUMNS`` and the weights ``w`` (s)).
+        electrical columns of ``drive.ELECTRICAL_COLUMNS`` and the quadrature weights
+        ``quadrature_weight`` (s)).
     reason : str
-        Why there is no verdict ("" otherwise).
+        Why there is no verdict, or why the duty is invalid ("" otherwise).
+    duty_verdict : Verdict or None
+        The duty's motion against the model's assumptions (``model.validity``): the
+        optimal profile's verdict, or ``motion_verdict`` of the paper's motion; None
+        where no motion was found.
     """
 
     drive: DriveParams
@@ -136,11 +153,28 @@ class SizingRecord:
     duty_figures: Duty | None
     samples: dict
     reason: str = ""
+    duty_verdict: Verdict | None = None
+
+    @property
+    def valid(self) -> bool:
+        """The duty is a motion the model describes (its verdict holds)."""
+        return self.duty_verdict is not None and self.duty_verdict.valid
+
+    @property
+    def invalid(self) -> bool:
+        """A duty was found, and it fails the model's assumptions (or its profile's checks)."""
+        return self.duty_verdict is not None and not self.duty_verdict.valid
 
     @property
     def passed(self) -> bool:
-        """The drive carries the duty on this layout within every rating."""
-        return self.verdict is not None and self.verdict.passed
+        """The duty is valid and the drive carries it on this layout within every rating."""
+        return self.valid and self.verdict is not None and self.verdict.passed
+
+    @property
+    def reasons(self) -> list[str]:
+        """Why the record fails: the duty's invalidity, then the ratings exceeded (empty if it passes)."""
+        head = [self.reason] if self.reason else []
+        return head + (list(self.verdict.reasons) if self.verdict is not None else [])
 
     @property
     def minimum_time(self) -> float | None:
@@ -155,10 +189,14 @@ def dense_samples(profile: OptimalProfile, n: int = DENSE_SAMPLES) -> tuple[dict
     return profile.sample(t), quadrature_weights(t)
 
 
-def _paper_samples(dynamics: PathDynamics, traj, gamma: float,
-                   params: RobotParams) -> tuple[dict, np.ndarray]:
-    h = motion_histories(dynamics, traj.t, traj.p, traj.dp, traj.ddp, gamma, params.vector())
-    return h, quadrature_weights(traj.t)
+def _paper_duty(dynamics: PathDynamics, traj, settings: SizingSettings,
+                params: RobotParams) -> tuple[dict, np.ndarray, Verdict, str]:
+    """The paper's motion as a duty: its histories, trapezoid weights (s), its verdict
+    (``motion_verdict`` against the settings' traction limits) and why it is invalid."""
+    h = motion_histories(dynamics, traj.t, traj.p, traj.dp, traj.ddp, settings.gamma, params.vector())
+    verdict = motion_verdict(dynamics.tracking.path, h, settings.friction, settings.lift_off)
+    reason = "" if verdict.valid else "the paper duty is INVALID: " + "; ".join(verdict.reasons)
+    return h, quadrature_weights(traj.t), verdict, reason
 
 
 def size_drives(params: RobotParams, drives: Sequence[DriveParams], path: Path, settings: SizingSettings,
@@ -192,8 +230,11 @@ def size_drives(params: RobotParams, drives: Sequence[DriveParams], path: Path, 
             progress(f"{label}min-time " + (found if fastest.success else f"none ({fastest.message})"))
             profile, reason = None, ""
             if settings.duty == "paper":
-                paper = paper or _paper_samples(dynamics, traj, settings.gamma, params)
-                samples, weights = paper
+                if paper is None:  # the same motion for every drive: judged once
+                    paper = _paper_duty(dynamics, traj, settings, params)
+                    if paper[3]:
+                        progress(f"{layout.value}: {paper[3]}")
+                samples, weights, judged, reason = paper
             elif settings.duty == "min-time":
                 profile = fastest
             else:
@@ -208,11 +249,13 @@ def size_drives(params: RobotParams, drives: Sequence[DriveParams], path: Path, 
                     why = "; ".join(profile.verdict.reasons) if profile.success else profile.message
                     reason = f"no valid {settings.duty} duty: {profile.status}: {why}"
                     records.append(SizingRecord(drive, layout, settings.duty, fastest, profile, None, None,
-                                                {}, reason))
+                                                {}, reason, profile.verdict if profile.success else None))
                     continue
                 samples, weights = dense_samples(profile)
+                judged = profile.verdict
             duty = duty_figures(drive, samples, weights)
             verdict = size_duty(drive, duty)
             records.append(SizingRecord(drive, layout, settings.duty, fastest, profile, verdict, duty,
-                                        samples | duty.columns | {"w": weights}))
+                                        samples | duty.columns | {"quadrature_weight": weights}, reason,
+                                        judged))
     return records
