@@ -107,7 +107,8 @@ class Route(Path):
     frictions : tuple of (float or None)
         Friction limit on each segment (-); ``None``: the command's.
     start_speed, end_speed : float
-        Speed of H at the ends (m/s); 0 is rest.
+        Speed of H at the ends (m/s); 0 is rest. Neither may exceed the speed limit of
+        the segment where it applies (the first, the last).
     segment_lengths : tuple of float
         Arc length of each segment (m).
     length : float
@@ -138,6 +139,7 @@ class Route(Path):
         self.kinds, self.gammas = tuple(kinds), tuple(gammas)
         self.speed_limits, self.frictions = tuple(speed_limits), tuple(frictions)
         self.start_speed, self.end_speed = float(start_speed), float(end_speed)
+        self._check_end_speeds()
         self.fit = fit
         self.source = copy.deepcopy(source) if source is not None else {}
         self.segment_lengths = tuple(_segment_length(s) for s in self.segments)
@@ -154,6 +156,17 @@ class Route(Path):
         self.curvature_max, self.curvature_max_p = self._peak_curvature()
         self.trackability: Trackability | None = None
         self.spec = {"type": "route", **self.as_dict()}
+
+    def _check_end_speeds(self) -> None:
+        """A start or end speed above the speed limit where it applies is a contradiction."""
+        for name, speed, k, place in (("start_speed", self.start_speed, 0, "starts"),
+                                      ("end_speed", self.end_speed, len(self.segments) - 1, "ends")):
+            limit = self.speed_limits[k]
+            if limit is not None and speed > limit:
+                on = "the route's speed_limit" if len(set(self.speed_limits)) == 1 else \
+                    f"the speed_limit of route.segment[{k}] ({self.kinds[k]}), where the route {place},"
+                raise ValueError(f"route: {name} {speed:g} m/s is above {on} {limit:g} m/s: H cannot "
+                                 f"move at both; lower {name} or raise that speed_limit")
 
     # ------------------------------------------------------------ queries
     def segment_at(self, p) -> np.ndarray:
