@@ -1,12 +1,16 @@
 """What a designer's route input promises and what it refuses: a start or end speed above
-the speed limit where it applies is refused before any solve."""
+the speed limit where it applies is refused before any solve; a segment route names its
+heading, and a start left to its default is recorded."""
 
 import contextlib
 import io
+import json
+import math
 
 import pytest
 
 from twr_opt.cli import main
+from twr_opt.output.records import route_record
 from twr_opt.path import Route
 
 LINE = {"type": "line", "length": 1.0}
@@ -62,3 +66,42 @@ def test_the_cli_refuses_a_start_speed_above_the_limit_before_solving(tmp_path):
     assert code == 2 and stderr.count("\n") == 1 and not (out / "summary.json").exists()
     assert "start_speed 1 m/s is above the route's speed_limit 0.5 m/s" in stderr
     assert "IPOPT" not in stderr
+
+
+# ---------------------------------------------------------------- heading and start
+def test_a_segment_route_without_a_heading_is_refused(tmp_path):
+    with pytest.raises(ValueError) as info:
+        Route.from_dict({"start": [0.0, 0.0], "gamma": "5 deg", "segment": [LINE]})
+    message = str(info.value)
+    assert message.startswith("route: missing heading:") and "straight up the slope" in message
+    assert "\n" not in message
+    path = tmp_path / "r.toml"
+    path.write_text('[route]\ngamma = "5 deg"\n[[route.segment]]\ntype = "line"\nlength = 2.0\n')
+    code, _, stderr = cli(["optimize", "--objective", "min-time", "--layout", "dragging",
+                           "--route", str(path), "--no-figures", "--out", str(tmp_path / "o")])
+    assert code == 2 and stderr.count("\n") == 1 and "missing heading" in stderr
+
+
+def test_other_faults_are_named_before_a_missing_heading():
+    with pytest.raises(ValueError, match=r"route\.segment\[0\] \(line\): length"):
+        Route.from_dict({"segment": [{"type": "line", "length": -1.0}]})
+
+
+def test_a_start_left_out_is_the_origin_and_recorded_as_a_default():
+    route = Route.from_dict({"heading": "30 deg", "segment": [LINE]})
+    record = route_record(route)
+    assert record["defaults"] == {"start": [0.0, 0.0]} and record["start_position"] == [0.0, 0.0]
+    assert record["start_heading"] == pytest.approx(math.pi / 6, abs=1e-14)
+    assert route.end == pytest.approx([math.cos(math.pi / 6), 0.5], abs=1e-12)
+    given = route_record(Route.from_dict({"start": [1.0, -2.0], "heading": -1.0, "segment": [LINE]}))
+    assert "defaults" not in given and given["start_position"] == pytest.approx([1.0, -2.0], abs=1e-15)
+    assert given["start_heading"] == pytest.approx(-1.0, abs=1e-14)
+    json.dumps(record)  # it goes into summary.json
+
+
+def test_a_waypoint_route_without_a_heading_starts_along_its_spline():
+    # No default there: the natural end's tangent, recorded as built.
+    route = Route.from_dict({"waypoints": [[0, 0], [1, 1], [2, 2.0]]})
+    record = route_record(route)
+    assert "defaults" not in record and record["start_position"] == [0.0, 0.0]
+    assert record["start_heading"] == pytest.approx(math.pi / 4, abs=1e-12)

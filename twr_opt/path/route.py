@@ -119,11 +119,14 @@ class Route(Path):
         For a waypoint route: the knots used and each waypoint's deviation.
     trackability : Trackability or None
         The check's result (largest heading-to-tangent angle and where).
+    defaults : tuple of str
+        What the route file left to its default (``("start",)``: [0, 0]); the summary's
+        route records it, with ``start_position`` and ``start_heading`` as built.
     """
 
     def __init__(self, segments, *, kinds=None, gammas=None, speed_limits=None, frictions=None,
                  start_speed: float = 0.0, end_speed: float = 0.0, source: dict | None = None,
-                 fit: SplineFit | None = None):
+                 fit: SplineFit | None = None, defaults: tuple[str, ...] = ()):
         super().__init__(segments)
         n = len(self.segments)
         kinds = [s.describe()["type"] for s in self.segments] if kinds is None else kinds
@@ -140,7 +143,7 @@ class Route(Path):
         self.speed_limits, self.frictions = tuple(speed_limits), tuple(frictions)
         self.start_speed, self.end_speed = float(start_speed), float(end_speed)
         self._check_end_speeds()
-        self.fit = fit
+        self.fit, self.defaults = fit, tuple(defaults)
         self.source = copy.deepcopy(source) if source is not None else {}
         self.segment_lengths = tuple(_segment_length(s) for s in self.segments)
         self.length = float(sum(self.segment_lengths))
@@ -218,6 +221,11 @@ class Route(Path):
                 "segment_lengths": list(self.segment_lengths),
                 "curvature_jumps": [{"p": j.p, "before": j.before, "after": j.after}
                                     for j in self.curvature_jumps]}
+        start = self.sample([0.0])
+        out |= {"start_position": [float(v) for v in start["P"][0]],
+                "start_heading": float(start["theta"][0])}
+        if self.defaults:
+            out["defaults"] = {key: out["start_position"] for key in self.defaults}
         if self.fit is not None:
             out |= {"knots": len(self.fit.knots), "max_deviation": self.fit.max_deviation,
                     "tolerance": self.fit.tolerance}
@@ -268,7 +276,8 @@ class Route(Path):
                     speed_limits=[spec.speed_limit if s.speed_limit is None else s.speed_limit
                                   for s in spec.segments],
                     frictions=[spec.friction if s.friction is None else s.friction for s in spec.segments],
-                    start_speed=spec.start_speed, end_speed=spec.end_speed, source=source)
+                    start_speed=spec.start_speed, end_speed=spec.end_speed, source=source,
+                    defaults=spec.defaults)
         if track_offset is not None:
             route.check_trackable(track_offset, margin_deg)
         return route

@@ -6,7 +6,9 @@ from 0, in the order of the ``[[route.segment]]`` blocks) or
 ``route.waypoints[3]: ...``. Angles are numbers (rad) or strings of numbers,
 ``pi``, ``+ - * /`` and brackets, such as ``"pi/3"``, ``"-pi/24"``,
 ``"0.5"``, optionally ending in ``deg`` (``"30 deg"``); they are parsed, never
-evaluated. Nothing here builds geometry (see ``route.py``).
+evaluated. A segment route must give ``heading`` (on a grade 0 is straight up
+the slope: never assumed); its ``start`` defaults to [0, 0], listed in
+``RouteSpec.defaults``. Nothing here builds geometry (see ``route.py``).
 """
 
 from __future__ import annotations
@@ -54,8 +56,9 @@ class SegmentSpec:
 class RouteSpec:
     """The ``[route]`` table as read: either ``segments`` or ``waypoints`` ((n, 2) list, m).
 
-    ``start`` (m), ``heading``/``heading_end`` (rad or None), ``gamma`` (rad),
-    ``speed_limit`` (m/s), ``friction`` (-): route-wide defaults or None;
+    ``start`` (m; [0, 0] when a segment route gives none, listed in ``defaults``),
+    ``heading``/``heading_end`` (rad or None; a segment route must give ``heading``),
+    ``gamma`` (rad), ``speed_limit`` (m/s), ``friction`` (-): route-wide defaults or None;
     ``start_speed``, ``end_speed`` (m/s of H); ``tolerance`` (m) of a waypoint fit.
     """
 
@@ -70,6 +73,7 @@ class RouteSpec:
     friction: float | None
     start_speed: float
     end_speed: float
+    defaults: tuple[str, ...] = ()
 
 
 def _angle_node(node, text: str, where: str) -> float:
@@ -227,4 +231,9 @@ def parse_route(data: Mapping) -> RouteSpec:
     speeds = [_number(data.get(k, 0.0), f"route: {k}", "m/s", "non-negative")
               for k in ("start_speed", "end_speed")]
     g, v, mu = _common(data, "route")
-    return RouteSpec(start, heading, heading_end, segments, waypoints, tolerance, g, v, mu, *speeds)
+    if has_segments and heading is None:  # last: every other fault is named first
+        raise ValueError("route: missing heading: give the direction of the first segment (rad, or a string "
+                         "such as \"30 deg\"; 0 is along +x, which on a grade is straight up the slope)")
+    defaults = ("start",) if has_segments and "start" not in data else ()
+    return RouteSpec(start, heading, heading_end, segments, waypoints, tolerance, g, v, mu, *speeds,
+                     defaults=defaults)
