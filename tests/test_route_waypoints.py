@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from twr_opt.path import Route
+from twr_opt.path.spline import cubic_spline
 
 ROUTES = FilePath(__file__).resolve().parents[1] / "examples" / "routes"
 POINTS = np.array([[0.0, 0.0], [1.0, 0.1], [1.8, 0.7], [2.2, 1.6], [3.1, 2.0], [4.0, 1.7]])
@@ -24,7 +25,9 @@ def local(seg, t):
 
 @pytest.mark.parametrize("heads", [(None, None), (0.0, -0.4), (0.3, None)])
 def test_spline_is_g2_at_every_joint_and_passes_through_the_waypoints(heads):
-    route = Route.from_waypoints(POINTS, *heads)
+    # The spline itself (these sparse points are too far apart for a fit within 1 cm of
+    # their polyline: a knot at every waypoint leaves it 11 cm off, tests/test_route_inputs.py).
+    route = Route(cubic_spline(POINTS, *heads))
     segs = route.segments
     assert len(segs) == len(POINTS) - 1 and route.kinds == ("cubic",) * 5
     for k in range(len(segs) - 1):
@@ -95,10 +98,13 @@ def test_csv_export_is_fitted_within_a_centimetre():
 def test_waypoints_in_the_route_file(tmp_path):
     path = tmp_path / "w.toml"
     path.write_text('[route]\nwaypoints = [[0, 0], [1, 0], [2, 0.5], [3, 0.5]]\nheading = 0\n'
-                    'heading_end = "0"\ngamma = "pi/48"\nend_speed = 0.2\n')
+                    'heading_end = "0"\ngamma = "pi/48"\nend_speed = 0.2\ntolerance = 0.05\n')
     route = Route.from_toml(path)
     knots = np.array([[0, 0], [1, 0], [2, 0.5], [3, 0.5]])
+    assert route.fit.knots == (0, 1, 2, 3) and route.fit.tolerance == 0.05
     assert np.max(np.abs(route.sample(route.breakpoints)["P"] - knots)) < 1e-14
+    # The spline swings 3.8 cm above the last straight between the waypoints: within 5 cm.
+    assert route.fit.max_deviation == pytest.approx(0.03796, abs=1e-4)
     assert route.sample([0.0, route.p_end])["theta"] == pytest.approx([0.0, 0.0], abs=1e-14)
     assert route.gammas == pytest.approx((math.pi / 48,) * 3) and route.end_speed == 0.2
 
@@ -114,7 +120,7 @@ def test_waypoints_in_the_route_file(tmp_path):
 ])
 def test_waypoints_refused_with_the_place(points, parts):
     with pytest.raises(ValueError) as info:
-        Route.from_waypoints(points)
+        Route.from_waypoints(points, tolerance=0.1)
     for part in parts:
         assert part in str(info.value), (part, str(info.value))
 
@@ -122,8 +128,8 @@ def test_waypoints_refused_with_the_place(points, parts):
 def test_untrackable_waypoint_names_the_nearest_waypoint():
     points = [[0, 0], [1, 0], [1.05, 0.05], [1.0, 0.1], [0.5, 0.6]]
     with pytest.raises(ValueError, match=r"waypoints\[[123]\]"):
-        Route.from_waypoints(points)
-    assert Route.from_waypoints(points, track_offset=None).curvature_max > 10  # it is the curvature
+        Route.from_waypoints(points, tolerance=0.1)
+    assert Route.from_waypoints(points, tolerance=0.1, track_offset=None).curvature_max > 10  # the curvature
 
 
 def test_csv_refusals(tmp_path):

@@ -18,7 +18,8 @@ def add_route_option(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--route", metavar="FILE", default=None,
                         help="the route of the tracked point H: a route file (.toml, see "
                              "examples/routes/) or a planner's CSV of waypoints (columns x,y in m, "
-                             "smoothed to a G2 path through them within 1 cm); default the paper's path")
+                             "smoothed to a G2 path within 1 cm of the straight lines between them, "
+                             "refused where it cannot); default the paper's path")
 
 
 def load_route(text: str | None, track_offset: float, default: RobotPath) -> RobotPath:

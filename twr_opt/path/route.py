@@ -30,14 +30,14 @@ from ..util.checks import read_toml
 from .clothoid import Clothoid
 from .geometry import CircularArc, Line, Path, Segment, SineArc
 from .route_file import RouteSpec, SegmentSpec, parse_route
-from .smoothing import SplineFit, fit_waypoints
+from .smoothing import DEFAULT_TOLERANCE, SplineFit, fit_waypoints
 from .tracking import NotTrackableError, Trackability, check_trackable
 
 __all__ = ["Route", "read_csv_points", "DEFAULT_TRACK_OFFSET", "CSV_TOLERANCE", "MIN_SEGMENT_LENGTH",
            "MAX_ROUTE_LENGTH"]
 
 DEFAULT_TRACK_OFFSET = RobotParams.paper().l5  # m, d = l5 of the paper's robot
-CSV_TOLERANCE = 0.01  # m: a planner's export is fitted within 1 cm
+CSV_TOLERANCE = DEFAULT_TOLERANCE  # m: a planner's export is fitted within 1 cm of its polyline
 # A segment's least length (m): the heading's integration steps a quarter of the shortest
 # segment at most, and a 5e-7 m arc took it minutes (CVODES), a 1e-9 m line failed in it.
 MIN_SEGMENT_LENGTH = 1e-3
@@ -116,7 +116,8 @@ class Route(Path):
     curvature_max : float
         Peak ``|kappa|`` (1/m), at ``p = curvature_max_p``.
     fit : SplineFit or None
-        For a waypoint route: the knots used and each waypoint's deviation.
+        For a waypoint route: the knots used, each waypoint's deviation and the path's
+        (densely measured) from the waypoints' polyline.
     trackability : Trackability or None
         The check's result (largest heading-to-tangent angle and where).
     defaults : tuple of str
@@ -228,7 +229,7 @@ class Route(Path):
             out["defaults"] = {key: out["start_position"] for key in self.defaults}
         if self.fit is not None:
             out |= {"knots": len(self.fit.knots), "max_deviation": self.fit.max_deviation,
-                    "tolerance": self.fit.tolerance}
+                    "max_deviation_at": list(self.fit.path_deviation_at), "tolerance": self.fit.tolerance}
         if self.trackability is not None:
             out["trackability"] = self.trackability.as_dict()
         return out
@@ -305,14 +306,14 @@ class Route(Path):
 
     @classmethod
     def from_waypoints(cls, points, heading_start: float | None = None, heading_end: float | None = None,
-                       tolerance: float = 0.0, *, gamma: float | None = None, start_speed: float = 0.0,
-                       end_speed: float = 0.0, track_offset: float | None = DEFAULT_TRACK_OFFSET,
+                       tolerance: float = CSV_TOLERANCE, *, gamma: float | None = None,
+                       start_speed: float = 0.0, end_speed: float = 0.0,
+                       track_offset: float | None = DEFAULT_TRACK_OFFSET,
                        margin_deg: float = 10.0) -> Route:
-        """A G2 route through ``points`` (n, 2) in m (``smoothing.fit_waypoints``).
-
-        ``tolerance`` (m): 0 passes through every point; more thins the knots.
-        ``heading_start``/``heading_end`` (rad) clamp the end tangents, else the
-        ends are natural (zero curvature).
+        """A G2 route within ``tolerance`` (m, default 1 cm) of the straight lines between
+        ``points`` (n, 2) in m, measured densely both ways (``smoothing.fit_waypoints``;
+        refused where it cannot keep within it). ``heading_start``/``heading_end``
+        (rad) clamp the end tangents, else the ends are natural (zero curvature).
         """
         data = {"waypoints": np.asarray(points, dtype=float).tolist(), "tolerance": tolerance,
                 "start_speed": start_speed, "end_speed": end_speed}
@@ -331,7 +332,10 @@ class Route(Path):
         Further keywords as for ``from_waypoints``.
         """
         points = read_csv_points(path)
-        route = cls.from_waypoints(points, heading_start, heading_end, tolerance, **options)
+        try:
+            route = cls.from_waypoints(points, heading_start, heading_end, tolerance, **options)
+        except ValueError as exc:
+            raise ValueError(f"{path}: {exc}") from None
         route.source = {"csv": str(path), "waypoints": len(points)} | {
             k: v for k, v in route.source.items() if k != "waypoints"}
         route.spec = {"type": "route", **route.as_dict()}

@@ -19,6 +19,8 @@ import operator
 from collections.abc import Mapping
 from dataclasses import dataclass
 
+from .smoothing import DEFAULT_TOLERANCE
+
 __all__ = ["SegmentSpec", "RouteSpec", "parse_route", "parse_angle", "SEGMENT_FIELDS", "ROUTE_KEYS"]
 
 # type -> (required fields, optional fields); every type also takes SEGMENT_COMMON.
@@ -59,7 +61,8 @@ class RouteSpec:
     ``start`` (m; [0, 0] when a segment route gives none, listed in ``defaults``),
     ``heading``/``heading_end`` (rad or None; a segment route must give ``heading``),
     ``gamma`` (rad), ``speed_limit`` (m/s), ``friction`` (-): route-wide defaults or None;
-    ``start_speed``, ``end_speed`` (m/s of H); ``tolerance`` (m) of a waypoint fit.
+    ``start_speed``, ``end_speed`` (m/s of H); ``tolerance`` (m) of a waypoint fit (how far
+    the path may run from the straight lines between the waypoints, default 1 cm).
     """
 
     start: tuple[float, float]
@@ -209,7 +212,11 @@ def parse_route(data: Mapping) -> RouteSpec:
         raise ValueError("route: heading_end is for waypoints; a segment route ends where its segments do")
     if has_segments and "tolerance" in data:
         raise ValueError("route: tolerance is for waypoints")
-    tolerance = _number(data.get("tolerance", 0.0), "route: tolerance", "m", "non-negative")
+    tolerance = _number(data.get("tolerance", DEFAULT_TOLERANCE), "route: tolerance", "m")
+    if not tolerance > 0:
+        raise ValueError(f"route: tolerance must be positive (m: how far the path may run from the straight "
+                         f"lines between the waypoints; a smooth path cannot follow their corners "
+                         f"exactly), got {data['tolerance']!r}")
     segments: tuple[SegmentSpec, ...] = ()
     waypoints = None
     if has_segments:
