@@ -153,3 +153,27 @@ def test_collinear_points_give_the_line_at_unit_speed():
     assert np.max(np.abs(g["P"][:, 1] - (2 * g["P"][:, 0] + 1))) < 1e-14
     assert np.max(np.abs(np.linalg.norm(g["dP"], axis=1) - 1.0)) < 1e-14
     assert route.p_end == pytest.approx(route.length, rel=1e-14)
+
+
+def test_a_dense_planner_export_fits_in_linear_memory(tmp_path):
+    """2000 waypoints every 6 mm round two smooth turns: the distances of the waypoints from
+    the first round's spline were a table of 64 m^2 of them (m waypoints; 4 GB here, and a
+    3000-point export was killed at 24 GB); the nearest sample is now found by a k-d tree."""
+    import tracemalloc
+
+    u = np.linspace(0.0, 1.0, 2000)
+    s = u * (8.0 + math.pi)  # 4 m straight, a quarter circle of 2 m radius, 4 m straight
+    arc = np.clip(s - 4.0, 0.0, math.pi) / 2
+    x = np.minimum(s, 4.0) + 2 * np.sin(arc)
+    y = 2 * (1 - np.cos(arc)) + np.clip(s - 4.0 - math.pi, 0.0, None)
+    csv = tmp_path / "dense.csv"
+    csv.write_text("x,y\n" + "\n".join(f"{a:.6f},{b:.6f}" for a, b in zip(x, y, strict=True)) + "\n")
+    tracemalloc.start()
+    try:
+        route = Route.from_csv(csv, track_offset=0.27)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < 300e6, f"{peak / 1e6:.0f} MB"
+    assert route.length == pytest.approx(8.0 + math.pi, rel=1e-3)  # its arc (p is chord length)
+    assert route.fit.max_deviation <= 0.01

@@ -27,6 +27,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 from .fit_deviation import SPACING, Polyline, interval_deviations, turn_angles
 from .spline import CubicSegment, cubic_spline
@@ -109,9 +110,9 @@ def _deviations(P: np.ndarray, knots: list[int], segments: list[CubicSegment]) -
             continue
         inner = P[lo + 1:hi]
         t = np.linspace(0.0, seg.extent, 64 * (hi - lo) + 1)
-        curve = seg.points(t)
-        dist = np.linalg.norm(inner[:, None, :] - curve[None, :, :], axis=2)
-        k = np.argmin(dist, axis=1)
+        # The nearest sample by a k-d tree: the table of every distance took 64 m^2 of them for m
+        # waypoints (gigabytes for a planner's export of a few thousand, at the first round).
+        nearest, k = cKDTree(seg.points(t)).query(inner)
         # Refine each closest point by Newton on |P(t) - q|^2 (the cubic's own derivatives).
         tk = t[k]
         c = np.array([seg.x, seg.y])  # (2, 4)
@@ -123,7 +124,7 @@ def _deviations(P: np.ndarray, knots: list[int], segments: list[CubicSegment]) -
             g, H = np.sum(r * d1, axis=0), np.sum(d1 * d1 + r * d2, axis=0)
             tk = np.clip(tk - g / np.where(H > 0, H, 1.0), 0.0, seg.extent)
         pos = c @ np.vstack([np.ones_like(tk), tk, tk**2, tk**3])
-        dev[lo + 1:hi] = np.minimum(np.linalg.norm(pos - inner.T, axis=0), dist.min(axis=1))
+        dev[lo + 1:hi] = np.minimum(np.linalg.norm(pos - inner.T, axis=0), nearest)
     return dev
 
 
