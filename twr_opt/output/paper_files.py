@@ -62,7 +62,8 @@ def summary_dict(results: PaperResults, figures: list[str] | None = None,
             rt = c.round_trip
             entry["round_trip"] = {"max_heading_error_rad": rt.max_heading_error,
                                    "reference_mismatch_p": finite(rt.reference_mismatch),
-                                   "tol": rt.tol, "steps": rt.steps}
+                                   "tol": rt.tol, "steps": rt.steps, "window_s": rt.window,
+                                   "restarts_s": list(rt.restarts)}
         cases.append(entry)
     claim = results.claim()
     settings = results.settings.describe() | {"track_offset": results.track_offset} \

@@ -24,7 +24,14 @@ the open-loop motion may amplify: on an inclined plane the propelling robot
 heading uphill is unstable in heading (its centre of mass ahead of the axle
 tips it downhill, growth rate ``sqrt(m4 g l2 sin(gamma) cos(beta) / I)``,
 about 1.3/s with the paper's table at ``gamma = pi/24``), so its round trip
-needs a tight tolerance.
+needs a tight tolerance. The dragging robot's heading is unstable on any curve, level or
+not (its centre of mass behind the axle), at a rate proportional to the speed: 0.39/s at
+0.3 m/s with the paper's table, twice that at 0.6 m/s. Over a long route either would carry
+an integration error of 1e-13 past any tolerance (a 92 s warehouse route: 13.6 m), so the
+simulated robot restarts from the reference's state (H on the path, the reference's heading,
+rates and bracket angle) every ``WINDOW_S`` seconds: each window checks the torques anew, the
+amplification within one stays bounded. A model that disagrees with itself still leaves the
+path by centimetres within a window (a robot 10 % heavier: by more than 1 cm).
 """
 
 from __future__ import annotations
@@ -43,7 +50,11 @@ from ..path.route import Route
 from ..path.tracking import PathTracking
 from ..util.checks import check_number
 
-__all__ = ["RoundTrip", "RoundTripResult", "distance_to_path"]
+__all__ = ["RoundTrip", "RoundTripResult", "WINDOW_S", "distance_to_path"]
+
+#: Seconds of motion after which the simulated robot restarts from the reference's state: the
+#: paper's run (19.1 s) takes two windows; at a growth rate of 1.3/s one amplifies an error by 4e5.
+WINDOW_S = 10.0
 
 
 @dataclass(frozen=True)
@@ -61,7 +72,9 @@ class RoundTripResult:
     largest difference between the path parameter of the integrated reference
     and the trajectory the torques were computed for (so the torques fed are
     those of the trajectory up to it). ``tol`` the CVODES tolerance,
-    ``steps`` its step count, ``solve_time`` (s).
+    ``steps`` its step count (all windows), ``solve_time`` (s); ``window`` (s) the longest
+    stretch simulated from one restart, ``restarts`` the times (s) the simulated robot was
+    put back on the reference's state.
     """
 
     gamma: float
@@ -82,6 +95,8 @@ class RoundTripResult:
     tol: float
     steps: int
     solve_time: float
+    window: float
+    restarts: tuple[float, ...]
 
 
 class RoundTrip:
@@ -106,10 +121,14 @@ class RoundTrip:
         proof that the check has teeth.
     wheel_loads : {"paper", "dynamic"}
         The load model of both systems (``Robot``).
+    window : float
+        Seconds of motion simulated from one restart (``WINDOW_S``): a window ends at the
+        first grid time at least this long after it began.
     """
 
     def __init__(self, tracking: PathTracking, profile: PhaseProfile, t: np.ndarray,
-                 tol: float = 1e-13, plant: RobotParams | None = None, wheel_loads: str = "paper"):
+                 tol: float = 1e-13, plant: RobotParams | None = None, wheel_loads: str = "paper",
+                 window: float = WINDOW_S):
         t = np.asarray(t, dtype=float)
         if t.ndim != 1 or t.size < 2 or t[0] != 0.0 or np.any(np.diff(t) <= 0):
             raise ValueError("the round-trip grid must be increasing, start at 0 and have >= 2 points")
@@ -119,9 +138,14 @@ class RoundTrip:
         self.robot = Robot(tracking.params, tracking.layout, wheel_loads=wheel_loads)
         self.wheel_loads = self.robot.wheel_loads
         self.plant = self.robot if plant is None else Robot(plant, tracking.layout, wheel_loads=wheel_loads)
-        self.integrator = self._build()
+        self.window = check_number("round-trip window", window, positive=True)
+        self.windows = _windows(t, self.window)
+        dae = self._build()
+        options = {"abstol": self.tol, "reltol": self.tol, "max_num_steps": 1_000_000}
+        self.integrators = [ca.integrator(f"round_trip_{k}", "cvodes", dae, t[i0], t[i0 + 1:i1 + 1], options)
+                            for k, (i0, i1) in enumerate(self.windows)]
 
-    def _build(self) -> ca.Function:
+    def _build(self) -> dict:
         r, r_plant = self.tracking.params.r, self.plant.params.r
         inverse = self.robot.bound("inverse_dynamics")
         forward = self.plant.bound("forward_dynamics")
@@ -151,9 +175,18 @@ class RoundTrip:
         ode = ca.vertcat(dp, dbeta_ref, dpsi_dp * dp,
                          r_plant * dalpha * ca.cos(beta), r_plant * dalpha * ca.sin(beta),
                          dbeta, ddbeta, dalpha, ddalpha, dpsi)
-        return ca.integrator("round_trip", "cvodes", {"t": t, "x": x, "p": gamma0, "ode": ode},
-                             0.0, self.t[1:],
-                             {"abstol": self.tol, "reltol": self.tol, "max_num_steps": 1_000_000})
+        return {"t": t, "x": x, "p": gamma0, "ode": ode}
+
+    def _restart(self, x: np.ndarray, t: float) -> np.ndarray:
+        """The state ``x`` with the simulated robot put back on the reference's at time ``t``:
+        H at ``P(p)``, the reference's heading, its rates and bracket angle (``alpha`` kept)."""
+        p, beta, psi = (float(v) for v in x[:3])
+        dbeta_dp, c, *_ = (float(v) for v in self.tracking.functions["geometry"](p, beta, psi))
+        v = float(self.profile.evaluate(np.array([t]))[0][0])
+        H = self.tracking.path.sample(np.array([p]))["P"][0]
+        A = H - self.tracking.d * np.array([np.cos(beta), np.sin(beta)])
+        dalpha = v / self.plant.params.r
+        return np.array([p, beta, psi, A[0], A[1], beta, dbeta_dp * v / c, x[7], dalpha, psi])
 
     def run(self, gamma: float, p_reference: np.ndarray | None = None) -> RoundTripResult:
         """Simulate at inclination ``gamma`` (rad).
@@ -167,13 +200,19 @@ class RoundTrip:
         # The same initial state as the reference: at rest, aligned, H at the path start.
         x0 = np.array([0.0, beta0, 0.0, start[0], start[1], beta0, 0.0, 0.0, 0.0, 0.0])
         clock = time.perf_counter()
-        try:
-            xf = self.integrator(x0=x0, p=float(gamma))["xf"]
-        except RuntimeError as exc:
-            first = str(exc).strip().splitlines()[-1] if str(exc).strip() else type(exc).__name__
-            raise ValueError(f"the round-trip simulation failed at gamma = {gamma:g} ({first})") from None
+        blocks, state, steps = [x0[:, None]], x0, 0
+        for (i0, _), integrator in zip(self.windows, self.integrators, strict=True):
+            if i0 > 0:
+                state = self._restart(blocks[-1][:, -1], self.t[i0])
+            try:
+                blocks.append(np.asarray(integrator(x0=state, p=float(gamma))["xf"]))
+            except RuntimeError as exc:
+                first = str(exc).strip().splitlines()[-1] if str(exc).strip() else type(exc).__name__
+                raise ValueError(f"the round-trip simulation failed at gamma = {gamma:g}, "
+                                 f"t = {self.t[i0]:g} s ({first})") from None
+            steps += int(integrator.stats().get("nsteps", 0))
         solve_time = time.perf_counter() - clock
-        xs = np.hstack([x0[:, None], np.asarray(xf)])
+        xs = np.hstack(blocks)
         p, beta_ref, _, x_A, y_A, beta, dbeta, alpha, dalpha, psi = xs
         d = tracking.d
         x_H, y_H = x_A + d * np.cos(beta), y_A + d * np.sin(beta)
@@ -184,8 +223,20 @@ class RoundTrip:
             alpha=alpha, dalpha=dalpha, psi=psi, x_H=x_H, y_H=y_H, path_distance=distance,
             max_path_distance=float(np.max(distance)),
             max_heading_error=float(np.max(np.abs(beta - beta_ref))),
-            reference_mismatch=mismatch, tol=self.tol,
-            steps=int(self.integrator.stats().get("nsteps", -1)), solve_time=solve_time)
+            reference_mismatch=mismatch, tol=self.tol, steps=steps, solve_time=solve_time,
+            window=max(float(self.t[i1] - self.t[i0]) for i0, i1 in self.windows),
+            restarts=tuple(float(self.t[i0]) for i0, _ in self.windows[1:]))
+
+
+def _windows(t: np.ndarray, window: float) -> list[tuple[int, int]]:
+    """Index pairs ``(i0, i1)`` of the grid ``t``: each window from ``t[i0]`` to ``t[i1]``, the
+    first grid time at least ``window`` after ``t[i0]`` (or the last), one after another."""
+    windows, i0 = [], 0
+    while i0 < t.size - 1:
+        i1 = min(int(np.searchsorted(t, t[i0] + window, side="left")), t.size - 1)
+        windows.append((i0, max(i1, i0 + 1)))
+        i0 = windows[-1][1]
+    return windows
 
 
 def _grade(path: Path, p, gamma):

@@ -26,8 +26,9 @@ if TYPE_CHECKING:
 __all__ = ["ROUND_TRIP_TOL", "SPEED_TOL", "case_verdict", "motion_verdict", "sample_gammas"]
 
 #: The largest distance (m) of the round trip's simulated H from the path for a valid case:
-#: the integration error is about 1e-5 m on the paper's slope (propelling), a model that
-#: disagrees with itself leaves the path by centimetres (tests/test_paper_case.py).
+#: the integration error is about 1e-7 m on the paper's slope (propelling; restarted every
+#: ``round_trip.WINDOW_S`` s), a model that disagrees with itself leaves the path by
+#: centimetres (tests/test_paper_case.py).
 ROUND_TRIP_TOL = 1e-3
 #: H's speed may exceed a route segment's speed limit by this much (relative): the allowance
 #: an optimal profile has for its limits between the nodes.
