@@ -184,6 +184,33 @@ def test_bad_input_is_one_line_naming_segment_and_field(table, parts):
         assert part in message, (part, message)
 
 
+
+ARC90 = {"type": "arc", "radius": 0.6, "angle": 90}
+
+
+@pytest.mark.parametrize("table, where, hint", [
+    ({"heading": 90, "segment": [LINE]}, "route: heading", '"90 deg"'),
+    ({"heading": 0.0, "segment": [LINE, ARC90]}, "route.segment[1] (arc): angle", '"90 deg"'),
+    ({"heading": 0.0, "segment": [ARC90 | {"angle": -135.0}]}, "route.segment[0] (arc): angle", '"-135 deg"'),
+    ({"waypoints": [[0, 0], [1, 0]], "heading_end": 45}, "route: heading_end", '"45 deg"')])
+def test_a_bare_angle_beyond_a_full_turn_is_refused_as_degrees(table, where, hint):
+    """An arc's angle = 90 was built as 90 rad: 14.3 turns of a 0.6 m circle, 54 m of route and
+    a 163 s run of the paper's motion; heading = 90 as 116.6 deg."""
+    with pytest.raises(ValueError) as info:
+        Route.from_dict(table, track_offset=None)
+    message = str(info.value)
+    assert where in message and hint in message and "\n" not in message, message
+
+
+def test_an_angle_beyond_a_full_turn_in_words_or_computed_is_taken():
+    twice = Route.from_dict({"heading": "450 deg", "segment": [ARC90 | {"angle": "4*pi"}]}, track_offset=None)
+    assert twice.length == pytest.approx(0.6 * 4 * math.pi, rel=1e-9)
+    assert Route.from_dict({"heading": 6.0, "segment": [ARC90 | {"angle": -6.0}]}, track_offset=None).length \
+        == pytest.approx(3.6, rel=1e-9)
+    computed = Route.from_dict({"heading": 0.0, "segment": [ARC90 | {"angle": 5 * math.pi}]},
+                               track_offset=None)
+    assert computed.length == pytest.approx(0.6 * 5 * math.pi, rel=1e-9)
+
 def test_bad_files_name_the_file(tmp_path):
     with pytest.raises(ValueError, match="not found"):
         Route.from_toml(tmp_path / "missing.toml")

@@ -121,6 +121,18 @@ def parse_angle(value, where: str = "angle") -> float:
     return value_f
 
 
+def _turn(value, where: str) -> float:
+    """A heading or an arc's angle (rad, ``parse_angle``): a bare whole number beyond a full turn
+    is refused, since it reads as degrees (``angle = 90``: 14.3 turns); in words, or a number a
+    program computed (``5 * math.pi``), it is taken."""
+    angle = parse_angle(value, where)
+    if not isinstance(value, str) and float(value).is_integer() and abs(angle) > 2 * math.pi:
+        turns = abs(angle) / (2 * math.pi)
+        raise ValueError(f"{where} is {value!r} rad, {turns:.3g} full turns: for degrees write "
+                         f"\"{value:g} deg\" (more than a full turn in words: \"720 deg\" or \"4*pi\")")
+    return angle
+
+
 def _number(value, where: str, unit: str, rule: str = "finite") -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ValueError(f"{where} must be a number ({unit}), got {value!r}")
@@ -174,7 +186,7 @@ def _segment(index: int, table) -> SegmentSpec:
             values[key] = _number(table[key], f"{where}: {key}", "1/m")
     if kind == "arc":
         values["radius"] = _number(table["radius"], f"{where}: radius", "m", "positive")
-        values["angle"] = parse_angle(table["angle"], f"{where}: angle")
+        values["angle"] = _turn(table["angle"], f"{where}: angle")
         if values["angle"] == 0:
             raise ValueError(f"{where}: angle must be non-zero (rad), got {table['angle']!r}")
     if kind == "sine":
@@ -206,8 +218,8 @@ def parse_route(data: Mapping) -> RouteSpec:
     if not (isinstance(start, (list, tuple)) and len(start) == 2):
         raise ValueError(f"route: start must be [x, y] in m, got {start!r}")
     start = tuple(_number(v, f"route: start[{i}]", "m") for i, v in enumerate(start))
-    heading = parse_angle(data["heading"], "route: heading") if "heading" in data else None
-    heading_end = parse_angle(data["heading_end"], "route: heading_end") if "heading_end" in data else None
+    heading = _turn(data["heading"], "route: heading") if "heading" in data else None
+    heading_end = _turn(data["heading_end"], "route: heading_end") if "heading_end" in data else None
     if has_segments and "heading_end" in data:
         raise ValueError("route: heading_end is for waypoints; a segment route ends where its segments do")
     if has_segments and "tolerance" in data:
