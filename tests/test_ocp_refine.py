@@ -123,3 +123,29 @@ def test_friction_excess_per_interval_matches_the_dense_check():
         assert friction * 0.5 == pytest.approx(r.overshoot.friction, rel=1e-6, abs=1e-12)
     refined = solve_refined(dynamics(), "min-time", intervals=60, limits=limits, gamma=GAMMA, **values)
     assert refined.success and refined.rounds[-1].excess <= 1e-3, refined.message
+
+
+def test_a_finer_grid_that_does_not_solve_is_named_beside_the_solved_profile(monkeypatch):
+    """When a finer grid did not solve, the commands report the last solved profile; its message
+    went on with the failed grid's own, unlabelled: "min-time: objective 2.27208, T = 2.272 s,
+    ...; the solver did not converge (T = 5.688 s at the last iterate)", as if of that profile."""
+    from twr_opt.ocp.problem import VelocityProfileProblem
+    from twr_opt.studies.refined_mesh import refine_case
+
+    solve, calls = VelocityProfileProblem.solve, []
+
+    def second_grid_stops(self, *args, **kwargs):  # every grid after the first: one iteration
+        calls.append(self.intervals)
+        if len(calls) > 1:
+            kwargs["ipopt"] = (kwargs.get("ipopt") or {}) | {"max_iter": 1}
+        return solve(self, *args, **kwargs)
+
+    monkeypatch.setattr(VelocityProfileProblem, "solve", second_grid_stops)
+    result, records = refine_case(dynamics(), "min-time", ("torque_limit", "wheel_speed_limit"),
+                                  {"gamma": GAMMA, **LIMITS}, scheme="radau-3", intervals=20)
+    assert [r["success"] for r in records] == [True, False] and calls[0] == 20 < calls[1]
+    assert result.success and result.intervals == 20 and not result.valid
+    first, rest = result.message.split("; ", 1)
+    assert f"T = {result.duration:.4g} s" in first
+    failed = f"the finer grid N = {calls[1]} did not solve (Maximum_Iterations_Exceeded): "
+    assert rest.startswith(failed + "the solver did not converge"), rest

@@ -86,5 +86,7 @@ def refine_case(dynamics: PathDynamics, objective: str, limits: tuple[str, ...],
         return refined, records
     # A budget spent, or a finer grid that did not solve: the last solved profile, whose
     # verdict names the limit exceeded between the nodes.
-    solved = refined.solved
-    return dataclasses.replace(solved, message=f"{solved.message}; {refined.message}"), records
+    solved, last = refined.solved, refined.rounds[-1]
+    why = refined.message if last.success else (  # the failed grid's message is of its own last iterate
+        f"the finer grid N = {last.intervals} did not solve ({last.status}): {refined.message}")
+    return dataclasses.replace(solved, message=f"{solved.message}; {why}"), records
