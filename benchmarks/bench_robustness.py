@@ -29,7 +29,11 @@ jump at its joints); per robot and path:
 - with the 12 V 60:1 gearmotor of examples/drives (its envelope, friction 0.8,
   no lift-off within 1 N), on the paper's path and its variants with d = l5:
   time-energy at w = 0.01 and 0.1 per J on level ground (where IPOPT's
-  default barrier rule cycled at its iteration limit) and min-time on pi/24.
+  default barrier rule cycled at its iteration limit) and min-time on pi/24;
+- an 83 m route (40 m line, a 2 m arc through 90 deg, 40 m line), both layouts: min-time
+  on pi/24 at 10 intervals per metre (832), with friction 0.8 and no lift-off within 1 N
+  (``twr-opt optimize --resolution 10``: the Radau points by its joints, far from p = 0,
+  once started four intervals off and every attempt failed in restoration).
 
 Prints the success rate, iterations and times (median, 90 %, max) and every
 miss. Run: ``python benchmarks/bench_robustness.py [--quick]``.
@@ -59,6 +63,9 @@ ROUTES = Path(__file__).resolve().parent.parent / "examples" / "routes"
 SHARP_CORNER = {"start": [0.0, 0.0], "heading": 0.0,
                 "segment": [{"type": "line", "length": 1.5}, {"type": "arc", "radius": 0.3, "angle": "pi/2"},
                             {"type": "line", "length": 1.5}]}
+LONG_ROUTE = {"start": [0.0, 0.0], "heading": 0.0,
+              "segment": [{"type": "line", "length": 40.0}, {"type": "arc", "radius": 2.0, "angle": "pi/2"},
+                          {"type": "line", "length": 40.0}]}
 DRIVE = Path(__file__).resolve().parent.parent / "examples" / "drives" / "gearmotor_12v_60to1.toml"
 WITH_DRIVE = ("friction", "lift_off", "drive")
 TORQUE, WHEEL_SPEED = 2.0, 15.0
@@ -78,6 +85,7 @@ class Instance:
     values: dict = field(default_factory=dict)
     limits: tuple | None = None
     expect: str = "solve"
+    intervals: int | None = None  # the first grid's N (the solver's default where None)
 
 
 def _holding(dyn: PathDynamics, gamma: float, start: bool = False) -> tuple[float, float]:
@@ -124,11 +132,18 @@ def robots(quick: bool = False) -> dict[str, PathDynamics]:
         if not quick:
             out[f"{layout.value} sharp corner"] = PathDynamics(
                 PathTracking(Route.from_dict(SHARP_CORNER), params, layout, params.l5))
+            out[f"{layout.value} long route"] = PathDynamics(
+                PathTracking(Route.from_dict(LONG_ROUTE), params, layout, params.l5))
     return out
 
 
 def instances(dyn: PathDynamics, robot: str, quick: bool = False) -> list[Instance]:
     """The instances of one robot on its path (a route has grades of its own: gamma = 0 there)."""
+    if robot.endswith("long route"):  # the fine grid is the instance: one solve, not the suite
+        n = math.ceil(10 * dyn.tracking.path.length)
+        return [Instance(f"min-time gamma=pi/24 friction 0.8 N={n}", robot, "min-time",
+                         {"gamma": math.pi / 24, "friction": 0.8, "lift_off": 1.0} | BOX,
+                         WITH_FRICTION + ("lift_off",), intervals=n)]
     own_grades = "grades" in route_conditions(dyn.tracking.path)
     slope = 0.0 if own_grades else math.pi / 24
     g_max = steepest(dyn)
@@ -192,7 +207,7 @@ def run(instance: Instance, dyn: PathDynamics) -> dict:
     """Solve one instance the default way; whether it met its expectation, and the figures."""
     clock = time.perf_counter()
     r = solve_refined(dyn, instance.objective, tolerance=TOLERANCE, limits=instance.limits,
-                      **_given(dyn, instance.values))
+                      intervals=instance.intervals, **_given(dyn, instance.values))
     wall = time.perf_counter() - clock
     if instance.expect == "solve":
         ok = bool(r.success)

@@ -3,6 +3,7 @@ and the optimiser takes the node from both sides."""
 
 from functools import cache
 
+import casadi as ca
 import numpy as np
 import pytest
 
@@ -11,6 +12,7 @@ from twr_opt.ocp import PathDynamics, VelocityProfileProblem
 from twr_opt.ocp.conic_min_time import ConicMinTime
 from twr_opt.ocp.conic_program import conic_applies
 from twr_opt.ocp.path_model import AFFINE_OUTPUTS, SPEED_OUTPUTS, PathModel, path_nodes
+from twr_opt.ocp.problem import IPOPT_DEFAULTS
 from twr_opt.path.route import Route
 from twr_opt.path.tracking import PathTracking
 
@@ -100,3 +102,39 @@ def test_the_gauss_points_keep_to_their_side_of_a_joint():
                                                                                            duration=12.01)
     assert result.success and result.model_error < 1e-6, result.verdict.reasons
     assert result.valid, result.verdict.reasons
+
+
+def test_ipopt_starts_the_gauss_points_by_a_far_joint_inside_their_interval():
+    """IPOPT moves a start at least ``bound_push * max(1, |bound|)`` inside a bound of one side
+    alone: the Radau points bounded by the joints at p = 40 and 43.1 m of an 83 m route started
+    0.40 and 0.43 m off, four intervals of 0.1 m, where the polynomials of the dynamics
+    extrapolated made the constraints 1e22 and every attempt failed in restoration
+    (``twr-opt optimize --resolution 10``). Fine intervals by the joints only, coarse on the
+    straights: the same starts, in a second."""
+    route = Route.from_dict({"start": [0.0, 0.0], "heading": 0.0, "segment": [
+        {"type": "line", "length": 40.0}, {"type": "arc", "radius": 2.0, "angle": "pi/2"},
+        {"type": "line", "length": 40.0}]}, track_offset=PARAMS.l5)
+    joints = route.breakpoints[1:3]
+    nodes = np.unique(np.r_[np.linspace(0.0, 38.0, 11), np.linspace(38.0, joints[0], 21),
+                            np.linspace(*joints, 32), np.linspace(joints[1], joints[1] + 2.0, 21),
+                            np.linspace(joints[1] + 2.0, route.breakpoints[-1], 11)])
+    dyn = PathDynamics(PathTracking(route, PARAMS, "dragging"))
+    problem = VelocityProfileProblem(dyn, "min-time", scheme="radau-3", nodes=nodes,
+                                     limits=("torque_limit", "wheel_speed_limit", "friction", "lift_off"))
+    limits = {"gamma": 0.0, "torque_limit": 2.0, "wheel_speed_limit": 15.0, "friction": 0.8, "lift_off": 1.0}
+    # IPOPT's own start, its bound push made (no iteration): every Gauss point in its interval.
+    nlp, values = problem.nlp, problem._check_values(**limits, duration=None, weight=None, drive=None,
+                                                     params=None)
+    pvec = nlp.parameter_vector(values | problem._design_model(values["params"]))
+    lbg, ubg = nlp.bound_values(pvec)
+    pushed = ca.nlpsol("start", "ipopt", problem._oracle, {"print_time": False, "ipopt": IPOPT_DEFAULTS
+                                                          | {"max_iter": 0}})
+    x = pushed(x0=problem._initial_guess(values, None), p=pvec, lbg=lbg, ubg=ubg, lbx=nlp.lbx,
+               ubx=nlp.ubx)["x"]
+    p, k = np.ravel(nlp.unpack(x, pvec)["Xc"][0]), nlp.collocation.interval
+    outside = np.maximum(nodes[k] - p, p - nodes[k + 1]) / np.diff(nodes)[k]
+    assert np.max(outside) <= 1e-9, f"{np.max(outside):.3g} intervals off at p = {p[np.argmax(outside)]:.4g}"
+    best = problem.solve(**limits)
+    assert best.success and best.start == "cold", (best.status, best.start)
+    # No faster than the wheel-speed limit allows on the straights, at least 80 m at 15 r.
+    assert 80.0 / (15.0 * PARAMS.r) < best.duration < 1.2 * 83.15 / (15.0 * PARAMS.r), best.duration
