@@ -165,11 +165,38 @@ def test_friction_option_and_an_invalid_case_exit_1(tmp_path, capsys):
     assert bad["valid"] is False and [f["check"] for f in bad["findings"]] == ["friction", "friction"]
     assert bad["findings"][0]["limit"] == 0.3 and bad["findings"][0]["amount"] > 0.3
     data = np.loadtxt(out / bad["csv"], delimiter=",", skiprows=1)
-    mu = data[:, CSV_COLUMNS.index("mu1")]
-    assert bad["findings"][0]["amount"] == pytest.approx(np.max(mu))
+    mu = data[:, CSV_COLUMNS.index("mu1")]  # every 4th of the 2001 samples the verdict judges
+    assert bad["verdict_samples"] == 2001 and bad["findings"][0]["amount"] >= np.max(mu)
+    assert bad["findings"][0]["amount"] == pytest.approx(np.max(mu), rel=5e-3)  # 0.354, 0.353
     assert verdicts[("dragging", 0.0)]["valid"] is True  # 0.13 on the level
     assert "dragging, gamma = 0.1309 rad: INVALID: friction: drive wheel 1" in captured.out
     assert "INVALID" in captured.err
+
+
+def test_a_coarse_grid_is_judged_on_a_fine_one(tmp_path, capsys):
+    """Three samples of the paper's motion on the slope see friction 0.231 of the 0.354 the
+    dragging robot needs (at t = 6.49 s, between them): the verdict against a floor of 0.3 is
+    the 2001-sample one all the same, and the three rows are those of the 2001-sample run."""
+    runs = {}
+    for n in (3, 2001):
+        out = tmp_path / f"n{n}"
+        code = main(["paper", "--friction", "0.3", "--layout", "dragging", "--no-figures",
+                     "--out", str(out), "--samples", str(n)])
+        runs[n] = (code, json.loads((out / "summary.json").read_text()),
+                   np.loadtxt(out / "dragging_gamma_7.5deg.csv", delimiter=",", skiprows=1))
+    (code3, coarse, rows3), (code, fine, rows) = runs[3], runs[2001]
+    assert code3 == code == 1 and rows3.shape == (3, 28) and rows.shape == (2001, 28)
+    assert "3 samples (judged on 2001)" in capsys.readouterr().err
+    np.testing.assert_allclose(rows3, rows[::1000], rtol=1e-12, atol=1e-12)
+    mu = rows3[:, CSV_COLUMNS.index("mu1")]
+    assert mu.max() < 0.3 < rows[:, CSV_COLUMNS.index("mu1")].max()
+    for a, b in zip(coarse["cases"], fine["cases"], strict=True):
+        counts = (a["samples"], a["verdict_samples"], b["samples"], b["verdict_samples"])
+        assert counts == (3, 2001, 2001, 2001)
+        for key in ("valid", "findings", "friction_needed", "least_load_N", "round_trip_error_m"):
+            assert a[key] == b[key], key
+    slope = coarse["cases"][0]
+    assert slope["valid"] is False and slope["findings"][0]["amount"] == pytest.approx(0.354, abs=5e-4)
 
 
 def test_a_slope_that_lifts_the_caster_is_invalid(tmp_path, capsys):
@@ -185,8 +212,11 @@ def test_a_slope_that_lifts_the_caster_is_invalid(tmp_path, capsys):
     assert case["valid"] is False and len(lift) == 1 and "N3" in lift[0]["message"]
     data = np.loadtxt(out / case["csv"], delimiter=",", skiprows=1)
     N3 = data[:, CSV_COLUMNS.index("N3")]
-    assert lift[0]["amount"] == pytest.approx(N3.min()) and N3.min() < 0
-    assert lift[0]["t"] == pytest.approx(data[np.argmin(N3), 0])
+    # The verdict judges 2001 samples, of which the CSV's 501 are every 4th (over two crests of
+    # nearly the same least load: the place may be the other one's).
+    assert lift[0]["amount"] <= N3.min() < 0 and lift[0]["amount"] == pytest.approx(N3.min(), rel=1e-2)
+    near = np.argmin(np.abs(data[:, 0] - lift[0]["t"]))
+    assert N3[near] == pytest.approx(lift[0]["amount"], rel=1e-2)
 
 
 def test_route_segment_gamma_applies_to_its_samples(tmp_path, capsys):

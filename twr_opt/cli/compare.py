@@ -23,7 +23,7 @@ from ..output.drives_section import drives_table
 from ..output.records import N0_SOURCES
 from ..output.report import write_report
 from ..output.report_text import comparison_table, traction_table
-from ..paper.case import LOAD_MODEL_TEXT, check_feasible
+from ..paper.case import LOAD_MODEL_TEXT, VERDICT_SAMPLES, check_feasible
 from ..path.geometry import paper_path
 from ..path.grade_label import grade_label, route_grades
 from ..studies.compare_drives import drive_verdicts
@@ -61,7 +61,7 @@ def register(sub) -> None:
                              "the trapezoidal scheme)")
     parser.add_argument("--samples", default=None, metavar="N",
                         help=f"points of the paper case's time grid (>= 3, default {_DEFAULTS.samples}; "
-                             f"{_QUICK.samples} with --quick)")
+                             f"{_QUICK.samples} with --quick; its verdict judges at least {VERDICT_SAMPLES})")
     parser.add_argument("--torque-limit", default=str(_DEFAULTS.torque_limit), metavar="NM",
                         help=f"|M_i| limit of the min-time profile (N m, default {_DEFAULTS.torque_limit:g})")
     parser.add_argument("--wheel-speed-limit", default=str(_DEFAULTS.wheel_speed_limit), metavar="RAD_S",

@@ -19,7 +19,14 @@ from dataclasses import replace
 from ..output.paper_files import write_results
 from ..output.records import N0_SOURCES
 from ..output.tables import paper_table
-from ..paper.case import LOAD_MODEL_TEXT, PaperSettings, case_verdict, check_feasible, run_paper
+from ..paper.case import (
+    LOAD_MODEL_TEXT,
+    VERDICT_SAMPLES,
+    PaperSettings,
+    case_verdict,
+    check_feasible,
+    run_paper,
+)
 from ..path.grade_label import grade_label, route_grades
 from . import common
 from .scenario import add_route_option, add_wheel_loads_option, load_route
@@ -50,7 +57,9 @@ def register(sub) -> None:
     common.add_case_options(parser)
     common.add_text_options(parser, _NUMBERS)
     parser.add_argument("--samples", default=str(_DEFAULTS.samples), metavar="N",
-                        help=f"points of the uniform time grid (>= 3, default {_DEFAULTS.samples})")
+                        help=f"points of the uniform time grid of the outputs (>= 3, default "
+                             f"{_DEFAULTS.samples}); the verdict judges at least {VERDICT_SAMPLES}, a "
+                             "coarser grid being every k-th of them")
     parser.add_argument("--friction", default=None, metavar="MU",
                         help="the floor's friction coefficient the verdict judges each drive wheel against "
                              "where a route segment sets none of its own (default: the ceiling 1.0)")

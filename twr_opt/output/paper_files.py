@@ -18,6 +18,7 @@ from pathlib import Path
 from .. import __version__
 from ..model.validity import FRICTION_CEILING
 from ..paper.case import COLUMN_UNITS, CSV_COLUMNS, LOAD_MODEL_TEXT, ROUND_TRIP_TOL, CaseResult, PaperResults
+from ..paper.verdict import verdict_samples
 from ..path.grade_label import gamma_value, route_grades
 from ..path.route import Route
 from ..plots.paper import case_name, figure_set, save_figure
@@ -46,15 +47,16 @@ def summary_dict(results: PaperResults, figures: list[str] | None = None,
     grades = route_grades(path)
     cases = []
     for c in results.cases:
-        dy = c.dynamics
+        judged = c.judged if c.judged is not None else verdict_samples(c.trajectory, c.dynamics)
         entry = {"layout": c.layout.value, "gamma": gamma_value(c.gamma, grades), "csv": case_csv_name(c),
                  "wheel_loads": c.wheel_loads, "valid": c.valid, "reasons": c.verdict.reasons,
                  "findings": [f.as_dict() for f in c.verdict.findings], "checks": list(c.verdict.checks),
-                 "samples": int(c.trajectory.t.size), "duration": c.duration,
+                 "samples": int(c.trajectory.t.size), "verdict_samples": int(judged["t"].size),
+                 "duration": c.duration,
                  "round_trip_error_m": finite(c.round_trip_error), "end_error_m": c.end_error,
                  "peaks": c.peaks, "rms": c.rms, "energy_J": c.energy,
-                 "friction_needed": {k: float(max(getattr(dy, k).max(), 0.0)) for k in ("mu1", "mu2")},
-                 "least_load_N": {k: float(getattr(dy, k).min()) for k in ("N1", "N2", "N3")}}
+                 "friction_needed": {k: float(max(judged[k].max(), 0.0)) for k in ("mu1", "mu2")},
+                 "least_load_N": {k: float(judged[k].min()) for k in ("N1", "N2", "N3")}}
         if c.gammas is not None:
             entry["gamma_per_sample"] = {"min": float(c.gammas.min()), "max": float(c.gammas.max()),
                                          "note": "a route segment's own gamma applies to its samples"}

@@ -15,7 +15,10 @@ kinematics (``model.robot.Robot``). Along a ``Route`` a segment's own
 Every case carries a verdict (``case_verdict``, ``model.validity``): no
 wheel or caster lifts off, the friction each drive wheel needs is within the
 floor's (a route segment's own, or ``FRICTION_CEILING``), and the round trip
-keeps H within ``ROUND_TRIP_TOL`` of the path.
+keeps H within ``ROUND_TRIP_TOL`` of the path. A grid coarser than
+``VERDICT_SAMPLES`` is every ``k``-th sample of a finer one the case is computed
+and judged on (``paper.verdict``): how coarsely the outputs are sampled does not
+change the verdict.
 """
 
 from __future__ import annotations
@@ -23,7 +26,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field, fields, is_dataclass, replace
 
 import numpy as np
 
@@ -40,12 +43,19 @@ from ..util.progress import Progress, quiet
 from ..util.quadrature import integrate
 from .round_trip import RoundTrip, RoundTripResult
 from .settings import NON_NEGATIVE_FIELDS, PaperSettings, check_inclination
-from .verdict import ROUND_TRIP_TOL, case_verdict, sample_gammas
+from .verdict import (
+    ROUND_TRIP_TOL,
+    VERDICT_SAMPLES,
+    case_verdict,
+    sample_gammas,
+    verdict_samples,
+    verdict_step,
+)
 
 __all__ = ["PaperSettings", "CaseResult", "PaperResults", "ClaimCheck", "run_layout", "run_case",
            "run_paper", "check_feasible", "check_propelling_claim", "check_inclination", "case_verdict",
            "sample_gammas", "CSV_COLUMNS", "COLUMN_UNITS", "DYNAMIC_COLUMNS", "PEAK_QUANTITIES",
-           "NON_NEGATIVE_FIELDS", "ROUND_TRIP_TOL", "LOAD_MODEL_TEXT"]
+           "NON_NEGATIVE_FIELDS", "ROUND_TRIP_TOL", "VERDICT_SAMPLES", "LOAD_MODEL_TEXT"]
 
 DYNAMIC_COLUMNS = ("M1", "M2", "lam1", "lam2", "N1", "N2", "N3", "mu1", "mu2")
 #: The columns of every time history the package writes (SI units): the paper's
@@ -78,6 +88,8 @@ class CaseResult:
     everywhere); ``verdict`` whether the case can be trusted (``case_verdict``).
     ``gamma`` is the case's key; on a route that grades every segment (``route_grades``
     not None) it is the first segment's grade, and the outputs name the route's grades.
+    ``judged``: the samples the verdict reads (``paper.verdict.VERDICT_COLUMNS``, (m,)) where
+    the case was computed on a finer grid than its own (``VERDICT_SAMPLES``), else None.
     """
 
     layout: Layout
@@ -92,6 +104,7 @@ class CaseResult:
     wheel_loads: str = "paper"
     gammas: np.ndarray | None = field(default=None, repr=False)
     verdict: Verdict = field(default_factory=Verdict)
+    judged: dict | None = field(default=None, repr=False)
 
     @property
     def valid(self) -> bool:
@@ -272,11 +285,14 @@ def run_layout(params: RobotParams, layout: Layout | str, settings: PaperSetting
     tracking = PathTracking(path, params, layout, settings.track_offset)
     robot = Robot(params, layout, wheel_loads=settings.wheel_loads)
 
+    # A coarse grid is every k-th sample of the fine one the case is computed and judged on.
+    k = verdict_step(settings.samples)
     clock = time.perf_counter()
     trajectory, profile = inverse_kinematics(tracking, settings.speed, settings.take_off,
-                                             settings.braking, n=settings.samples)
+                                             settings.braking, n=(settings.samples - 1) * k + 1)
     kinematics_time = time.perf_counter() - clock
-    progress(f"{layout.value}: inverse kinematics, {settings.samples} samples, "
+    judged_on = "" if k == 1 else f" (judged on {trajectory.t.size})"
+    progress(f"{layout.value}: inverse kinematics, {settings.samples} samples{judged_on}, "
              f"{trajectory.duration:.4g} s of motion ({kinematics_time:.2f} s)")
 
     r = params.r
@@ -304,12 +320,31 @@ def run_layout(params: RobotParams, layout: Layout | str, settings: PaperSetting
         case = CaseResult(layout, gamma, trajectory, dynamics, profile, path, tracking.d, check, timings,
                           settings.wheel_loads, per_sample)
         case = replace(case, verdict=case_verdict(case))
+        if k > 1:
+            judged = verdict_samples(trajectory, dynamics)
+            case = replace(_every(case, k), verdict=case.verdict, judged=judged)
         results.append(case)
         rt = "" if check is None else f", round trip {check.max_path_distance:.3g} m"
         progress(f"{layout.value}, {grade_label(gamma, grades)}: inverse dynamics "
                  f"({timings['inverse_dynamics_s'] * 1e3:.1f} ms){rt}"
                  + ("" if case.valid else "; INVALID: " + "; ".join(case.verdict.reasons)))
     return results
+
+
+def _every(record, k: int):
+    """``record`` (a dataclass) with every array of the fine grid, in it and in the dataclasses
+    it holds, thinned to every ``k``-th sample."""
+    size = record.trajectory.t.size
+
+    def thin(value):
+        if isinstance(value, np.ndarray) and value.ndim == 1 and value.size == size:
+            return value[::k]
+        if is_dataclass(value) and not isinstance(value, type):
+            return replace(value, **{f.name: thin(getattr(value, f.name)) for f in fields(value) if f.init})
+        return value
+
+    return replace(record, **{f.name: thin(getattr(record, f.name))
+                              for f in fields(record) if f.name not in ("path", "profile", "verdict")})
 
 
 def run_case(params: RobotParams, layout: Layout | str, gamma: float,

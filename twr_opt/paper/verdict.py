@@ -7,6 +7,12 @@ limit, and the round trip through the forward dynamics keeps H within
 ``ROUND_TRIP_TOL`` of the path (``model.validity``). ``motion_verdict`` is that
 verdict without the round trip, on any sampled motion: the paper's motion as a
 drive's duty (``twr-opt size``) is judged by it.
+
+A case is judged on at least ``VERDICT_SAMPLES`` samples whatever grid its outputs are on:
+a coarser grid is every ``k``-th sample of a finer one (``verdict_step``), on which the case
+is computed, checked and round-tripped, then thinned to its own; the verdict keeps the fine
+grid's samples (``CaseResult.judged``), so a verdict given again (another ``friction``) is
+judged on them too. Three samples of the paper's motion see 0.23 of the 0.35 friction it needs.
 """
 
 from __future__ import annotations
@@ -23,7 +29,8 @@ from ..path.route import Route
 if TYPE_CHECKING:
     from .case import CaseResult
 
-__all__ = ["ROUND_TRIP_TOL", "SPEED_TOL", "case_verdict", "motion_verdict", "sample_gammas"]
+__all__ = ["ROUND_TRIP_TOL", "SPEED_TOL", "VERDICT_SAMPLES", "case_verdict", "motion_verdict",
+           "sample_gammas", "verdict_step", "verdict_samples"]
 
 #: The largest distance (m) of the round trip's simulated H from the path for a valid case:
 #: the integration error is about 1e-7 m on the paper's slope (propelling; restarted every
@@ -33,6 +40,22 @@ ROUND_TRIP_TOL = 1e-3
 #: H's speed may exceed a route segment's speed limit by this much (relative): the allowance
 #: an optimal profile has for its limits between the nodes.
 SPEED_TOL = 1e-3
+#: The fewest samples of the uniform time grid a case is judged on (the paper's figures' grid).
+VERDICT_SAMPLES = 2001
+#: The columns of a case's samples the verdict reads.
+VERDICT_COLUMNS = ("t", "p", "dp", "N1", "N2", "N3", "mu1", "mu2")
+
+
+def verdict_step(samples: int) -> int:
+    """``k``: a uniform grid of ``samples`` points is every ``k``-th point of the grid of
+    ``(samples - 1) k + 1 >= VERDICT_SAMPLES`` points a case on it is judged on (1: its own)."""
+    return max(1, -(-(VERDICT_SAMPLES - 1) // (int(samples) - 1)))
+
+
+def verdict_samples(trajectory, dynamics) -> dict[str, np.ndarray]:
+    """The samples ``case_verdict`` reads (``VERDICT_COLUMNS``) of a trajectory and its
+    inverse dynamics (``Trajectory``, ``InverseDynamics``)."""
+    return {k: getattr(trajectory if hasattr(trajectory, k) else dynamics, k) for k in VERDICT_COLUMNS}
 
 
 def sample_gammas(path: Path, p: np.ndarray, gamma: float) -> np.ndarray | None:
@@ -48,7 +71,8 @@ def sample_gammas(path: Path, p: np.ndarray, gamma: float) -> np.ndarray | None:
 
 def case_verdict(case: CaseResult, friction: float | None = None, lift_off: float = 0.0,
                  round_trip_tol: float = ROUND_TRIP_TOL) -> Verdict:
-    """Whether a case can be trusted (``model.validity``).
+    """Whether a case can be trusted (``model.validity``), on its ``judged`` samples where it
+    has them (a grid finer than its own, module notes), else on its own.
 
     Parameters
     ----------
@@ -61,9 +85,7 @@ def case_verdict(case: CaseResult, friction: float | None = None, lift_off: floa
     round_trip_tol : float
         The largest distance (m) of the round trip's H from the path.
     """
-    dy, tr = case.dynamics, case.trajectory
-    samples = {"t": tr.t, "p": tr.p, "dp": tr.dp} | {k: getattr(dy, k)
-                                                      for k in ("N1", "N2", "N3", "mu1", "mu2")}
+    samples = case.judged if case.judged is not None else verdict_samples(case.trajectory, case.dynamics)
     verdict = motion_verdict(case.path, samples, friction, lift_off)
     if case.round_trip is None:
         return verdict
