@@ -1,5 +1,6 @@
 """Routes in the optimiser: per-segment grades, speed limits and friction, moving ends, TOPP-RA."""
 
+import re
 from functools import cache
 from pathlib import Path as FilePath
 
@@ -11,7 +12,7 @@ from twr_opt.ocp import PathDynamics, VelocityProfileProblem
 from twr_opt.ocp.topp_reference import topp_min_time
 from twr_opt.path.geometry import Path
 from twr_opt.path.route import Route
-from twr_opt.path.tracking import PathTracking
+from twr_opt.path.tracking import PathTracking, heading_along
 
 PARAMS = RobotParams.paper()
 ROUTES = FilePath(__file__).parents[1] / "examples" / "routes"
@@ -128,3 +129,46 @@ def test_min_torque_reports_the_cost_its_motion_has_where_the_grade_changes(sche
     sampled = np.trapezoid(h["M1"] ** 2 + h["M2"] ** 2, t)
     assert result.objective == pytest.approx(sampled, rel=1e-2)
     assert result.objective == pytest.approx(8.27, rel=1e-2)  # radau-3 at N = 400: 8.25, sampled 8.28
+
+
+def _corner(radius: float) -> Route:
+    """1 m straight, a 90 deg arc of ``radius`` (m), 1 m straight."""
+    return Route.from_dict({"heading": 0, "segment": [
+        {"type": "line", "length": 1.0}, {"type": "arc", "radius": radius, "angle": "90 deg"},
+        {"type": "line", "length": 1.0}]})
+
+
+def test_a_wheel_turning_backwards_is_refused_before_solving():
+    """H around a 5 cm arc, 0.27 m ahead of the axle: the heading lags the path by up to 80 deg,
+    A turns on 4.8 cm (d / tan(phi)), inside the half track, and the inner wheel (2, on the left of
+    the dragging robot turning left) turns backwards. Under the loads from the dynamics its rolling
+    resistance flips within 0.04 mm of p, which min-time met with 4 refinements (226 s) to an
+    invalid result 0.058 N m off the full model; it is refused at build, naming the segment."""
+    path = _corner(0.05)
+    d = PARAMS.l5
+    p = np.linspace(0.0, path.p_end, 200001)
+    phi = path.sample(p)["theta"] - heading_along(path, d, p)
+    radius = d / np.tan(phi.max())  # A's least turning radius, from the tracking law alone
+    assert 0.045 < radius < PARAMS.l1
+    with pytest.raises(ValueError, match=r"route.segment\[1\] \(arc\): drive wheel 2 turns backwards "
+                                         r"from p = 1.05\d to 1.18\d") as exc:
+        VelocityProfileProblem(PathDynamics(PathTracking(path, PARAMS, "dragging")), "min-time")
+    said = float(re.search(r"radius down to ([0-9.]+) m", str(exc.value)).group(1))
+    assert said == pytest.approx(radius, rel=1e-2) and "0.315 m" in str(exc.value)  # on the 0.5 mm grid
+    # The same wheel, wheel 1 of the propelling robot (wheel 1 on the left).
+    with pytest.raises(ValueError, match="drive wheel 1 turns backwards"):
+        VelocityProfileProblem(PathDynamics(PathTracking(path, PARAMS, "propelling")), "min-torque")
+    # The paper's loads (rolling resistance against forward rolling, always) are not refused.
+    VelocityProfileProblem(PathDynamics(PathTracking(path, PARAMS, "dragging"), wheel_loads="paper"),
+                           "min-torque", intervals=20)
+
+
+def test_an_arc_of_the_steady_radius_keeps_both_wheels_forward():
+    """On an arc of radius R entered straight A's radius falls towards sqrt(R^2 - d^2) and never
+    below: R = hypot(d, l1) + 1 cm keeps it above l1, both wheels rolling forward, and builds."""
+    radius = float(np.hypot(PARAMS.l5, PARAMS.l1)) + 0.01
+    dyn = PathDynamics(PathTracking(_corner(radius), PARAMS, "dragging"))
+    p = np.linspace(0.0, dyn.p_end, 4001)
+    out = dyn.evaluate(p, np.ones_like(p), np.zeros_like(p), 0.0, PARAMS.vector())
+    assert min(out["dalpha1"].min(), out["dalpha2"].min()) > 0
+    VelocityProfileProblem(dyn, "min-torque", intervals=20)

@@ -31,11 +31,12 @@ import numpy as np
 from ..model.loads import parse_load_model
 from ..model.params import PARAM_NAMES, RobotParams
 from ..model.robot import MappedEvaluator, as_samples, bind_params, model_functions
+from ..path.route import Route
 from ..path.tracking import PathTracking
 from ..util.uniform_cubic import UniformCubic
 from .conditions import RouteConditions
 
-__all__ = ["PathDynamics", "ALONG_PATH_OUTPUTS", "SIGN_WIDTH", "geometry_samples"]
+__all__ = ["PathDynamics", "ALONG_PATH_OUTPUTS", "SIGN_WIDTH", "geometry_samples", "refuse_wheel_reversal"]
 
 ALONG_PATH_OUTPUTS = ("M1", "M2", "lam1", "lam2", "N1", "N2", "dalpha1", "dalpha2",
                       "dbeta", "ddbeta", "v_A", "dv_A", "ddalpha1", "ddalpha2",
@@ -305,3 +306,44 @@ def _design_vector(params) -> np.ndarray:
         raise ValueError(f"params must be a RobotParams or its {len(PARAM_NAMES)} finite parameters "
                          f"(RobotParams.vector(), in the order of PARAM_NAMES), got {params!r}")
     return vector
+
+
+def refuse_wheel_reversal(dynamics: PathDynamics) -> PathDynamics:
+    """``dynamics``, unless a drive wheel turns backwards somewhere along its path under the
+    loads from the dynamics: then a one-line ``ValueError`` naming the segment, the wheel, where,
+    and the axle midpoint's least turning radius against the half track.
+
+    A wheel reverses where A turns on a radius ``c / |dbeta/dp|`` below ``l1`` (the centre of
+    rotation between the wheels). Its rolling resistance then flips sign within
+    ``SIGN_WIDTH / |dD_i/dp|`` of p (42 um where H rounds an arc of 5 cm with d = 0.27 m), a step
+    no interval polynomial of ``path_model`` or interval of the dense check resolves: min-time
+    there ran 4 refinements (226 s) to an invalid result, its torques 0.058 N m off the full
+    model's. The paper's loads (rolling resistance always against forward rolling) are not refused.
+    """
+    if dynamics.wheel_loads != "dynamic":
+        return dynamics
+    g, params, path = dynamics.profile, dynamics.tracking.params, dynamics.tracking.path
+    on = (g.p >= 0.0) & (g.p <= path.p_end)
+    p, c, rate = g.p[on], g.c[on], g.dbeta_dp[on]
+    side = dynamics.layout.wheel1_side
+    for wheel, D in ((1, c - side * rate * params.l1), (2, c + side * rate * params.l1)):
+        back = np.flatnonzero(D < 0)
+        if back.size == 0:
+            continue
+        k0 = back[0]
+        k1 = back[-1] if back[-1] - k0 + 1 == back.size else back[np.argmax(np.diff(back) > 1)]
+        radius = float(np.min(c / np.maximum(np.abs(rate), 1e-300)))
+        if isinstance(path, Route):
+            j = int(path.segment_at(np.array([p[k0]]))[0])
+            where = f"route.segment[{j}] ({path.kinds[j]})"
+        else:
+            where = f"path segment {int(np.searchsorted(path.breakpoints, p[k0], side='right')) - 1}"
+        d = dynamics.tracking.d
+        raise ValueError(
+            f"{where}: drive wheel {wheel} turns backwards from p = {p[k0]:.4g} to {p[k1]:.4g} (the axle "
+            f"midpoint turns on a radius down to {radius:.3g} m, inside the half track l1 = {params.l1:g} m, "
+            f"with H {d:g} m ahead): the loads from the dynamics flip its rolling resistance there, which "
+            "the optimiser's path model cannot follow; widen the turn (entered straight, an arc of radius "
+            f">= sqrt(d^2 + l1^2) = {math.hypot(d, params.l1):.3g} m keeps both wheels rolling forward) "
+            "or use --wheel-loads paper")
+    return dynamics

@@ -40,7 +40,7 @@ from .fallbacks import FALLBACKS, RETRIED, STALLED, EasierStart, with_cost
 from .interrupt import StopOnInterrupt, interruptible
 from .least_time import LeastTime
 from .oracle import ipopt_solver, nlp_oracle
-from .path_dynamics import PathDynamics
+from .path_dynamics import PathDynamics, refuse_wheel_reversal
 from .path_model import PathModel, check_nodes, path_nodes
 from .postprocess import diagnose, failure, profile_of
 from .result import OptimalProfile
@@ -113,7 +113,7 @@ class VelocityProfileProblem:
             self._route_friction_only = True
         else:
             self._route_friction_only = False
-        self.dynamics = dynamics
+        self.dynamics = refuse_wheel_reversal(dynamics)  # before any solving
         if scheme is None:
             scheme = auto_scheme(self.objective, None) if self.spec.battery else DEFAULT_SCHEME
         self.scheme = Scheme.parse(scheme)
