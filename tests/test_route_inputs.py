@@ -68,8 +68,54 @@ def test_the_sparse_l_is_refused_with_the_place_the_amount_and_what_to_do(tmp_pa
     assert "\n" not in message
     for part in ("L.csv: waypoints:", "between waypoints[1] and waypoints[2]", "runs 8.6 cm",
                  "y = -0.086 m", "tolerance of 1 cm", "90 deg turn at waypoints[2]", "more waypoints",
-                 "segments (line, clothoid, arc)", "larger tolerance"):
+                 "segments (line, clothoid, arc)", "larger tolerance", "--route-tolerance for a CSV"):
         assert part in message, (part, message)
+
+
+def test_route_tolerance_sets_a_csv_fit_s_tolerance_on_the_command_line(tmp_path):
+    """The sparse L runs 8.6 cm off its aisle: refused at the default 1 cm, fitted under
+    --route-tolerance 0.1 (its dense deviation, brute force, within 10 cm), and the route in
+    summary.json records the tolerance; on a route file the option is refused."""
+    path = write_csv(tmp_path / "L.csv", L_POINTS)
+    base = ["paper", "--layout", "dragging", "--gamma", "0", "--samples", "101", "--no-figures"]
+    code, _, stderr = cli([*base, "--route", str(path), "--out", str(tmp_path / "a")])
+    assert code == 2 and "runs 8.6 cm" in stderr and not (tmp_path / "a").exists()
+    code, _, stderr = cli([*base, "--route", str(path), "--route-tolerance", "0.1",
+                           "--out", str(tmp_path / "b")])
+    assert code in (0, 1), stderr
+    route = json.loads((tmp_path / "b" / "summary.json").read_text())["route"]
+    assert route["tolerance"] == 0.1 and 0.08 < route["max_deviation"] <= 0.1
+    reference = true_deviation(Route.from_csv(path, tolerance=0.1), np.array(L_POINTS, dtype=float))
+    assert route["max_deviation"] == pytest.approx(reference, abs=2e-5)
+    code, _, stderr = cli([*base, "--route", str(path), "--route-tolerance", "0",
+                           "--out", str(tmp_path / "c")])
+    assert code == 2 and stderr.count("\n") == 1 and "--route-tolerance" in stderr, stderr
+    corner = str(ROUTES / "corridor_corner.toml")
+    for bad in (["--route-tolerance", "0.1", "--route", corner], ["--route-tolerance", "0.1"]):
+        code, _, stderr = cli([*base, *bad, "--out", str(tmp_path / "c")])
+        assert code == 2 and stderr.count("\n") == 1 and "--route-tolerance applies to" in stderr, stderr
+
+
+def test_a_csv_theta_clamps_the_ends_and_an_unknown_column_is_refused(tmp_path):
+    """theta of the first and last waypoint is the path's heading at the ends (the same fit as
+    from_waypoints with those headings, not the natural ends); a column the reader does not know
+    is refused in one line naming the ones it takes."""
+    points = [[0, 0], [0.5, 0.1], [1.0, 0.3], [1.5, 0.6], [2.0, 1.0]]
+    theta = [0.3, 0.4, 0.5, 0.6, 0.75]
+    path = tmp_path / "poses.csv"
+    rows = "".join(f"{x},{y},{t}\n" for (x, y), t in zip(points, theta, strict=True))
+    path.write_text("x,y,theta\n" + rows)
+    route = Route.from_csv(path, tolerance=0.05)
+    assert route.sample([0.0, route.p_end])["theta"] == pytest.approx([0.3, 0.75], abs=1e-12)
+    same = Route.from_waypoints(points, 0.3, 0.75, tolerance=0.05)
+    assert np.max(np.abs(route.sample(route.breakpoints)["P"] - same.sample(same.breakpoints)["P"])) < 1e-14
+    natural = Route.from_csv(write_csv(tmp_path / "xy.csv", points), tolerance=0.05)
+    assert abs(natural.sample([0.0])["theta"][0] - 0.3) > 0.01  # without theta: the natural end
+    bad = tmp_path / "bad.csv"
+    bad.write_text("x,y,heading\n0,0,0\n1,0,0\n2,0,0\n")
+    with pytest.raises(ValueError, match=r"bad.csv: unknown column 'heading': a waypoint CSV takes "
+                                         r"columns x, y \(m\), and optionally theta"):
+        Route.from_csv(bad)
 
 
 def test_the_cli_refuses_the_sparse_l_in_one_line_and_writes_nothing(tmp_path):

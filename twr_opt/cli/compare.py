@@ -105,7 +105,7 @@ def run(args) -> int:
     clock = time.perf_counter()
     settings = _settings(args)
     out_dir, params, progress = common.prepare(args, "compare")
-    path = load_route(args.route, params.l5, paper_path())
+    path = load_route(args.route, params.l5, paper_path(), args.route_tolerance)
     grades = route_grades(path)
     if grades is not None:  # the route's grades replace the paper's two (the first is the case's key)
         settings = replace(settings, gammas=grades[:1])

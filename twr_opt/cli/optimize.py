@@ -106,7 +106,8 @@ def _settings(args, params) -> OptimizeSettings:
     if args.route is not None and geometry:
         raise ValueError(f"--{next(iter(geometry)).replace('_', '-')} shapes the paper's path; "
                          "not with --route")
-    route = load_route(args.route, track_offset or params.l5, paper_path()) if args.route else None
+    route = None if args.route is None and args.route_tolerance is None else \
+        load_route(args.route, track_offset or params.l5, paper_path(), args.route_tolerance)
     gammas = route_inclinations(route, args.gamma, _PAPER.gammas)
     check_case_names(gammas)
     paper = PaperSettings(layouts=common.parse_layouts(args.layout), gammas=gammas, track_offset=track_offset,

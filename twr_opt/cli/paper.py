@@ -101,7 +101,7 @@ def run(args) -> int:
     settings = _settings(args)
     friction = common.parse_number("--friction", args.friction, positive=True, required=False)
     out_dir, params, progress = common.prepare(args, "paper")
-    path = load_route(args.route, settings.track_offset or params.l5, settings.path())
+    path = load_route(args.route, settings.track_offset or params.l5, settings.path(), args.route_tolerance)
     settings = replace(settings, gammas=route_gammas(path, settings.gammas, args.gamma is not None))
     check_feasible(params, settings, path)  # a bad setting: one error line, before any progress
     gammas = settings.gammas

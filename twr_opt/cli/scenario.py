@@ -9,6 +9,7 @@ from pathlib import Path
 from ..model.loads import LOAD_MODELS
 from ..path.geometry import Path as RobotPath
 from ..path.route import Route
+from .common import parse_number
 
 __all__ = ["add_route_option", "load_route", "add_wheel_loads_option", "add_drive_options"]
 
@@ -17,22 +18,37 @@ def add_route_option(parser: argparse.ArgumentParser) -> None:
     """Add ``--route FILE`` (TOML route file, or CSV of waypoints with columns x,y in m)."""
     parser.add_argument("--route", metavar="FILE", default=None,
                         help="the route of the tracked point H: a route file (.toml, see "
-                             "examples/routes/) or a planner's CSV of waypoints (columns x,y in m, "
-                             "smoothed to a G2 path within 1 cm of the straight lines between them, "
-                             "refused where it cannot); default the paper's path")
+                             "examples/routes/) or a planner's CSV of waypoints (columns x,y in m; "
+                             "optionally theta, the path's heading there in rad, the first and last "
+                             "clamping the ends' headings, and kappa, not used), smoothed to a G2 path "
+                             "within --route-tolerance of the straight lines between them, refused "
+                             "where it cannot; default the paper's path")
+    parser.add_argument("--route-tolerance", metavar="M", default=None,
+                        help="how far the path fitted to a CSV of waypoints may run from the straight "
+                             "lines between them (m, at least 0.001, default 0.01); a route file sets "
+                             "its own (tolerance = ...)")
 
 
-def load_route(text: str | None, track_offset: float, default: RobotPath) -> RobotPath:
+def load_route(text: str | None, track_offset: float, default: RobotPath,
+               tolerance: str | None = None) -> RobotPath:
     """The route named by ``--route`` (checked trackable with H at ``track_offset`` m
-    ahead of the axle), or ``default`` when none was given. Bad files are a
-    ``ValueError`` naming the file, the segment and the field."""
+    ahead of the axle), or ``default`` when none was given; ``tolerance`` the text of
+    ``--route-tolerance`` (a CSV of waypoints only). Bad files are a ``ValueError`` naming
+    the file, the segment and the field."""
     if text is None:
+        if tolerance is not None:
+            raise ValueError("--route-tolerance applies to a --route CSV of waypoints")
         return default
     path = Path(text)
     if not path.is_file():
         raise ValueError(f"--route: no such file: {text}")
     if path.suffix.lower() == ".csv":
-        return Route.from_csv(path, track_offset=track_offset)
+        fit = {} if tolerance is None else {"tolerance": parse_number("--route-tolerance", tolerance,
+                                                                      positive=True)}
+        return Route.from_csv(path, track_offset=track_offset, **fit)
+    if tolerance is not None:
+        raise ValueError(f"--route-tolerance applies to a CSV of waypoints; the route file {text} "
+                         "sets its own (tolerance = ... in [route])")
     if path.suffix.lower() == ".toml":
         return Route.from_toml(path, track_offset=track_offset)
     raise ValueError(f"--route: {text}: expected a .toml route file or a .csv of waypoints")

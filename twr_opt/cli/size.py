@@ -94,7 +94,7 @@ def run(args) -> int:
                                                   f" and --gear-objective {gear_objective}"))
     drives = load_drives(args.drive)
     out_dir, params, progress = prepare(args, "size")
-    route = load_route(args.route, track_offset or params.l5, paper_path())
+    route = load_route(args.route, track_offset or params.l5, paper_path(), args.route_tolerance)
     grades = route_grades(route)
     if grades is not None and args.gamma is not None:
         raise ValueError("--gamma: the route sets the grade of every segment; it applies nowhere")

@@ -126,8 +126,9 @@ def definition_from_args(args) -> SweepDefinition:
     params = common.load_params(args)
     drive = DriveParams.from_toml(args.drive) if args.drive is not None else None
     route = None
-    if args.route is not None:
-        route = load_route(args.route, numbers.get("track_offset") or params.l5, paper_path())
+    if args.route is not None or args.route_tolerance is not None:
+        route = load_route(args.route, numbers.get("track_offset") or params.l5, paper_path(),
+                           args.route_tolerance)
     return SweepDefinition.create(args.objective, specs, layouts=layouts, params=params,
                                   scheme=args.scheme,
                                   intervals=common.parse_integer("--intervals", args.intervals, minimum=2),

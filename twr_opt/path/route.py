@@ -33,11 +33,14 @@ from .route_file import RouteSpec, SegmentSpec, parse_route
 from .smoothing import DEFAULT_TOLERANCE, SplineFit, fit_waypoints
 from .tracking import NotTrackableError, Trackability, check_trackable
 
-__all__ = ["Route", "read_csv_points", "DEFAULT_TRACK_OFFSET", "CSV_TOLERANCE", "MIN_SEGMENT_LENGTH",
-           "MAX_ROUTE_LENGTH"]
+__all__ = ["Route", "read_csv_points", "DEFAULT_TRACK_OFFSET", "CSV_TOLERANCE", "CSV_COLUMNS",
+           "MIN_SEGMENT_LENGTH", "MAX_ROUTE_LENGTH"]
 
 DEFAULT_TRACK_OFFSET = RobotParams.paper().l5  # m, d = l5 of the paper's robot
 CSV_TOLERANCE = DEFAULT_TOLERANCE  # m: a planner's export is fitted within 1 cm of its polyline
+#: The columns of a waypoint CSV: x, y (m); optionally theta (rad, the path's heading there: the
+#: first and last clamp the ends') and kappa (1/m, a planner's curvature: not used, the fit's is its own).
+CSV_COLUMNS = ("x", "y", "theta", "kappa")
 # A segment's least length (m): the heading's integration steps a quarter of the shortest
 # segment at most, and a 5e-7 m arc took it minutes (CVODES), a 1e-9 m line failed in it.
 MIN_SEGMENT_LENGTH = 1e-3
@@ -328,10 +331,17 @@ class Route(Path):
                  heading_end: float | None = None, **options) -> Route:
         """A route fitted within ``tolerance`` (m, default 1 cm) to a planner's CSV export.
 
-        Columns ``x`` and ``y`` (m) by header name; other columns are ignored.
+        Columns by header name: ``x`` and ``y`` (m), and optionally ``theta`` (rad), the
+        path's heading at each waypoint: the first and last clamp the ends' headings (where
+        ``heading_start``/``heading_end`` do not), the inner ones are not used (the fit
+        follows the positions); ``kappa`` (1/m), a planner's curvature, is not used. Any other
+        column is refused (``CSV_COLUMNS``).
         Further keywords as for ``from_waypoints``.
         """
-        points = read_csv_points(path)
+        points, theta = read_csv_points(path)
+        if theta is not None:
+            heading_start = theta[0] if heading_start is None else heading_start
+            heading_end = theta[-1] if heading_end is None else heading_end
         try:
             route = cls.from_waypoints(points, heading_start, heading_end, tolerance, **options)
         except ValueError as exc:
@@ -342,8 +352,9 @@ class Route(Path):
         return route
 
 
-def read_csv_points(path) -> np.ndarray:
-    """The ``x, y`` columns (m) of a CSV file with a header, as (n, 2)."""
+def read_csv_points(path) -> tuple[np.ndarray, np.ndarray | None]:
+    """The ``x, y`` columns (m) of a CSV file with a header, as (n, 2), and its ``theta``
+    column (rad, (n,)) or None; a column other than ``CSV_COLUMNS`` is refused."""
     path = FilePath(path)
     try:
         text = path.read_text()
@@ -356,12 +367,22 @@ def read_csv_points(path) -> np.ndarray:
     header = [h.strip().lower() for h in rows[0]]
     if "x" not in header or "y" not in header:
         raise ValueError(f"{path}: the header must name columns x and y (m), got {rows[0]!r}")
-    ix, iy = header.index("x"), header.index("y")
-    points = []
+    unknown = [rows[0][k].strip() for k, h in enumerate(header) if h not in CSV_COLUMNS]
+    if unknown or len(set(header)) < len(header):
+        what = f"unknown column {unknown[0]!r}" if unknown else "a column named twice"
+        raise ValueError(f"{path}: {what}: a waypoint CSV takes columns x, y (m), and optionally "
+                         "theta (rad, the path's heading at each waypoint) and kappa (1/m, not used)")
+    columns = [header.index(name) for name in CSV_COLUMNS[:3] if name in header]
+    values = []
     for k, row in enumerate(rows[1:], start=1):
         try:
-            points.append((float(row[ix]), float(row[iy])))
+            values.append([float(row[i]) for i in columns])
         except (IndexError, ValueError):
-            raise ValueError(f"{path}: waypoints[{k - 1}] (data row {k}): x and y must be numbers, "
+            names = " and ".join(name for name in CSV_COLUMNS[:3] if name in header)
+            raise ValueError(f"{path}: waypoints[{k - 1}] (data row {k}): {names} must be numbers, "
                              f"got {row!r}") from None
-    return np.asarray(points, dtype=float).reshape(-1, 2)
+    table = np.asarray(values, dtype=float).reshape(-1, len(columns))
+    theta = table[:, 2] if len(columns) == 3 else None
+    if theta is not None and not np.all(np.isfinite(theta)):
+        raise ValueError(f"{path}: theta must be finite (rad)")
+    return table[:, :2], theta

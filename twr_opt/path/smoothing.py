@@ -142,7 +142,8 @@ def _refusal(P: np.ndarray, worst, tolerance: float, where: str) -> ValueError:
         f"lines through the waypoints, near x = {worst.at[0]:.3f}, y = {worst.at[1]:.3f} m, beyond the "
         f"tolerance of {100 * tolerance:.3g} cm{cause}: give more waypoints there (every few cm, as a "
         "planner exports), or the route as segments (line, clothoid, arc) in a route file, or, if the "
-        "path may run that far off, a larger tolerance (m, in a route file with the waypoints)")
+        "path may run that far off, a larger tolerance (m: --route-tolerance for a CSV, tolerance = ... "
+        "in a route file with the waypoints)")
 
 
 def fit_waypoints(points, heading_start: float | None = None, heading_end: float | None = None,
