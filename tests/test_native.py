@@ -161,3 +161,66 @@ def test_code_without_a_pair_is_left_as_it_is():
 
     code = "static int f(void) {\n  casadi_real a00, a01;\n  a00=sin(a01);\n  a01=cos(a00);\n}"
     assert pair_sincos(code) == code  # the cosine is of another value
+
+
+@needs_cc
+def test_vector_code_equals_the_virtual_machine_for_every_operation_it_writes():
+    """``native_vector``: four samples at a time, every operation it writes against CasADi's
+    virtual machine to the last bit (and the sign of zero), at sample counts that leave a
+    last block of 1-3 samples, with conditions that are NaN, zero of either sign or infinite."""
+    import casadi as ca
+
+    from twr_opt.model.native_vector import LANES
+
+    x, y, c = (ca.SX.sym(n) for n in "xyc")
+    safe = 0.5 + x * x  # positive: for the logarithm, the square root, the power
+    outputs = [x + y, x - y, x * y, x / y, -x, x * x, 2 * x, x < y, x <= y, x == y, x != y,
+               ca.logic_not(c), ca.if_else(c, x * 3.0, 0.0), ca.sin(x), ca.cos(y), ca.tan(x / 4),
+               ca.tanh(x), ca.sqrt(safe), ca.exp(x / 8), ca.log(safe), ca.fabs(x), ca.atan(y),
+               ca.sinh(x / 4), ca.cosh(y / 4), safe ** y, safe ** 1.5, ca.atan2(x, y),
+               ca.sin(-x) * ca.cos(x), 1.25]
+    f = ca.Function("every", [x, y, c], outputs)
+    assert {f.instruction_id(k) for k in range(f.n_instructions())} >= {ca.OP_IF_ELSE_ZERO, ca.OP_NOT}
+    rng = np.random.default_rng(11)
+    special = np.array([0.0, -0.0, np.nan, np.inf, -np.inf, 1.0, -2.0])
+    for n in (1, LANES - 1, LANES + 1, 4001):
+        values = [rng.uniform(-3, 3, n), rng.uniform(-3, 3, n), special[np.arange(n) % special.size]]
+        values[1][::5] = values[0][::5]  # equal pairs, for the comparisons
+        loop = compile_loop(f)  # on the block itself: an evaluator refuses non-finite inputs
+        assert loop.lanes == LANES
+        got = loop(np.array(values))
+        want = [np.asarray(v).ravel() for v in f.map(n)(*values)]
+        for k, (a, b) in enumerate(zip(got, want, strict=True)):
+            np.testing.assert_array_equal(a, b, err_msg=f"output {k}, n = {n}")
+            assert np.array_equal(np.signbit(a), np.signbit(b)), f"output {k}, n = {n}"
+
+
+@needs_cc
+def test_an_operation_vector_code_does_not_write_runs_one_sample_at_a_time():
+    import casadi as ca
+
+    x, y = ca.SX.sym("x"), ca.SX.sym("y")
+    f = ca.Function("erf_min", [x, y], [ca.erf(x) + ca.fmin(x, y)])
+    loop = compile_loop(f)
+    assert loop.lanes == 1
+    values = [np.linspace(-2, 2, 13), np.linspace(1, -1, 13)]
+    np.testing.assert_array_equal(MappedEvaluator(f, native=True)(f.name_in(), values),
+                                  MappedEvaluator(f, native=False)(f.name_in(), values))
+
+
+@needs_cc
+@pytest.mark.parametrize("layout", list(Layout))
+def test_the_models_loops_take_four_samples_at_a_time(layout):
+    """Every function a result's check or the paper's case evaluates natively is written as
+    vector code (an operation left out would fall back to one sample at a time, slower)."""
+    from twr_opt.model.native_vector import LANES
+    from twr_opt.ocp import PathDynamics
+    from twr_opt.path.geometry import paper_path
+    from twr_opt.path.tracking import PathTracking
+
+    robot = Robot(RobotParams.paper(), layout)
+    for name in ("inverse_dynamics", "forward_dynamics", "rates", "energy"):
+        assert compile_loop(robot.bound(name)).lanes == LANES, name
+    dynamics = PathDynamics(PathTracking(paper_path(), RobotParams.paper(), layout))
+    assert compile_loop(dynamics.bound_function(RobotParams.paper().vector())).lanes == LANES
+    assert dynamics._native_evaluator()._loop.lanes == LANES
