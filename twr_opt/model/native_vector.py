@@ -3,8 +3,10 @@
 The native sample loop (``model.native``) ran CasADi's generated code one sample at a
 time: some 350 additions, multiplications and divisions a sample, each waiting on the one
 before, and a few sines, cosines and tangents. Written for four samples at once (GCC's
-vector extension), the arithmetic runs on the processor's vector units, and the four
-chains of one instruction interleave. The numbers do not change: the four operations of
+vector extension, compiled for AVX2 where the processor has it: ``vector_flags``), the
+arithmetic runs on the processor's vector units, and the four chains of one instruction
+interleave: 1400 samples of the path's model in 134 us against 244 us (compiled once in
+0.7 s against 0.56 s). The numbers do not change: the four operations of
 a vector are IEEE operations rounded as one alone (``-ffp-contract=off``, no
 reassociation), comparisons and selections are exact, and the C library's functions
 (sine, cosine, tangent, square root) are called for each sample as the scalar loop
@@ -16,11 +18,15 @@ with an operation not written here raises ``NativeUnavailable`` (the scalar loop
 
 from __future__ import annotations
 
+import platform
+from functools import cache
+from pathlib import Path
+
 import casadi as ca
 
 from ..util.c_library import NativeUnavailable
 
-__all__ = ["vector_source", "LANES"]
+__all__ = ["vector_source", "vector_flags", "LANES"]
 
 LANES = 4
 
@@ -43,14 +49,22 @@ typedef long long vl __attribute__((vector_size({8 * LANES})));
 /* a condition (-1 or 0 a lane) as CasADi's 1.0 or 0.0; x where the condition holds, else +0.0 */
 #define TWR_TRUTH(c) __builtin_convertvector(-(c), vd)
 #define TWR_KEEP(c, x) ((vd)((c) & (vl)(x)))
-/* Where GCC can, the loop is compiled twice, for AVX2's vectors of four and for the
-   processor's baseline (two halves), and the loader picks the one the processor runs. */
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
-#define TWR_CLONES __attribute__((target_clones("avx2", "default")))
-#else
-#define TWR_CLONES
-#endif
 """
+
+
+@cache
+def vector_flags() -> tuple[str, ...]:
+    """The compiler's flags for AVX2's vectors of four where the processor has them (Linux
+    on x86-64 says so in /proc/cpuinfo; AVX2 brings no fused multiply-add: FMA is its own
+    flag, left off), none elsewhere (the baseline's vectors of two, each vector in halves)."""
+    if platform.machine().lower() not in ("x86_64", "amd64"):
+        return ()
+    try:
+        flags = next((line for line in Path("/proc/cpuinfo").read_text().splitlines()
+                      if line.startswith("flags")), "")
+    except OSError:
+        return ()
+    return ("-mavx2",) if "avx2" in flags.split() else ()
 
 
 def _lanes(call: str) -> str:
@@ -73,7 +87,7 @@ void twr_block(const double* in, double* out, long long n, long long i) {{
 {body}
 }}
 
-TWR_CLONES int {symbol}(long long n, const double* in, double* out) {{
+int {symbol}(long long n, const double* in, double* out) {{
   long long i, k, l;
   for (i = 0; i + {LANES} <= n; i += {LANES}) twr_block(in, out, n, i);
   if (i < n) {{  /* the last samples, in a block of their own */

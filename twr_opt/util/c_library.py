@@ -56,8 +56,9 @@ def cache_dir() -> Path:
     return Path(base) / "twr_opt" / "native"
 
 
-def library_path(source: str) -> Path:
-    """The compiled library of C ``source`` (compiled now unless cached).
+def library_path(source: str, extra_flags: tuple[str, ...] = ()) -> Path:
+    """The compiled library of C ``source`` (compiled now unless cached), with ``FLAGS`` and
+    ``extra_flags`` (an instruction set the processor has, say).
 
     Raises NativeUnavailable if that is not possible (``TWR_OPT_NATIVE=0`` included).
     """
@@ -66,7 +67,8 @@ def library_path(source: str) -> Path:
     compiler = shutil.which(os.environ.get("CC", "cc"))
     if compiler is None:
         raise NativeUnavailable("no C compiler found")
-    key = hashlib.sha256("\0".join([source, compiler, *FLAGS]).encode()).hexdigest()[:32]
+    flags = (*FLAGS, *extra_flags)
+    key = hashlib.sha256("\0".join([source, compiler, *flags]).encode()).hexdigest()[:32]
     directory = cache_dir()
     library = directory / f"{key}.so"
     with _LOCK:
@@ -76,7 +78,7 @@ def library_path(source: str) -> Path:
                 with tempfile.TemporaryDirectory(dir=directory) as tmp:
                     c_file, so_file = Path(tmp) / f"{key}.c", Path(tmp) / f"{key}.so"
                     c_file.write_text(source)
-                    run = subprocess.run([compiler, *FLAGS, str(c_file), "-o", str(so_file), "-lm"],
+                    run = subprocess.run([compiler, *flags, str(c_file), "-o", str(so_file), "-lm"],
                                          capture_output=True, text=True, timeout=120)
                     if run.returncode != 0:
                         raise NativeUnavailable(f"compiler failed: {run.stderr.strip()[:300]}")
