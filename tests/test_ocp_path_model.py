@@ -121,9 +121,44 @@ def test_parameter_vector_and_unpack_are_the_casadi_functions(scheme, objective,
     for name, value in zip(nlp.extract_names, nlp.extract(x, packed), strict=True):
         np.testing.assert_array_equal(parts[name], np.asarray(value), err_msg=name)
     lbg, ubg = (np.asarray(b).ravel() for b in nlp.bounds(packed))
-    assert nlp._affine_bounds is not None  # the limits enter the bounds as they are: by numpy
+    assert nlp._values._affine is not None  # the limits enter the bounds as they are: by numpy
     for mine, theirs in zip(nlp.bound_values(packed), (lbg, ubg), strict=True):
         np.testing.assert_array_equal(mine, theirs)
+
+
+def test_parameter_values_kept_from_the_call_before_are_those_of_the_numbers_given():
+    """``ParameterValues``: a read-only array given again is not placed again, anything else
+    is (a writable array changed in place, a new array); the bounds are kept while the
+    parameters they read stay, and follow a limit that moves. Each against ``pack`` and
+    ``bounds``, CasADi's own."""
+    dynamics = PathDynamics(PathTracking(paper_path(), RobotParams.paper(), Layout.DRAGGING))
+    nlp = VelocityProfileProblem(dynamics, "min-time", intervals=20,
+                                 limits=["torque_limit", "wheel_speed_limit"]).nlp
+    rng = np.random.default_rng(2)
+    numbers = {k: rng.normal(size=nlp.pack.size_in(i)) for i, k in enumerate(nlp.parameter_names)}
+    numbers["node_model"].flags.writeable = False
+
+    def packed(given):
+        return np.asarray(nlp.pack(*[given[k] for k in nlp.parameter_names]), dtype=float).ravel()
+
+    first = nlp.parameter_vector(numbers)
+    np.testing.assert_array_equal(first, packed(numbers))
+    steps = [{"gamma": 0.3}, {"node_model": numbers["node_model"] + 1.0},  # a new array
+             {"torque_limit": 1.5}]
+    for change in steps:
+        numbers |= change
+        np.testing.assert_array_equal(nlp.parameter_vector(numbers), packed(numbers), err_msg=str(change))
+    writable = dict(numbers, node_model=np.array(numbers["node_model"]))
+    nlp.parameter_vector(writable)
+    writable["node_model"] *= 2.0  # changed in place: placed again
+    np.testing.assert_array_equal(nlp.parameter_vector(writable), packed(writable))
+    before = nlp.bound_values(packed(numbers))
+    again = nlp.bound_values(packed(numbers | {"gamma": -0.2}))  # the bounds do not read gamma
+    assert all(a is b for a, b in zip(before, again, strict=True)) and not before[0].flags.writeable
+    moved = nlp.bound_values(packed(numbers | {"torque_limit": 0.5}))
+    for mine, theirs in zip(moved, nlp.bounds(packed(numbers | {"torque_limit": 0.5})), strict=True):
+        np.testing.assert_array_equal(mine, np.asarray(theirs).ravel())
+    assert not np.array_equal(moved[1], before[1])
 
 
 @pytest.mark.parametrize("bad", [None, [1.0, 2.0], np.full(22, np.nan)])

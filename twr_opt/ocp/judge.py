@@ -84,7 +84,8 @@ def judge(fine: dict, per_interval: int, values: dict, overshoot: Overshoot, mod
                                 "does not resolve the torques (more intervals, or another scheme)",
                                 seen, exact))
     peak = max(peaks["torque"] if "torque" in peaks else
-               max(float(np.max(np.abs(fine["M1"]))), float(np.max(np.abs(fine["M2"])))), 1e-9)
+               max(float(fine["M1"].max()), -float(fine["M1"].min()), float(fine["M2"].max()),
+                   -float(fine["M2"].min())), 1e-9)
     if model_error > MODEL_ERROR_TOL * peak:
         findings.append(Finding("model error", f"the optimiser's torques miss the full model by "
                                 f"{model_error:.3g} N m", model_error, MODEL_ERROR_TOL * peak))

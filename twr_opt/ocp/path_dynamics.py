@@ -249,7 +249,9 @@ class PathDynamics:
         if len(params):
             inputs[6:] = np.asarray(params, dtype=float)[:, None]
         self._beta_psi(inputs[0], out=inputs[3:5])
-        if not np.isfinite(inputs).all():
+        # A finite sum has every term finite (a NaN or an infinity carries through it): one
+        # pass without a mask of the block; the test itself where it overflows or fails.
+        if not math.isfinite(float(inputs.sum())) and not np.isfinite(inputs).all():
             as_samples(names, [p, dp, ddp, 0.0, 0.0, gamma, *params])  # names a non-finite input
             raise ValueError("p lies where the path's spline of beta and psi overflows")
         return inputs

@@ -150,7 +150,11 @@ def profile_of(tr: Transcription, dynamics: PathDynamics, x, pvec, values: dict,
     wait_start, wait_end = (w if w > floor else 0.0 for w in parts["dwell"].ravel().tolist())
     moving = float(h.sum())
     T = wait_start + moving + wait_end
-    node_times = wait_start + np.concatenate([[0.0], np.cumsum(h)])
+    node_times = np.empty(h.size + 1)
+    node_times[0] = 0.0
+    np.cumsum(h, out=node_times[1:])
+    if wait_start:
+        node_times += wait_start
 
     def motion(t):
         """(p, dp, ddp) at the times t."""
@@ -251,13 +255,15 @@ def profile_of(tr: Transcription, dynamics: PathDynamics, x, pvec, values: dict,
             held_energy = wait_start * rest["P_battery"][0] + wait_end * rest["P_battery"][1]
             battery_energy, smoothed_energy = battery_energy + held_energy, smoothed_energy + held_energy
     # The peaks of every series in one pass (util.peaks): the limits' (their excesses over
-    # the bounds), the torques' (the scale of the model error) and the traction's (judge).
+    # the bounds) and the traction's (judge). The torques' scale the model error's tolerance:
+    # refined where they are limited, else judge's largest sample (4e-5 apart at most).
     groups = {name: rows for name, (rows, _) in limited.items()} | {"traction": traction_rows(fine)[2]}
-    groups.setdefault("torque", signed_rows(fine, "M1", "M2"))
     highest = _peaks_of(groups, m)
     overshoot = Overshoot(**{name: max(0.0, float(np.max(highest[name][0])) - bound)
                              for name, (_, bound) in limited.items()})
-    peaks = {"torque": float(np.max(highest["torque"][0])), "traction": highest["traction"]}
+    peaks = {"traction": highest["traction"]}
+    if "torque" in highest:
+        peaks["torque"] = float(np.max(highest["torque"][0]))
     slowest = np.nanmin(cond.speed_limits) if cond.has_speed_limits else math.inf
     # The optimiser's own battery energy is judged where it is what it minimised; elsewhere
     # it steers nothing, and the result reports the exact model's.

@@ -56,15 +56,13 @@ __all__ = ["VelocityProfileProblem", "IPOPT_DEFAULTS", "MAX_INTERVALS"]
 IPOPT_DEFAULTS = {"print_level": 0, "sb": "yes", "tol": 1e-9, "acceptable_tol": 1e-6,
                   "bound_relax_factor": 0.0, "max_iter": 300, "mu_strategy": "adaptive"}
 
-
 # Degrees tried for the per-interval polynomials of the dynamics, and what they
 # must meet (PathModel.check, relative): degree 5 does at N = 200 on the paper's path.
 MODEL_DEGREES = range(4, 13)
 MODEL_TOLERANCE = 1e-9
 _CHECKED_AT_REST = ("torque_limit", "drive_params", "friction", "lift_off", "wheel_speed_limit")  # at_rest
 _DESIGNS_KEPT = 16  # a sweep walks through designs: keep the latest path models
-# Beyond this the build alone takes minutes and gigabytes on a 2-core, 24 GB machine (100 000
-# intervals: 130 s to build, 2.9 GB, no solve in 3 min): a long route wants ``intervals_for``.
+# Beyond this a build takes minutes and gigabytes (100 000 intervals: 130 s, 2.9 GB): ``intervals_for``.
 MAX_INTERVALS = 20_000
 
 
@@ -358,6 +356,8 @@ class VelocityProfileProblem:
                 numbers["joint_model"] = self.model.before_values(params)
             if self.scheme.has_interior_points:
                 numbers["model"] = self.model.polynomials(params) if polynomials is None else polynomials
+            for value in numbers.values():  # read by every solve of the design: read-only (parameter_values)
+                value.flags.writeable = False
             self._designs[key] = numbers
         return self._designs[key]
 

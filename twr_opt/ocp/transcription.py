@@ -29,11 +29,11 @@ import numpy as np
 
 from ..drive.envelope import envelope_terms
 from ..drive.params import DRIVE_FIELDS
-from ..util.affine import AffineMap
 from ..util.in_place import InPlaceCall
 from .collocation import Scheme, make_collocation
 from .conditions import RouteConditions
 from .joints import JointSides
+from .parameter_values import ParameterValues
 from .path_model import PathModel
 from .spec import Objective
 
@@ -199,20 +199,13 @@ class Transcription:
         # ---- the NLP, taken out of Opti so that cold and warm solvers share it
         self.nlp = {"x": opti.x, "p": opti.p, "f": opti.f, "g": opti.g}
         self.bounds = ca.Function("bounds", [opti.p], [opti.lbg, opti.ubg])
-        self._bounds_call = InPlaceCall(self.bounds)
-        self._affine_bounds = AffineMap.of(self.bounds)
         self._simple_bounds(h, dwell, p_nodes, cond)
         # Opti keeps only the parameters the problem uses (a Legendre min-torque
         # problem has no node outputs, for instance).
         used = {k: v for k, v in par.items() if ca.depends_on(opti.p, v)}
         self.parameter_names = list(used)
         self.pack = ca.Function("pack", list(used.values()), [opti.p])
-        # Where each parameter's entries sit in p (column-major), for ``parameter_vector``.
-        self._np = opti.np  # (Opti recounts it at every call)
-        where = ca.Function("where", [opti.p], [ca.vec(v) for v in used.values()])(np.arange(self._np))
-        where = [where] if isinstance(where, ca.DM) else where
-        self._positions = {k: np.asarray(w, dtype=float).ravel().astype(int)
-                           for k, w in zip(used, where, strict=True)}
+        self._values = ParameterValues(opti, used, self.bounds)
         extract = {"h": h, "T": T, "effort": effort, "f": opti.f,
                    "battery": battery if battery is not None else ca.DM.nan(),
                    "dwell": dwell if dwell is not None else ca.DM.zeros(2),
@@ -358,11 +351,8 @@ class Transcription:
 
     def parameter_vector(self, numbers: dict) -> np.ndarray:
         """``p`` from the named parameters' numbers (``parameter_names``): what ``pack``
-        gives, placed by numpy (a tenth of its time)."""
-        pvec = np.empty(self._np)
-        for name, positions in self._positions.items():
-            pvec[positions] = np.ravel(np.asarray(numbers[name], dtype=float), order="F")
-        return pvec
+        gives, placed by numpy (``ParameterValues``)."""
+        return self._values.vector(numbers)
 
     def unpack(self, x, pvec) -> dict[str, np.ndarray]:
         """The arrays of ``extract_names`` at the primal vector ``x``."""
@@ -372,12 +362,7 @@ class Transcription:
     def bound_values(self, pvec) -> tuple[np.ndarray, np.ndarray]:
         """``(lbg, ubg)`` at the parameter vector, 1-D: ``bounds`` evaluated (where they are
         affine in it, as the limits and the duration enter them, by their few coefficients)."""
-        if self._affine_bounds is None:
-            lbg, ubg = self._bounds_call(pvec)
-            return lbg.ravel(order="F"), ubg.ravel(order="F")
-        both = self._affine_bounds(pvec)
-        half = both.size // 2
-        return both[:half], both[half:]
+        return self._values.bounds(pvec)
 
     def states(self, parts: dict) -> dict[str, np.ndarray]:
         """The collocation variables among unpacked ``parts`` (for ``Collocation.dense``)."""

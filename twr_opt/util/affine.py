@@ -19,6 +19,7 @@ class AffineMap:
 
     def __init__(self, constant: np.ndarray, rows: np.ndarray, cols: np.ndarray, slopes: np.ndarray):
         self.constant, self.rows, self.cols, self.slopes = constant, rows, cols, slopes
+        self.inputs = np.unique(cols)  # the entries of p that enter
 
     @classmethod
     def of(cls, f: ca.Function) -> AffineMap | None:
