@@ -67,6 +67,36 @@ def test_the_check_grid_states_are_those_at_its_points(scheme):
     interval, fraction, _ = col.check_grid
     for fast, slow in zip(col.on_check_grid(states, h), col.at(states, h, interval, fraction), strict=True):
         np.testing.assert_array_equal(fast, slow)
+    # Into the rows of a caller's block (the model's inputs), as the result's check does.
+    block = np.full((6, interval.size), np.nan)
+    xs, us = col.on_check_grid(states, h, out=block[:3])
+    assert np.shares_memory(xs, block) and np.shares_memory(us, block)
+    np.testing.assert_array_equal(block[:3], np.vstack(col.at(states, h, interval, fraction)))
+    assert np.isnan(block[3:]).all()
+
+
+def test_the_trapezoidal_grid_natively_is_numpys():
+    """``trapezoidal_grid``: the native loop and numpy's broadcast, to the bit, on states and
+    controls of several rows at random."""
+    import shutil
+
+    from twr_opt.ocp.collocation import trapezoidal_grid
+    from twr_opt.ocp.collocation.trapezoidal_grid import grid_into
+    from twr_opt.util.c_library import native_function
+
+    if shutil.which("cc"):  # else numpy twice: the comparison would prove nothing
+        assert native_function(trapezoidal_grid.SOURCE, "twr_trapezoidal_grid", None,
+                               trapezoidal_grid._ARGUMENTS) is not None
+    rng = np.random.default_rng(4)
+    N, m = 37, 7
+    s = np.linspace(0.0, 1.0, m)
+    weights = (s, s**2 / 2, 1 - s)
+    X, f, U = rng.normal(size=(3, N + 1)), rng.normal(size=(3, N + 1)), rng.normal(size=(2, N + 1))
+    h = rng.uniform(0.01, 1.0, N)
+    native, numpy = np.empty((5, N * m)), np.empty((5, N * m))
+    grid_into(native, X, f, U, h, weights)
+    grid_into(numpy, X, f, U, h, weights, native=False)
+    np.testing.assert_array_equal(native, numpy)
 
 
 @pytest.mark.parametrize("scheme", ("trapezoidal", "hermite-simpson"))

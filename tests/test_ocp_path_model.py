@@ -219,3 +219,23 @@ def test_a_long_route_keeps_the_dynamics_polynomials_close():
         vector = params.vector()
         misses[samples] = problem.model.check(vector, problem._design_model(vector)["model"])
     assert misses[4001] > 1e-6 > 4 * misses[None]
+
+
+def test_evaluate_in_a_block_holding_the_samples_is_evaluate(paper_dynamics):
+    """``evaluate(..., block=)``: where the block's first rows are the samples (a result's
+    check grid writes them there), the model's other inputs go into it and the numbers are
+    those of a plain call; a block that does not hold them is left alone."""
+    rng = np.random.default_rng(8)
+    n = 1500
+    block = np.full((6, n), np.nan)
+    block[0] = np.sort(rng.uniform(0.0, paper_dynamics.p_end, n))
+    block[1], block[2] = rng.uniform(0.0, 0.5, n), rng.uniform(-0.5, 0.5, n)
+    params = RobotParams.paper().vector()
+    plain = paper_dynamics.evaluate(block[0].copy(), block[1].copy(), block[2].copy(), 0.1, params)
+    given = paper_dynamics.evaluate(block[0], block[1], block[2], 0.1, params, block=block)
+    assert np.shares_memory(given["beta"], block) and np.all(block[5] == 0.1)
+    for key, value in plain.items():
+        np.testing.assert_array_equal(given[key], value, err_msg=key)
+    other = np.full((6, n), np.nan)  # its rows are not the samples: not written
+    paper_dynamics.evaluate(block[0], block[1], block[2], 0.1, params, block=other)
+    assert np.isnan(other).all()

@@ -33,6 +33,7 @@ from ..model.params import PARAM_NAMES, RobotParams
 from ..model.robot import MappedEvaluator, as_samples, bind_params, model_functions
 from ..path.route import Route
 from ..path.tracking import PathTracking
+from ..util.c_library import address
 from ..util.uniform_cubic import UniformCubic
 from .conditions import RouteConditions
 
@@ -198,11 +199,13 @@ class PathDynamics:
                            ["p", "beta"], ["dbeta_dp", "c", "ddbeta_dp2", "dc_dp"])
 
     def evaluate(self, p, dp, ddp, gamma, params: np.ndarray, beta=None, psi=None,
-                 route_grades: bool = True) -> dict[str, np.ndarray]:
+                 route_grades: bool = True, block: np.ndarray | None = None) -> dict[str, np.ndarray]:
         """Every output of ``function`` at 1-D arrays ``p, dp, ddp`` (and ``beta``,
         ``psi``, by default the exact ``beta_of(p)``, ``psi_of(p)``); ``gamma``
         (rad) a number or one per sample. With ``route_grades`` a route's segment
-        that sets its own grade has it (``conditions``), the others ``gamma``."""
+        that sets its own grade has it (``conditions``), the others ``gamma``. ``block``:
+        a C-contiguous array (6, n) whose first rows are ``p, dp, ddp`` (a result's check
+        grid writes them there), the model's other inputs then written into it."""
         p, dp, ddp = (np.atleast_1d(np.asarray(x, dtype=float)) for x in (p, dp, ddp))
         if route_grades and self.conditions.has_grades and np.ndim(gamma) == 0:
             gamma = self.conditions.grade(p, gamma)
@@ -217,7 +220,8 @@ class PathDynamics:
         parametric = not own and (p.size >= NATIVE_SAMPLES or self._native is not None)
         names = (*_INPUTS, *PARAM_NAMES) if parametric else _INPUTS
         if beta is None and psi is None:
-            inputs = self._spline_block(names, p, dp, ddp, gamma, params if parametric else ())
+            ready = block if not parametric and _holds(block, p, dp, ddp) else None
+            inputs = self._spline_block(names, p, dp, ddp, gamma, params if parametric else (), ready)
         else:
             beta = self.beta_of(p) if beta is None else beta
             psi = self.psi_of(p) if psi is None else psi
@@ -235,17 +239,22 @@ class PathDynamics:
         out = evaluator.on_block(inputs)
         return {"beta": inputs[3], "psi": inputs[4]} | dict(zip(ALONG_PATH_OUTPUTS, out, strict=True))
 
-    def _spline_block(self, names, p, dp, ddp, gamma, params) -> np.ndarray:
-        """The model's inputs as one block (``as_samples``), ``beta`` and ``psi`` written into
-        their rows by the path's spline, the block checked once (a result's check reads this
-        right after a solve: a pass fewer over it than ``as_samples`` and a check of the spline's)."""
+    def _spline_block(self, names, p, dp, ddp, gamma, params, block=None) -> np.ndarray:
+        """The model's inputs as one block (``as_samples``; ``block`` where it holds ``p, dp,
+        ddp`` already), ``beta`` and ``psi`` written into their rows by the path's spline, the
+        block checked once (a result's check reads this right after a solve: a pass fewer over
+        it than ``as_samples`` and a check of the spline's)."""
         shape = p.shape
         gamma = gamma if isinstance(gamma, float) else np.asarray(gamma, dtype=float)
         if not (p.size and len(shape) == 1 and dp.shape == shape and ddp.shape == shape
                 and getattr(gamma, "shape", ()) in ((), shape)):
             as_samples(names, [p, dp, ddp, 0.0, 0.0, gamma, *params])  # names what is wrong
-        inputs = np.empty((len(names), p.size))
-        inputs[0], inputs[1], inputs[2], inputs[5] = p, dp, ddp, gamma
+        if block is None:
+            inputs = np.empty((len(names), p.size))
+            inputs[0], inputs[1], inputs[2] = p, dp, ddp
+        else:
+            inputs = block
+        inputs[5] = gamma
         if len(params):
             inputs[6:] = np.asarray(params, dtype=float)[:, None]
         self._beta_psi(inputs[0], out=inputs[3:5])
@@ -296,6 +305,16 @@ class PathDynamics:
             if len(self._evaluators) > 8:
                 self._evaluators.pop(next(iter(self._evaluators)))
         return found
+
+
+def _holds(block, p, dp, ddp) -> bool:
+    """Whether ``block`` is a C-contiguous float array (6, n) whose rows 0-2 are ``p, dp, ddp``."""
+    if not (isinstance(block, np.ndarray) and block.dtype == np.float64 and block.flags.c_contiguous
+            and block.shape == (len(_INPUTS), p.size)):
+        return False
+    first, step = address(block), block.strides[0]
+    return all(row.strides == block.strides[1:] and address(row) == first + k * step
+               for k, row in enumerate((p, dp, ddp)))
 
 
 def _design_vector(params) -> np.ndarray:

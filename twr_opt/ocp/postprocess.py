@@ -181,7 +181,9 @@ def profile_of(tr: Transcription, dynamics: PathDynamics, x, pvec, values: dict,
     m = col.dense_per_interval
     fine_t = dense_times(node_times, m)
     interval, _, points = col.check_grid
-    xs, us = col.on_check_grid(states, h)
+    # The grid's states and controls in the first rows of the model's inputs (path_dynamics).
+    block = np.empty((6, interval.size))
+    xs, us = col.on_check_grid(states, h, out=block[:3])
     cond = tr.conditions
     grade, segment = gamma, None
     if cond.has_grades or cond.has_frictions:
@@ -197,7 +199,7 @@ def profile_of(tr: Transcription, dynamics: PathDynamics, x, pvec, values: dict,
         own = cond.grades[segment]
         grade = np.where(np.isnan(own), gamma, own)
     p_model = _jump_sides(xs[0], interval, tr.model.p_nodes, tr.model.jump_nodes)
-    out = dynamics.evaluate(p_model, xs[1], us[0], grade, params, route_grades=False)
+    out = dynamics.evaluate(p_model, xs[1], us[0], grade, params, route_grades=False, block=block)
     model_error = max(float(np.max(np.abs(parts[key].ravel() - out[key][points]))) for key in ("M1", "M2"))
     n = fine_t.size
     fine = (out if n == p_model.size else {key: v[:n] for key, v in out.items()}) | \

@@ -201,10 +201,16 @@ class Collocation:
         points[apart] = k.size + np.arange(apart.size)
         return np.r_[k, self.interval[apart]], np.r_[s, self.fraction[apart]], points
 
-    def on_check_grid(self, values: dict, h_values) -> tuple[np.ndarray, np.ndarray]:
-        """``at`` the points of ``check_grid``."""
+    def on_check_grid(self, values: dict, h_values,
+                      out: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """``at`` the points of ``check_grid``: states (nx, n) and controls (nu, n), with
+        ``out`` (nx + nu, n) the rows of it they are written into."""
         interval, fraction, _ = self.check_grid
-        return self.at(values, h_values, interval, fraction)
+        xs, us = self.at(values, h_values, interval, fraction)
+        if out is None:
+            return xs, us
+        out[:self.nx], out[self.nx:] = xs, us
+        return out[:self.nx], out[self.nx:]
 
     def at(self, values: dict, h_values, interval, fraction) -> tuple[np.ndarray, np.ndarray]:
         """States and controls (nx, n) and (nu, n) at the ``fraction`` (0..1) of

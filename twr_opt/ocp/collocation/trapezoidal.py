@@ -8,6 +8,7 @@ import casadi as ca
 import numpy as np
 
 from .base import Collocation, repeat_rows, take_columns
+from .trapezoidal_grid import grid_into
 
 __all__ = ["Trapezoidal"]
 
@@ -38,17 +39,16 @@ class Trapezoidal(Collocation):
     def closing_weight(self, k: int):
         return self.h[k] / 2
 
-    def on_check_grid(self, values: dict, h_values) -> tuple[np.ndarray, np.ndarray]:
+    def on_check_grid(self, values: dict, h_values,
+                      out: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         # The check's grid is every interval's fractions in turn (its evaluation points are
-        # nodes, among them): ``at``'s operations, broadcast over (interval, fraction) with
-        # no gathers, after every solve.
-        X, U, (s, half_square, rest) = values["X"], values["U"], self._check_weights
-        f = self._f(X, U)
-        f0, f1 = f[:, :-1, None], f[:, 1:, None]
-        h = self._durations(h_values)[None, :, None]
-        xs = X[:, :-1, None] + h * (s * f0 + half_square * (f1 - f0))
-        us = U[:, :-1, None] * rest + U[:, 1:, None] * s
-        return xs.reshape(self.nx, -1), us.reshape(self.nu, -1)
+        # nodes, among them): ``at``'s operations over (interval, fraction) with no gathers,
+        # after every solve, in one native pass where it can be (trapezoidal_grid).
+        X, U = values["X"], values["U"]
+        if out is None:
+            out = np.empty((self.nx + self.nu, self.N * self.dense_per_interval))
+        grid_into(out, X, self._f(X, U), U, self._durations(h_values), self._check_weights)
+        return out[:self.nx], out[self.nx:]
 
     @cached_property
     def _check_weights(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
