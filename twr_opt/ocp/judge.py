@@ -34,6 +34,13 @@ BATTERY_TOL = 1e-2
 # (relative), where it is minimised: Radau-3 at N = 100 on a route of three grades, whose
 # optimum crawls through the first interval after a joint, misses it by 0.7 %.
 EFFORT_TOL = 1e-2
+# The dense samples may run past the path's ends, or back along it, by this much (m) before
+# the motion counts as leaving the path or reversing between the nodes (where the NLP bounds
+# p and dp >= 0 at its points only): below a floor's or a sensor's resolution, the wheel
+# turning 0.07 deg back. Hermite-Simpson's cubic set off on a 0.2 rad slope 1.6 mm back past
+# the start, the wait's hold let go, Legendre-2's 0.64 mm (N = 60); Radau-3 crawling over a
+# joint of grades dips 0.04 mm at N = 100, half that at N = 200.
+PATH_TOL = 1e-4
 # The box limits; friction and lift-off are judged as assumptions on the dense grid.
 _OVERSHOOTS = (("torque", "torque_limit", "N m", "|M_i|"),
                ("wheel_speed", "wheel_speed_limit", "rad/s", "|dalpha_i|"))
@@ -42,7 +49,8 @@ _OVERSHOOTS = (("torque", "torque_limit", "N m", "|M_i|"),
 def judge(fine: dict, per_interval: int, values: dict, overshoot: Overshoot, model_error: float,
           battery: tuple[float, float, float] = (math.nan,) * 3, speed_limit: float = math.inf,
           family: str = "trapezoidal", effort: tuple[float, float] = (math.nan,) * 2,
-          frictions: np.ndarray | None = None, peaks: dict | None = None) -> Verdict:
+          frictions: np.ndarray | None = None, peaks: dict | None = None,
+          path_ends: tuple[float, float] | None = None) -> Verdict:
     """The verdict of a solved profile (``model.validity``): the model's
     assumptions on the dense grid (``per_interval`` samples an interval), the limits
     between the nodes, the model error,
@@ -53,7 +61,8 @@ def judge(fine: dict, per_interval: int, values: dict, overshoot: Overshoot, mod
     limit per sample where a route's segments set their own (NaN: none), else the solve's;
     ``peaks`` what the caller took with its own series in one pass (``util.peaks.peak_rows``):
     ``"torque"`` the largest |M_i| (the scale of the model error), ``"traction"`` the extremes
-    of ``traction_rows(fine)`` (``model.validity``); taken here where absent."""
+    of ``traction_rows(fine)`` (``model.validity``); taken here where absent; ``path_ends`` the
+    path's first and last ``p`` (m), which the samples keep within, going forward (``PATH_TOL``)."""
     peaks = peaks or {}
     friction = values.get("friction") if frictions is None else frictions
     findings = _traction_findings(fine, per_interval, friction, values.get("lift_off", 0.0),
@@ -64,6 +73,8 @@ def judge(fine: dict, per_interval: int, values: dict, overshoot: Overshoot, mod
             findings.append(Finding("limit between nodes", f"{what} exceeds {name} = {values[name]:g} {unit} "
                                     f"by {excess:.3g} {unit} between the collocation nodes (refine the grid: "
                                     "more intervals, or another scheme)", excess, values[name]))
+    if path_ends is not None:
+        findings += _path_findings(fine, *path_ends)
     drive = values.get("drive_params")
     if drive is not None:
         for field, rating, unit in (("current", drive.current_peak, "A"), ("voltage", drive.voltage, "V")):
@@ -90,6 +101,22 @@ def judge(fine: dict, per_interval: int, values: dict, overshoot: Overshoot, mod
         findings.append(Finding("model error", f"the optimiser's torques miss the full model by "
                                 f"{model_error:.3g} N m", model_error, MODEL_ERROR_TOL * peak))
     return Verdict(tuple(findings), ("lift-off", "friction", "limits between nodes", "model error"))
+
+
+def _path_findings(fine: dict, start: float, end: float) -> list[Finding]:
+    """The samples' ``p`` beyond the path's ends, or back along it from the furthest it had
+    reached, by more than ``PATH_TOL``."""
+    p, t = fine["p"], fine["t"]
+    back = np.maximum.accumulate(p) - p  # how far behind its furthest point so far
+    found = []
+    for k, amount, what in ((int(np.argmin(p)), start - float(np.min(p)), "back past the path's start"),
+                            (int(np.argmax(p)), float(np.max(p)) - end, "on past the path's end"),
+                            (int(np.argmax(back)), float(np.max(back)), "back along the path")):
+        if amount > PATH_TOL and not (found and what == "back along the path"):
+            found.append(Finding("limit between nodes", f"the motion runs {amount * 1e3:.3g} mm {what} "
+                                 f"between the nodes (at t = {t[k]:.4g} s, p = {p[k]:.4g} m: refine the "
+                                 "grid, or another scheme)", amount, PATH_TOL, float(t[k]), float(p[k])))
+    return found
 
 
 def _traction_findings(fine: dict, per_interval: int, friction, lift_off: float,

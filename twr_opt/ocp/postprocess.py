@@ -271,7 +271,7 @@ def profile_of(tr: Transcription, dynamics: PathDynamics, x, pvec, values: dict,
     # it steers nothing, and the result reports the exact model's.
     seen = float(parts["battery"].item()) if battery_in_objective(tr.objective, tr.limits) else math.nan
     verdict = judge(fine, m, values, overshoot, model_error, (seen, battery_energy, smoothed_energy), slowest,
-                    tr.scheme.family, effort, frictions, peaks)
+                    tr.scheme.family, effort, frictions, peaks, (tr.model.p_nodes[0], tr.model.p_nodes[-1]))
     objective = float(parts["f"].item())
     message = (f"{tr.objective.name}: objective {objective:.6g}, T = {T:.4g} s, "
                f"{iterations} iterations, {solve_time * 1e3:.0f} ms")
