@@ -26,7 +26,9 @@ def test_samples_on_the_path_going_forward_pass():
 @pytest.mark.parametrize("p, check, k, amount", [
     ([0.0, -2e-3, 0.5, 1.0], "back past the path's start", 1, 2e-3),
     ([0.0, 1.0, 2.003, 2.0], "on past the path's end", 2, 3e-3),
-    ([0.0, 0.5, 0.499, 0.497, 0.6], "back along the path", 3, 3e-3)])
+    ([0.0, 0.5, 0.499, 0.497, 0.6], "back along the path", 3, 3e-3),
+    ([-2e-3, 0.5, 1.0], "back past the path's start", 0, 2e-3),  # going forward all the while
+    ([0.0, 1.0, 2.003], "on past the path's end", 2, 3e-3)])
 def test_leaving_the_path_or_reversing_is_a_finding_with_its_place(p, check, k, amount):
     found = _path_findings(samples(p), 0.0, 2.0)
     assert len(found) == 1 and check in found[0].message and found[0].check == "limit between nodes"

@@ -107,11 +107,15 @@ def _path_findings(fine: dict, start: float, end: float) -> list[Finding]:
     """The samples' ``p`` beyond the path's ends, or back along it from the furthest it had
     reached, by more than ``PATH_TOL``."""
     p, t = fine["p"], fine["t"]
-    back = np.maximum.accumulate(p) - p  # how far behind its furthest point so far
+    if p.size > 1 and float(np.min(np.diff(p))) >= 0.0:  # going forward (the trapezoidal scheme's)
+        places = ((0, start - float(p[0])), (p.size - 1, float(p[-1]) - end), (0, 0.0))
+    else:
+        back = np.maximum.accumulate(p) - p  # how far behind its furthest point so far
+        places = ((int(np.argmin(p)), start - float(np.min(p))), (int(np.argmax(p)), float(np.max(p)) - end),
+                  (int(np.argmax(back)), float(np.max(back))))
     found = []
-    for k, amount, what in ((int(np.argmin(p)), start - float(np.min(p)), "back past the path's start"),
-                            (int(np.argmax(p)), float(np.max(p)) - end, "on past the path's end"),
-                            (int(np.argmax(back)), float(np.max(back)), "back along the path")):
+    for (k, amount), what in zip(places, ("back past the path's start", "on past the path's end",
+                                          "back along the path"), strict=True):
         if amount > PATH_TOL and not (found and what == "back along the path"):
             found.append(Finding("limit between nodes", f"the motion runs {amount * 1e3:.3g} mm {what} "
                                  f"between the nodes (at t = {t[k]:.4g} s, p = {p[k]:.4g} m: refine the "
