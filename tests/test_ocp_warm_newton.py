@@ -178,3 +178,19 @@ def test_a_sweep_of_slopes_never_ends_above_a_cold_solve(layout):
         assert w.objective <= c.objective * (1 + 1e-9)
         statuses.append(w.status)
     assert statuses[1:] == [NEWTON_STATUS] * 5
+
+
+def test_a_newton_step_that_diverges_leaves_the_re_solve_to_ipopt_without_a_warning():
+    """A Radau-3 slope sweep whose Newton steps run away (the residual's norm overflows at
+    gamma = 0.1 rad) hands each re-solve to IPOPT quietly: no RuntimeWarning, every step solved."""
+    import warnings
+
+    from twr_opt import Layout, PathDynamics, PathTracking, RobotParams, VelocityProfileProblem, paper_path
+
+    dynamics = PathDynamics(PathTracking(paper_path(), RobotParams.paper(), Layout.DRAGGING))
+    problem = VelocityProfileProblem(dynamics, "min-torque", scheme="radau-3", intervals=50)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)
+        results = [problem.solve(gamma=g, duration=20.0, warm=k > 0)
+                   for k, g in enumerate(np.linspace(0.0, 0.1, 9))]
+    assert all(r.success for r in results), [r.status for r in results]

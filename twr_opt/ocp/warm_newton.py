@@ -258,8 +258,9 @@ class _Corrector:
         for steps in range(MAX_STEPS + 1):
             grad, g, kkt = self._kkt(x, lam_g, pvec)
             residual = np.concatenate([grad.ravel()[free], g.ravel()[rows] - at_g])
-            size = float(np.linalg.norm(residual))
-            if not size <= _CONTRACTION * previous:  # NaN included
+            with np.errstate(over="ignore", invalid="ignore"):  # a step that diverged: inf or NaN
+                size = float(np.linalg.norm(residual))
+            if not (np.isfinite(size) and size <= _CONTRACTION * previous):
                 return None
             converged = np.max(np.abs(residual), initial=0.0) <= tolerance
             if converged and not final:  # a part of the way: only the last root's inertia counts
