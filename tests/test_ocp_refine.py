@@ -149,3 +149,25 @@ def test_a_finer_grid_that_does_not_solve_is_named_beside_the_solved_profile(mon
     assert f"T = {result.duration:.4g} s" in first
     failed = f"the finer grid N = {calls[1]} did not solve (Maximum_Iterations_Exceeded): "
     assert rest.startswith(failed + "the solver did not converge"), rest
+
+
+def test_a_motion_running_back_along_the_path_is_refined_until_it_does_not():
+    """Min-torque stops for seconds after an arc; Radau-3's polynomial over that one long
+    interval ran 26 mm on and 25 mm back at N = 40 (tests/test_ocp_curvature_jumps.py). The
+    refinement splits where the samples run back (in units of judge.PATH_TOL) until the result
+    keeps to 0.1 mm of going forward: valid, each round's worst excess on the path, falling."""
+    from twr_opt.ocp.judge import PATH_TOL
+    from twr_opt.path.route import Route
+
+    legs = {"start": [0.0, 0.0], "heading": 0.0, "start_speed": 0.5, "end_speed": 0.3,
+            "segment": [{"type": "line", "length": 1.5, "gamma": "3 deg"},
+                        {"type": "arc", "radius": 0.8, "angle": "pi/3", "friction": 0.4, "speed_limit": 0.6},
+                        {"type": "line", "length": 1.0, "gamma": "-4 deg"}]}
+    dynamics = PathDynamics(PathTracking(Route.from_dict(legs), RobotParams.paper(), "dragging"))
+    refined = solve_refined(dynamics, "min-torque", scheme="radau-3", intervals=40, gamma=0.1309,
+                            duration=12.01)
+    assert refined.success and refined.valid, (refined.message, refined.verdict.reasons)
+    assert refined.rounds[0].limit == "path" and refined.rounds[0].excess > 0.2
+    assert all(b.excess < a.excess for a, b in zip(refined.rounds, refined.rounds[1:], strict=False))
+    p = refined.dense["p"]
+    assert float(np.max(np.maximum.accumulate(p) - p)) <= PATH_TOL

@@ -5,10 +5,11 @@ a solve imposes the limits at its points only, and between them a limit can
 be exceeded (on the paper's min-time at N = 200, the torque by 0.6 %). Each
 round samples every interval densely (the scheme's ``dense_per_interval``
 points, the full model: torques, wheel speeds, friction, the drive's current
-and voltage where the problem has them), measures each interval's worst
-excess relative to its limit, and splits the intervals over ``tolerance``
-into ``ceil(excess / tolerance)`` equal parts, at least 2 and at most 4 a
-round, and their neighbours in two. An excess falls at least as the interval
+and voltage where the problem has them, and how far the samples run back along
+the path or past its ends, ``judge.PATH_TOL`` counted as the verdict's tolerance
+of a limit), measures each interval's worst excess relative to its limit, and
+splits the intervals over ``tolerance`` into ``ceil(excess / tolerance)`` equal
+parts, at least 2 and at most 4 a round, and their neighbours in two. An excess falls at least as the interval
 (a smooth one as its square; the trapezoidal scheme's interpolated speed
 overshoots where the acceleration alternates from node to node by an amount
 in proportion to the interval), and the neighbours keep the grid graded:
@@ -35,6 +36,7 @@ from ..model.validity import FRICTION_TOL, LOAD_TOL
 from ..util.checks import check_integer, check_number
 from ..util.peaks import interval_peaks
 from ..util.progress import Progress, quiet
+from .judge import BETWEEN_NODES_TOL, PATH_TOL
 from .path_dynamics import PathDynamics
 from .postprocess import dense_times, signed_series
 from .problem import MAX_INTERVALS, VelocityProfileProblem
@@ -46,6 +48,7 @@ __all__ = ["solve_refined", "RefinedProfile", "RefinementRound", "interval_exces
 
 DEFAULT_TOLERANCE = 1e-3  # relative to each limit
 LOAD_SCALE = LOAD_TOL / FRICTION_TOL  # N: a lift-off excess of LOAD_TOL counts as a relative FRICTION_TOL
+PATH_SCALE = PATH_TOL / BETWEEN_NODES_TOL  # m: running PATH_TOL back counts as a limit's BETWEEN_NODES_TOL
 _MAX_SPLIT = 4
 
 
@@ -139,8 +142,11 @@ def interval_excess(profile: OptimalProfile, values: dict,
         e = electrical(drive, t, h["dalpha1"], h["dalpha2"], h["ddalpha1"], h["ddalpha2"], h["M1"], h["M2"])
         ratios["drive current"] = _relative(signed_series(e, "I1", "I2"), drive.current_peak)
         ratios["drive voltage"] = _relative(signed_series(e, "V1", "V2"), drive.voltage)
-    if not ratios:
-        return np.full(N, -np.inf), [("", math.nan, math.nan)] * N
+    # The path (judge.PATH_TOL, counted as BETWEEN_NODES_TOL): how far the samples run back
+    # along it, or past its ends, in units of PATH_SCALE.
+    p_ends = np.asarray(profile.p_nodes, dtype=float)[[0, -1]]
+    ratios["path"] = [(np.maximum.accumulate(h["p"]) - h["p"]) / PATH_SCALE,
+                      (p_ends[0] - h["p"]) / PATH_SCALE, (h["p"] - p_ends[1]) / PATH_SCALE]
     # Each series' peak in each interval, refined between the samples (util.peaks), and its sample.
     names = [name for name, series in ratios.items() for _ in series]
     peaks, index = (np.stack(v) for v in zip(*(interval_peaks(r, m) for series in ratios.values()

@@ -329,17 +329,20 @@ class Transcription:
             # iterations, median of the robustness suite's.) And to the path where the motion
             # sets off after a wait or comes to one (the waits: min-torque): legendre-2's
             # quadratic p ran 7 mm back past p = 0 setting off on a slope.
-            # Such an interval's points are bounded on both sides: IPOPT moves a start at least
-            # bound_push * max(1, |bound|) inside a bound of one side alone (only a fraction of
-            # the width where there are two), so a joint at p = 43.1 m put them 0.43 m off,
-            # four intervals of 0.1 m, where the polynomials extrapolated made the constraints
-            # 1e22 and every attempt failed in restoration (an 83 m route at 10 per metre).
-            steps = self.joints.steps()
+            # A joint's intervals' points are bounded on both sides: IPOPT moves a start at
+            # least bound_push * max(1, |bound|) inside a bound of one side alone (only a
+            # fraction of the width where there are two), so a joint at p = 43.1 m put them
+            # 0.43 m off, four intervals of 0.1 m, where the polynomials extrapolated made the
+            # constraints 1e22 and every attempt failed in restoration (an 83 m route at 10 per
+            # metre). The ends' keep their one side: with two, Radau-3's optimum on the level
+            # waited 1.5e-8 s at each end and missed the known cost by 1.7e-8 (IPOPT's barrier).
+            joints = self.joints.steps()
+            steps = joints.copy()
             steps[[0, -1]] |= dwell is not None
             k = col.interval
-            bounded = steps[k] | steps[k + 1]
-            self.lbx[index(col.Xc[0, :])] = np.where(bounded, p_nodes[k], -np.inf)
-            self.ubx[index(col.Xc[0, :])] = np.where(bounded, p_nodes[k + 1], np.inf)
+            both = joints[k] | joints[k + 1]
+            self.lbx[index(col.Xc[0, :])] = np.where(both | steps[k], p_nodes[k], -np.inf)
+            self.ubx[index(col.Xc[0, :])] = np.where(both | steps[k + 1], p_nodes[k + 1], np.inf)
 
     def initial_point(self, x_of_t, u_of_t, h_values) -> np.ndarray:
         """The primal vector of a guess given as callables of time and node durations."""
