@@ -190,3 +190,18 @@ def test_the_load_model_is_an_option_and_is_recorded(tmp_path):
         assert code == 0 and summary["settings"]["wheel_loads"] == model
         ratios[model] = summary["records"][0]["current_continuous"]
     assert ratios["paper"] < ratios["dynamic"]
+
+
+def test_drives_whose_names_make_the_same_file_are_refused(tmp_path, capsys):
+    """'my motor' and 'my-motor' both wrote dragging_my_motor.csv: the second overwrote the
+    first, and both records of summary.json named that one file (battery 74.11 J in the record,
+    88.49 J in the file). Now refused before any solving, naming both drives and the file."""
+    text = COMFORTABLE.read_text()
+    for stem, name in (("a", "my motor"), ("b", "my-motor")):
+        named = text.replace('name = "24 V gearmotor 40:1"', f'name = "{name}"')
+        (tmp_path / f"{stem}.toml").write_text(named)
+    code, out = run(tmp_path, "--drive", str(tmp_path / "a.toml"), "--drive", str(tmp_path / "b.toml"),
+                    "--layout", "dragging", "--no-figures")
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(err) == 1 and not out.exists()
+    assert "'my motor'" in err[0] and "'my-motor'" in err[0] and "dragging_my_motor" in err[0]

@@ -9,7 +9,7 @@ import numpy as np
 from ..drive.params import load_drives
 from ..ocp.spec import DEFAULT_TRACTION
 from ..output.records import route_record
-from ..output.sizing_files import sizing_table, write_sizing
+from ..output.sizing_files import check_file_names, sizing_table, write_sizing
 from ..path.geometry import paper_path
 from ..path.grade_label import grade_label, route_grades
 from ..studies.gear_ratio import GEAR_OBJECTIVES, gear_ratio_study
@@ -103,6 +103,7 @@ def run(args) -> int:
                               layouts=parse_layouts(args.layout),
                               intervals=parse_integer("--intervals", args.intervals, minimum=2),
                               track_offset=track_offset, wheel_loads=args.wheel_loads)
+    check_file_names([d.name for d in drives], settings.layouts[0].value)
     ratios = None if args.gear_ratio is None else parse_grid("--gear-ratio", args.gear_ratio)
     progress(f"{len(drives)} drive(s) x {len(settings.layouts)} layout(s), {duty} duty, "
              + grade_label(settings.gamma, grades)

@@ -40,8 +40,8 @@ from .atomic import write_files
 from .records import finite, params_record, write_columns, write_json
 from .units import DRIVE_UNITS, column_units
 
-__all__ = ["SIZING_COLUMNS", "RATIO_UNITS", "record_name", "sizing_record", "sizing_summary",
-           "sizing_table", "write_sizing", "write_gear_csv"]
+__all__ = ["SIZING_COLUMNS", "RATIO_UNITS", "check_file_names", "record_name", "sizing_record",
+           "sizing_summary", "sizing_table", "write_sizing", "write_gear_csv"]
 
 SIZING_COLUMNS = HISTORY_COLUMNS + ELECTRICAL_COLUMNS + ("quadrature_weight",)
 # What each ratio compares (both sides in these units).
@@ -53,8 +53,29 @@ SETTINGS_UNITS = {"duty": "", "gamma": "rad", "duration": "s", "layouts": "", "i
 
 def record_name(record: SizingRecord) -> str:
     """The file stem of one drive on one layout."""
-    safe = "".join(c if c.isalnum() else "_" for c in record.drive.name).strip("_")
-    return f"{record.layout.value}_{safe}"
+    return f"{record.layout.value}_{_drive_stem(record.drive.name)}"
+
+
+def _drive_stem(name: str) -> str:
+    return "".join(c if c.isalnum() else "_" for c in name).strip("_")
+
+
+def check_file_names(drive_names, layout: str) -> None:
+    """Refuse drives whose names give one file (``record_name``: every character but letters
+    and digits becomes ``_``), which would leave one CSV and figure for both.
+
+    Raises
+    ------
+    ValueError
+        Naming the two drives and the file.
+    """
+    seen = {}
+    for name in drive_names:
+        other = seen.setdefault(_drive_stem(name), name)
+        if other != name:
+            raise ValueError(f"drives {other!r} and {name!r} would write the same files "
+                             f"({layout}_{_drive_stem(name)}.csv): give them names that differ "
+                             "in a letter or a digit")
 
 
 def drive_record(record: SizingRecord) -> dict:
@@ -147,6 +168,8 @@ def write_sizing(params: RobotParams, settings: SizingSettings, route: dict, rec
     """Every CSV, figure and ``summary.json`` of a sizing run (and of its gear-ratio
     studies: ``gear_ratio.csv``, ``gear_ratio.png``), all or nothing; ``grades`` as for
     ``sizing_summary``."""
+    if records:  # the file stems differ where the drives' names do (one layout tells)
+        check_file_names(dict.fromkeys(r.drive.name for r in records), records[0].layout.value)
     writers, files = {}, {}
     if gear_studies:
         writers["gear_ratio.csv"] = partial(write_gear_csv, gear_studies)
