@@ -205,3 +205,23 @@ def test_drives_whose_names_make_the_same_file_are_refused(tmp_path, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert code == 2 and len(err) == 1 and not out.exists()
     assert "'my motor'" in err[0] and "'my-motor'" in err[0] and "dragging_my_motor" in err[0]
+
+
+def test_a_best_ratio_past_the_last_that_solved_is_at_the_edge():
+    """A min-energy study at T = 8 s over 1:400:5 (ideal 24 V drive, 3 m up 10 deg) solved
+    n = 100.75 only (67.47 J; 200.5 and above cannot make 8 s); the search found 170.45 (66.54 J)
+    beside 170.77, which failed: the energy still falling where the drive stops carrying the
+    duty, and the study said the best was not at the edge. Past the ratios that solved is."""
+    from twr_opt.studies.gear_ratio import GearRatioStudy
+
+    drive = DriveParams.from_toml(COMFORTABLE)
+    nan = float("nan")
+
+    def study(values, best):
+        return GearRatioStudy(drive, "dragging", "min-energy", np.array([1.0, 100.75, 200.5, 300.25, 400.0]),
+                              np.array(values), ("",) * 5, (True,) * 5, best, 66.54, None)
+
+    assert study([nan, 67.47, nan, nan, nan], 170.45).best_at_edge
+    assert study([nan, 67.47, 66.9, nan, nan], 50.3).best_at_edge  # before the first that solved
+    assert study([nan, 67.47, 66.9, nan, nan], 200.5).best_at_edge
+    assert not study([nan, 67.47, 66.6, 66.9, nan], 210.0).best_at_edge  # between two that solved

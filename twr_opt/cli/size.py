@@ -124,7 +124,8 @@ def run(args) -> int:
         if r.invalid:
             print(f"{r.layout.value}, {r.drive.name}: {r.reason}")
     for s in studies or ():
-        edge = " at the edge of the grid" if s.best_at_edge else ""
+        edge = " at the edge of the ratios that solved (beyond it, the grid ends or the drive fails)" \
+            if s.best_at_edge else ""
         verdict = "" if s.best_valid else "; INVALID: " + "; ".join(
             [f.message for f in s.best.verdict.findings] if s.best and s.best.success
             else [s.best.message if s.best else "no ratio of the grid carries the robot"])

@@ -28,7 +28,8 @@ def gear_ratio_figure(studies: Sequence[GearRatioStudy]) -> Figure:
         ax.plot(s.ratios, s.values, "o-", color=colour, label=f"{s.layout.value}, {s.drive.name}")
         if np.isfinite(s.best_value):
             ax.plot([s.best_ratio], [s.best_value], "*", color=colour, markersize=14,
-                    label=f"best n = {s.best_ratio:.4g}" + (" (grid edge)" if s.best_at_edge else ""))
+                    label=f"best n = {s.best_ratio:.4g}"
+                    + (" (edge of the ratios that solved)" if s.best_at_edge else ""))
     name, unit = GEAR_OBJECTIVES[studies[0].objective]
     ax.set_xlabel("gear ratio n [motor turns per wheel turn]")
     ax.set_ylabel(f"{studies[0].objective}: {name} [{unit}]")

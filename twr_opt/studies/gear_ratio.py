@@ -96,9 +96,12 @@ class GearRatioStudy:
 
     @property
     def best_at_edge(self) -> bool:
-        """The best ratio lies at an end of the grid: the optimum may lie beyond it."""
+        """The best ratio is not between two ratios of the grid that solved: at the first or
+        the last, or past it (the search ran on towards a ratio that failed). The optimum may
+        lie beyond the grid, or where the drive stops carrying the duty."""
         finite = self.ratios[np.isfinite(self.values)]
-        return bool(finite.size and (np.isclose(self.best_ratio, finite[0])
+        return bool(finite.size and (self.best_ratio <= finite[0] or self.best_ratio >= finite[-1]
+                                     or np.isclose(self.best_ratio, finite[0])
                                      or np.isclose(self.best_ratio, finite[-1])))
 
     def as_dict(self) -> dict:
