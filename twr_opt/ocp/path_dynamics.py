@@ -37,7 +37,8 @@ from ..util.c_library import address
 from ..util.uniform_cubic import UniformCubic
 from .conditions import RouteConditions
 
-__all__ = ["PathDynamics", "ALONG_PATH_OUTPUTS", "SIGN_WIDTH", "geometry_samples", "refuse_wheel_reversal"]
+__all__ = ["PathDynamics", "ALONG_PATH_OUTPUTS", "MODEL_INPUTS", "SIGN_WIDTH", "geometry_samples",
+           "refuse_wheel_reversal"]
 
 ALONG_PATH_OUTPUTS = ("M1", "M2", "lam1", "lam2", "N1", "N2", "dalpha1", "dalpha2",
                       "dbeta", "ddbeta", "v_A", "dv_A", "ddalpha1", "ddalpha2",
@@ -52,7 +53,7 @@ SIGN_WIDTH = 0.01
 # kept on disk (``model.native``).
 NATIVE_SAMPLES = 1000
 _SPLINE_NAMES = ("beta", "psi", "alpha1", "alpha2", "alpha3")
-_INPUTS = ("p", "dp", "ddp", "beta", "psi", "gamma")
+MODEL_INPUTS = ("p", "dp", "ddp", "beta", "psi", "gamma")  # the rows of evaluate's input block
 # The geometry's grid: 4001 points on the paper's path (2.8 m, 1400 a metre), and on a longer
 # route SAMPLES_PER_METRE. With 4001 on an 83 m route (48 a metre) the splines' kinks left the
 # interval polynomials of the dynamics 3e-6 off (MODEL_TOLERANCE 1e-9), and a min-time result
@@ -218,7 +219,7 @@ class PathDynamics:
         # Other designs share one library with the parameters as inputs; once it is
         # compiled, every evaluation of them is native: one rounding for a result's numbers.
         parametric = not own and (p.size >= NATIVE_SAMPLES or self._native is not None)
-        names = (*_INPUTS, *PARAM_NAMES) if parametric else _INPUTS
+        names = (*MODEL_INPUTS, *PARAM_NAMES) if parametric else MODEL_INPUTS
         if beta is None and psi is None:
             ready = block if not parametric and _holds(block, p, dp, ddp) else None
             inputs = self._spline_block(names, p, dp, ddp, gamma, params if parametric else (), ready)
@@ -235,7 +236,7 @@ class PathDynamics:
         else:
             evaluator = self._native_evaluator() if parametric else None
             if evaluator is None:  # no compiler: the design's bound function, the inputs as they are
-                evaluator, inputs = self._evaluator(params), inputs[:len(_INPUTS)]
+                evaluator, inputs = self._evaluator(params), inputs[:len(MODEL_INPUTS)]
         out = evaluator.on_block(inputs)
         return {"beta": inputs[3], "psi": inputs[4]} | dict(zip(ALONG_PATH_OUTPUTS, out, strict=True))
 
@@ -286,10 +287,10 @@ class PathDynamics:
         that one library serves every design); None where it cannot be compiled."""
         if self._native is None:
             f = self.function
-            inputs = [ca.SX.sym(name) for name in _INPUTS]
+            inputs = [ca.SX.sym(name) for name in MODEL_INPUTS]
             params = [ca.SX.sym(name) for name in PARAM_NAMES]
             scalar = ca.Function("along_path_scalar", inputs + params, f(*inputs, ca.vertcat(*params)),
-                                 [*_INPUTS, *PARAM_NAMES], f.name_out())
+                                 [*MODEL_INPUTS, *PARAM_NAMES], f.name_out())
             self._native = MappedEvaluator(scalar, native=True)
             self._native(scalar.name_in(), [0.0] * scalar.n_in())  # compiles, or finds it cannot
         return self._native if self._native.native is not False else None
@@ -310,7 +311,7 @@ class PathDynamics:
 def _holds(block, p, dp, ddp) -> bool:
     """Whether ``block`` is a C-contiguous float array (6, n) whose rows 0-2 are ``p, dp, ddp``."""
     if not (isinstance(block, np.ndarray) and block.dtype == np.float64 and block.flags.c_contiguous
-            and block.shape == (len(_INPUTS), p.size)):
+            and block.shape == (len(MODEL_INPUTS), p.size)):
         return False
     first, step = address(block), block.strides[0]
     return all(row.strides == block.strides[1:] and address(row) == first + k * step

@@ -21,7 +21,7 @@ from ..util.quadrature import simpson_weights
 from .conditions import ROUTE_ONLY_FRICTION
 from .histories import motion_histories
 from .judge import judge
-from .path_dynamics import PathDynamics
+from .path_dynamics import MODEL_INPUTS, PathDynamics
 from .result import LazyColumns, OptimalProfile, Overshoot
 from .spec import battery_in_objective, effort_in_objective
 from .transcription import Transcription
@@ -182,7 +182,7 @@ def profile_of(tr: Transcription, dynamics: PathDynamics, x, pvec, values: dict,
     fine_t = dense_times(node_times, m)
     interval, _, points = col.check_grid
     # The grid's states and controls in the first rows of the model's inputs (path_dynamics).
-    block = np.empty((6, interval.size))
+    block = np.empty((len(MODEL_INPUTS), interval.size))
     xs, us = col.on_check_grid(states, h, out=block[:3])
     cond = tr.conditions
     grade, segment = gamma, None
