@@ -21,7 +21,8 @@ jump at its joints); per robot and path:
   wheel-speed limit (4 rad/s), friction 0.5 and 1.1 times the friction
   holding needs (at least 0.1), on pi/24;
 - min-torque on pi/24 at T = 1.05, 1.5 and 4 times the least time (with the
-  torque and wheel-speed limits);
+  torque and wheel-speed limits), and at 4 times without limits on radau-3 (``compare``'s
+  scheme; on the S-bend it crawls mid-path, where holding the robot is cheap);
 - infeasible: a torque limit 0.95 times and friction 0.9 times what holding the
   robot at the start needs (uphill, setting off only adds to it; a slope beyond
   what holding anywhere allows is no such instance: a motion may cross the steep
@@ -86,6 +87,7 @@ class Instance:
     limits: tuple | None = None
     expect: str = "solve"
     intervals: int | None = None  # the first grid's N (the solver's default where None)
+    scheme: str | None = None  # the NLP's (the objective's default where None)
 
 
 def _holding(dyn: PathDynamics, gamma: float, start: bool = False) -> tuple[float, float]:
@@ -171,6 +173,9 @@ def instances(dyn: PathDynamics, robot: str, quick: bool = False) -> list[Instan
                  tuple(BOX)),
         Instance("min-torque T=4 T*", robot, "min-torque", {"gamma": slope, "duration": 4 * T} | BOX,
                  tuple(BOX)),
+        # Without limits, a Gauss scheme (compare's): on a slope it may crawl mid-path, held forward.
+        Instance("min-torque radau-3 T=4 T*", robot, "min-torque", {"gamma": slope, "duration": 4 * T},
+                 scheme="radau-3"),
         Instance(f"infeasible: torque {0.95 * start_torque:.3f} (0.95 x holding at the start)", robot,
                  "min-time", {"gamma": slope, "torque_limit": 0.95 * start_torque,
                               "wheel_speed_limit": WHEEL_SPEED}, expect="torque limit"),
@@ -191,7 +196,7 @@ def instances(dyn: PathDynamics, robot: str, quick: bool = False) -> list[Instan
         out = [i for i in out if "max" not in i.name and "gamma=" not in i.name]
     if quick:
         keep = ("min-time gamma=pi/24", "min-time friction 0.5", "min-torque T=1.05", "infeasible: torque",
-                "time-energy drive 60:1 w=0.1")
+                "time-energy drive 60:1 w=0.1", "min-torque radau-3")
         return [i for i in out if i.name.startswith(keep)]
     return out
 
@@ -207,7 +212,7 @@ def run(instance: Instance, dyn: PathDynamics) -> dict:
     """Solve one instance the default way; whether it met its expectation, and the figures."""
     clock = time.perf_counter()
     r = solve_refined(dyn, instance.objective, tolerance=TOLERANCE, limits=instance.limits,
-                      intervals=instance.intervals, **_given(dyn, instance.values))
+                      intervals=instance.intervals, scheme=instance.scheme, **_given(dyn, instance.values))
     wall = time.perf_counter() - clock
     if instance.expect == "solve":
         ok = bool(r.success)

@@ -28,7 +28,7 @@ import numpy as np
 
 from .path_dynamics import PathDynamics
 
-__all__ = ["check_nodes", "PathModel", "path_nodes", "AFFINE_OUTPUTS", "SPEED_OUTPUTS"]
+__all__ = ["check_nodes", "check_forward", "PathModel", "path_nodes", "AFFINE_OUTPUTS", "SPEED_OUTPUTS"]
 
 AFFINE_OUTPUTS = ("M1", "M2", "lam1", "lam2", "N1", "N2", "ddalpha1", "ddalpha2", "N3", "F_long1",
                   "F_long2", "lam_perp")
@@ -60,6 +60,17 @@ def path_nodes(breakpoints, intervals: int) -> np.ndarray:
     pieces = [np.linspace(a, b, n + 1)[:-1] for a, b, n in zip(breakpoints[:-1], breakpoints[1:], counts,
                                                                strict=True)]
     return np.r_[np.concatenate(pieces), breakpoints[-1]]
+
+
+def check_forward(forward, intervals: int) -> np.ndarray:
+    """The indices of the intervals flagged in ``forward`` (bool, one an interval; None: none)."""
+    if forward is None:
+        return np.empty(0, dtype=int)
+    flags = np.asarray(forward)
+    if flags.shape != (intervals,) or flags.dtype != bool:
+        raise ValueError(f"forward must be {intervals} flags (bool), one an interval; got {flags.dtype} "
+                         f"of shape {flags.shape}")
+    return np.flatnonzero(flags)
 
 
 def check_nodes(nodes, breakpoints) -> np.ndarray:

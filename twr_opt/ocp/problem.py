@@ -32,6 +32,7 @@ from ..model.params import RobotParams
 from ..path.inverse_kinematics import inverse_kinematics
 from ..util.checks import check_integer
 from ..util.in_place import InPlaceCall
+from ..util.latest import Latest
 from .at_rest import RestLoads, end_refusal
 from .collocation import DEFAULT_SCHEME, Scheme
 from .conditions import ROUTE_ONLY_FRICTION
@@ -88,6 +89,8 @@ class VelocityProfileProblem:
         The grid in ``p`` itself (increasing, from 0 to the path's end, every
         path joint among them), for a grid refined where it is needed
         (``refine.py``); ``intervals`` is then ``len(nodes) - 1``.
+    forward : array of bool (N,), optional
+        Intervals held forward at the dense check's samples (``Collocation.forward_rows``).
     vary_design : bool
         Accept ``solve(params=...)``: another design on the same path and
         tracked point, re-solved warm (design sweeps); its coefficient
@@ -97,7 +100,7 @@ class VelocityProfileProblem:
 
     def __init__(self, dynamics: PathDynamics, objective: str, scheme: str | None = None,
                  intervals: int = 100, limits: Iterable[str] | None = None, vary_design: bool = False,
-                 nodes=None):
+                 nodes=None, forward=None):
         self.spec = objective_spec(objective)
         self.objective = self.spec.name
         if nodes is not None:
@@ -121,10 +124,10 @@ class VelocityProfileProblem:
         # The grid follows the path: nodes at fixed p, the path's joints among them.
         self.p_nodes = path_nodes(dynamics.tracking.path.breakpoints, self.intervals) if nodes is None \
             else nodes
-        self._designs: dict[bytes, dict] = {}
+        self._designs = Latest(_DESIGNS_KEPT)  # the path model's numbers, by design
         self._rest = RestLoads(dynamics)
         self.model = self._path_model(model_outputs(self.limits))
-        self.nlp = Transcription(self.model, self.spec, self.scheme, self.limits)
+        self.nlp = Transcription(self.model, self.spec, self.scheme, self.limits, forward=forward)
         self._solvers: dict[tuple, InPlaceCall] = {}  # IPOPT, one an option set
         self._stop = StopOnInterrupt()
         self._oracle = nlp_oracle(self.nlp.nlp)
@@ -134,7 +137,7 @@ class VelocityProfileProblem:
         self._every_grade_set = bool(np.all(np.isfinite(dynamics.conditions.grades)))
         self.build_time = time.perf_counter() - t0
         self._last: dict | None = None
-        self._stretched: dict[float, np.ndarray] = {}  # the paper's profile stretched to a duration
+        self._stretched = Latest(_DESIGNS_KEPT)  # the paper's profile stretched to a duration
         # (the problems they build add the route's frictions as this one does: the limits asked)
         self._easier = EasierStart(VelocityProfileProblem, dynamics, self.spec, self.scheme.name,
                                    self.model.p_nodes, asked, vary_design)
@@ -349,8 +352,6 @@ class VelocityProfileProblem:
         """The path model's numbers for a design, computed once per design."""
         key = np.asarray(params, dtype=float).tobytes()
         if key not in self._designs:
-            if len(self._designs) >= _DESIGNS_KEPT:
-                self._designs.pop(next(iter(self._designs)))
             numbers = {"node_model": self.model.node_values(params)}
             if self.model.jump_nodes.size:  # the segment before each curvature jump
                 numbers["joint_model"] = self.model.before_values(params)
@@ -392,8 +393,6 @@ class VelocityProfileProblem:
         T0, traj = self.paper_guess
         T = values.get("duration", T0)
         if T not in self._stretched:  # a sweep's cold solves at one duration share it
-            if len(self._stretched) >= _DESIGNS_KEPT:
-                self._stretched.pop(next(iter(self._stretched)))
             s = T0 / T  # the paper's profile stretched to the duration asked for
             self._stretched[T] = self._guess_from(traj.t / s, traj.p, s * traj.dp, s**2 * traj.ddp, T)
         return self._stretched[T]

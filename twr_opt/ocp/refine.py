@@ -21,6 +21,14 @@ new grid keeps every old node, so the path's joints stay among them
 (``path_model.check_nodes``). The next solve starts from the previous result
 (the NLP: ``solve(guess=previous)``; the conic min-time needs no start).
 
+Where the samples ran back along the path (a crawl mid-path: min-torque on a
+slope waits where holding the robot is cheap, and a Gauss scheme's polynomials
+stretched over a slow interval ran back between the nodes), the next round holds
+those intervals, and two either side, forward from then on, as well as splitting
+them (``HeldForward``, ``Collocation.forward_rows``): on the S-bend route, one
+more solve, where splitting alone took three more, halving the excess a round as
+the crawl moved to the interval beside, and on a graded route ran out of budget.
+
 A refined result that still exceeds its tolerance when the budget (rounds,
 intervals) is spent is a failure naming the limit, the place and the amount.
 """
@@ -236,18 +244,18 @@ def solve_refined(dynamics: PathDynamics, objective: str, tolerance: float = DEF
     intervals = intervals if intervals is not None else (200 if solver == "conic" else 100)
     nlp_scheme = auto_scheme(objective, None)  # the objective's (spec.AUTO_SCHEMES)
 
-    def build(nodes=None):
+    def build(nodes=None, forward=None):
         if solver == "conic":
             from .conic_min_time import ConicMinTime
 
             return ConicMinTime(dynamics, intervals=intervals, nodes=nodes, limits=limits)
         return VelocityProfileProblem(dynamics, objective, scheme=scheme or nlp_scheme,
-                                      intervals=intervals, limits=limits, nodes=nodes)
+                                      intervals=intervals, limits=limits, nodes=nodes, forward=forward)
 
     rounds: list[RefinementRound] = []
-    nodes, solved = None, None
+    nodes, solved, held = None, None, HeldForward()
     while True:
-        problem = build(nodes)
+        problem = build(nodes, held.flags(nodes))
         progress(f"solve {len(rounds) + 1}, N = {problem.intervals} built in {problem.build_time:.2f} s")
         start = {} if solver == "conic" or solved is None else {"guess": solved}  # the cone needs none
         result = problem.solve(**solve_values, **start)
@@ -259,6 +267,9 @@ def solve_refined(dynamics: PathDynamics, objective: str, tolerance: float = DEF
         excess, where = interval_excess(result, values, dynamics)
         k = int(np.argmax(excess))
         over = excess > tolerance
+        # Where the motion ran back, hold it forward from now on (and split it, as any excess).
+        held.add(result.p_nodes, over & np.array([w[0] == "path" for w in where]),
+                 solver != "conic" and problem.nlp.collocation.state_samples(0) is not None)
         nodes = refine_nodes(result.p_nodes, excess, tolerance)
         budget = len(rounds) >= max_rounds or nodes.size - 1 > max_intervals
         rounds.append(_round(result, float(excess[k]), where[k], int(over.sum()) if not budget else 0))
@@ -276,6 +287,36 @@ def solve_refined(dynamics: PathDynamics, objective: str, tolerance: float = DEF
                        f"solve(s), N = {result.intervals}: the refinement's budget is spent")
             return _refined(result, rounds, tolerance, "limits_exceeded_between_nodes", message, False,
                             solved)
+
+
+class HeldForward:
+    """The stretches of the path where the motion is held forward (``Collocation.forward_rows``):
+    where a slow motion's polynomials ran back along it (a crawl mid-path, waiting where holding
+    the robot is cheap, has no wait of its own), and ``NEIGHBOURS`` intervals either side (the
+    crawl moves to an interval beside, and rounds of splitting chased it there, halving the
+    excess a round)."""
+
+    NEIGHBOURS = 2
+
+    def __init__(self):
+        self.ranges = np.empty((0, 2))
+
+    def add(self, p_nodes, back: np.ndarray, applies: bool) -> np.ndarray:
+        """Hold the intervals ``back`` of the grid ``p_nodes`` (bool, one an interval) where the
+        scheme's motion can run back (``applies``) and they are not held yet; those, else none."""
+        fresh = back & ~self.flags(p_nodes) if applies else np.zeros_like(back)
+        if fresh.any():
+            wide = np.convolve(fresh, np.ones(2 * self.NEIGHBOURS + 1), mode="same") > 0
+            k = np.flatnonzero(wide)
+            self.ranges = np.r_[self.ranges, np.c_[p_nodes[k], p_nodes[k + 1]]]
+        return fresh
+
+    def flags(self, p_nodes) -> np.ndarray | None:
+        """The intervals of the grid ``p_nodes`` held (bool), None where none is (or no grid yet)."""
+        if p_nodes is None or not len(self.ranges):
+            return None if p_nodes is None else np.zeros(len(p_nodes) - 1, dtype=bool)
+        mid = 0.5 * (p_nodes[:-1] + p_nodes[1:])
+        return np.any((mid[:, None] > self.ranges[:, 0]) & (mid[:, None] < self.ranges[:, 1]), axis=1)
 
 
 def _unchecked_excess(result: OptimalProfile, dynamics: PathDynamics, tolerance: float) -> str:

@@ -17,6 +17,9 @@ that are variables too (``dwell``; the wait costs the holding torques). On a
 slope the optimum does wait, seconds at the start where holding the robot is
 cheap; without the wait a grid fixed in ``p`` can only crawl through its first
 interval instead, and the objective converged at first order in ``N``.
+Mid-path (a slope's S-bend, across it) the optimum crawls instead; where a
+Gauss scheme's polynomials run back along the path over such an interval, the
+mesh refinement holds it forward at the dense samples (``forward``).
 
 The structure (objective, scheme, grid, which limits exist) is fixed here;
 the numbers sweeps change are ``opti.parameter``s.
@@ -34,7 +37,7 @@ from .collocation import Scheme, make_collocation
 from .conditions import RouteConditions
 from .joints import JointSides
 from .parameter_values import ParameterValues
-from .path_model import PathModel
+from .path_model import PathModel, check_forward
 from .spec import Objective
 
 __all__ = ["Transcription", "H_MIN"]
@@ -90,7 +93,7 @@ class Transcription:
     """
 
     def __init__(self, model: PathModel, objective: Objective, scheme: Scheme, limits: tuple[str, ...],
-                 conditions: RouteConditions | None = None):
+                 conditions: RouteConditions | None = None, forward=None):
         opti = self.opti = ca.Opti()
         self.model, self.objective, self.scheme, self.limits = model, objective, scheme, limits
         p_nodes = model.p_nodes
@@ -193,6 +196,8 @@ class Transcription:
         opti.subject_to(col.X[1, -1] == cond.end_speed / self.node_scale[-1])
         # never backwards; each time once, the ends excluded (fixed by the conditions above)
         opti.subject_to(ca.vec(col.interior_states()[1, :]) >= 0)
+        for rows in col.forward_rows(check_forward(forward, N)):  # where a crawl ran back (refine.py)
+            opti.subject_to(ca.vec(rows) >= 0)
         if objective.fixed_duration:
             opti.subject_to(T == par["duration"])
         self._limit_constraints(opti, par, out, columns, drive_out)

@@ -45,7 +45,7 @@ from ..path.tracking import PathTracking
 from ..util.checks import check_integer, check_number
 from ..util.progress import Progress, quiet
 from .metrics import Figures, figures_of, optimal_samples, paper_samples
-from .traction import fastest, judged
+from .traction import fastest, judged, refined_again, slips_or_lifts
 
 __all__ = ["PROFILES", "LAYOUT_QUANTITIES", "CompareSettings", "ProfileRun", "Comparison", "run_comparison"]
 
@@ -352,18 +352,20 @@ def _solve_gamma(dynamics: PathDynamics, gamma: float) -> float | None:
 
 def _min_torque(problems: dict, dynamics: PathDynamics, case: CaseResult, s: CompareSettings, label: str,
                 progress: Progress) -> ProfileRun:
-    """Solved without the traction limits, judged against them; solved again with them if it fails."""
-    gamma = _solve_gamma(dynamics, case.gamma)
-    result = problems["min-torque"].solve(gamma=gamma, warm=True, duration=case.duration)
-    note = ""
-    if result.success and not judged(result, s.friction, s.lift_off).valid:
+    """Solved without the traction limits, judged against them; solved again with them if it
+    breaks one; on a refined mesh where it breaks a limit between the nodes (``traction.refined_again``)."""
+    values = {"gamma": _solve_gamma(dynamics, case.gamma), "duration": case.duration}
+    result = problems["min-torque"].solve(**values, warm=True)
+    result, note = refined_again(dynamics, result, values, s.scheme, s.intervals)
+    if result.success and slips_or_lifts(judged(result, s.friction, s.lift_off)):
         if "traction" not in problems:
             problems["traction"] = VelocityProfileProblem(dynamics, "min-torque", scheme=s.scheme,
                                                           intervals=s.intervals,
                                                           limits=("friction", "lift_off"))
-        result = problems["traction"].solve(gamma=gamma, duration=case.duration, friction=s.friction,
-                                            lift_off=s.lift_off)
-        note = "solved again with the traction limits (without them it breaks one)"
+        values |= {"friction": s.friction, "lift_off": s.lift_off}
+        result, refined = refined_again(dynamics, problems["traction"].solve(**values), values, s.scheme,
+                                        s.intervals)
+        note = "solved again with the traction limits (without them it breaks one)" + refined
     run = _run(case.layout, case.gamma, "min-torque", result, s, note)
     _report(progress, f"{label}, min-torque ({result.start})", run)
     return run

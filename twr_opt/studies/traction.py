@@ -26,7 +26,8 @@ from ..ocp.refine import DEFAULT_TOLERANCE
 from .metrics import segment_times
 from .refined_mesh import refine_case
 
-__all__ = ["BOX_LIMITS", "TRACTION_LIMITS", "fastest", "judged", "dense_samples"]
+__all__ = ["BOX_LIMITS", "TRACTION_LIMITS", "fastest", "judged", "dense_samples", "refined_again",
+           "slips_or_lifts"]
 
 BOX_LIMITS = ("torque_limit", "wheel_speed_limit")
 TRACTION_LIMITS = ("friction", "lift_off")
@@ -87,3 +88,22 @@ def judged(profile: OptimalProfile, friction: float | None, lift_off: float) -> 
                                 per_interval=profile.dense_per_interval)
     checks = tuple(dict.fromkeys(profile.verdict.checks + ("lift-off", "friction")))
     return Verdict(kept + tuple(found), checks)
+
+
+def slips_or_lifts(verdict: Verdict) -> bool:
+    """Whether ``verdict`` finds a drive wheel slipping or a wheel or the caster lifting off."""
+    return any(f.check in ("friction", "lift-off") for f in verdict.findings)
+
+
+def refined_again(dynamics: PathDynamics, profile: OptimalProfile, values: dict, scheme: str,
+                  intervals: int) -> tuple[OptimalProfile, str]:
+    """``profile`` (a solve of min-torque at ``values``, the keywords of ``solve``) solved again
+    on a refined mesh (``refined_mesh.refine_case``: split, or held forward where a crawl ran
+    back) where its verdict finds a limit broken between the nodes, and a note saying so;
+    else ``(profile, "")``."""
+    if not profile.success or all(f.check != "limit between nodes" for f in profile.verdict.findings):
+        return profile, ""
+    limits = tuple(k for k in TRACTION_LIMITS if k in values)
+    result, rounds = refine_case(dynamics, "min-torque", limits, values, scheme=scheme, intervals=intervals)
+    return result, (f"{'; ' if limits else ''}solved again on a refined mesh ({len(rounds)} solves, "
+                    f"N = {result.intervals}): the first broke a limit between the nodes")

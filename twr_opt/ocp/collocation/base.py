@@ -122,6 +122,25 @@ class Collocation:
         nodes' states (one column per interval), or None."""
         return None
 
+    def forward_rows(self, intervals) -> list[ca.MX]:
+        """Rows that are >= 0 where the motion goes forward on ``intervals`` (indices) at the
+        dense check's samples: ``p`` never falls, its rate is never negative. For a slow
+        motion whose polynomials ran back (a crawl mid-path, ``refine.py``); not everywhere:
+        on every interval they cost 2.5x a radau-3 iteration. None where it cannot run back
+        (``state_samples``)."""
+        p, dp = (self.state_samples(row) for row in (0, 1))
+        if p is None or not len(intervals):
+            return []
+        intervals = [int(k) for k in intervals]
+        return [p[1:, intervals] - p[:-1, intervals], dp[1:-1, intervals]]
+
+    def state_samples(self, row: int) -> ca.MX | None:
+        """State ``row`` (0: ``p``, 1: its rate) at the dense check's fractions
+        (``check_fractions``) of every interval, (m, N), as the NLP's variables make it; None
+        where the motion cannot run back between the nodes anyway (its speed linear between
+        theirs, which are never negative)."""
+        return None
+
     def integral(self, values) -> ca.MX:
         """``int L dt`` from ``L`` at the evaluation points (1 x M)."""
         raise NotImplementedError

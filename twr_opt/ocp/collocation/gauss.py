@@ -81,6 +81,15 @@ class GaussCollocation(Collocation):
             per_interval = per_interval + self.B[j + 1] * values[:, j::d]
         return ca.sum2(self.h * per_interval)
 
+    def state_samples(self, row: int) -> ca.MX:
+        # Each interval's polynomial is linear in its start node and points: one basis for all.
+        d = self.scheme.degree
+        L = lagrange_basis(np.r_[0.0, self.taus], self.check_fractions)  # (d+1, m)
+        x = ca.mtimes(ca.DM(L[0]), self.X[row, :-1])
+        for r in range(d):
+            x = x + ca.mtimes(ca.DM(L[r + 1]), self.Xc[row, r::d])
+        return x
+
     def _dense_states(self, values, k, s, hk) -> np.ndarray:
         d = self.scheme.degree
         X, Xc = values["X"], values["Xc"]

@@ -56,11 +56,23 @@ class HermiteSimpson(Collocation):
     def closing_weight(self, k: int):
         return self.h[k] / 6
 
+    def state_samples(self, row: int) -> ca.MX:
+        # The cubic through the nodes' values with the ODE's slopes there (dp, then ddp).
+        X, h = self.X, self.h
+        slope = X[1, :] if row == 0 else self.U[0, :]
+        h00, h10, h01, h11 = (ca.DM(b) for b in _hermite_basis(self.check_fractions))
+        return (ca.mtimes(h00, X[row, :-1]) + ca.mtimes(h10, h * slope[:, :-1]) + ca.mtimes(h01, X[row, 1:])
+                + ca.mtimes(h11, h * slope[:, 1:]))
+
     def _dense_states(self, values, k, s, hk) -> np.ndarray:
         X = values["X"]
         f = self._f(X, values["U"])
-        h00, h10 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s
-        h01, h11 = -2 * s**3 + 3 * s**2, s**3 - s**2
+        h00, h10, h01, h11 = _hermite_basis(s)
         X0, X1 = take_columns(X, k), take_columns(X, k + 1)
         f0, f1 = take_columns(f, k), take_columns(f, k + 1)
         return h00 * X0 + h10 * hk * f0 + h01 * X1 + h11 * hk * f1
+
+
+def _hermite_basis(s):
+    """The cubic Hermite basis at the fractions ``s``: the start's value and slope, the end's."""
+    return 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s, -2 * s**3 + 3 * s**2, s**3 - s**2
