@@ -32,6 +32,7 @@ ELECTRICAL = ["ddalpha1", "ddalpha2", "w1", "w2", "tau1", "tau2", "I1", "I2", "V
 CASE_KEYS = {"layout", "gamma", "csv", "success", "valid", "reasons", "findings", "checks", "status",
              "message", "objective", "duration", "iterations", "solve_time_s", "peaks", "overshoot", "start",
              "paper", "battery_energy_J", "drive_smoothing_W", "mesh"}
+COLUMNS = [*HISTORY_COLUMNS, "quadrature_weight"]  # a CSV's
 FINDING_KEYS = {"check", "message", "amount", "limit", "t", "p"}
 G = 9.81
 
@@ -82,7 +83,7 @@ def test_min_torque_run_writes_everything(min_torque_run):
         assert set(c["overshoot"]) >= {"torque_Nm", "wheel_speed_rad_s", "friction", "lift_off_N"}
         assert set(c["peaks"]) == {"M1", "M2", "lam1", "lam2"}
         names, cols = read_csv(out / c["csv"])
-        assert names == list(HISTORY_COLUMNS) and {"N3", "mu1", "mu2"} <= set(names)
+        assert names == COLUMNS and {"N3", "mu1", "mu2"} <= set(names)
         # The solution grid of the default (trapezoidal) scheme: the 20 intervals' nodes,
         # and a sample at rest before and after the motion where the robot waits.
         waits = (c["wait_s"]["start"] > 0) + (c["wait_s"]["end"] > 0)
@@ -91,6 +92,11 @@ def test_min_torque_run_writes_everything(min_torque_run):
             assert c["wait_s"]["start"] > 1.0
         assert c["peaks"]["M1"] == pytest.approx(np.max(np.abs(cols["M1"])))
         assert cols["t"][-1] == pytest.approx(c["duration"], rel=1e-12)
+        # The weights integrate as the NLP does (its trapezoid on the nodes, the waits at rest):
+        # the optimum's int M^2 dt, and the duration.
+        w = cols["quadrature_weight"]
+        assert np.sum(w) == pytest.approx(c["duration"], rel=1e-12)
+        assert np.sum(w * (cols["M1"] ** 2 + cols["M2"] ** 2)) == pytest.approx(c["objective"], rel=1e-9)
         # The dynamic loads balance the weight normal to the plane at every sample.
         weight = RobotParams.paper().total_mass * G * math.cos(c["gamma"])
         np.testing.assert_allclose(cols["N1"] + cols["N2"] + cols["N3"], weight, rtol=1e-9)
@@ -103,7 +109,8 @@ def test_min_torque_run_writes_everything(min_torque_run):
     assert summary["all_succeeded"] is True and summary["all_valid"] is True
     assert summary["wheel_loads"] == "dynamic" and summary["drive"] is None
     # The units of every column, from one table.
-    assert summary["columns"] == list(HISTORY_COLUMNS) and list(summary["units"]) == list(HISTORY_COLUMNS)
+    assert summary["columns"] == COLUMNS and list(summary["units"]) == COLUMNS
+    assert summary["units"]["quadrature_weight"] == "s"
     assert summary["units"]["M1"] == "N m" and summary["units"]["mu1"] == "-" and summary["units"]["t"] == "s"
     assert summary["units"]["N3"] == "N" and summary["units"]["dalpha1"] == "rad/s"
     # The route as read: the paper's path, 0.5 m lines and one period of the sine.
@@ -402,12 +409,12 @@ def test_drive_min_time(tmp_path):
     assert summary["drive"]["name"] == drive.name and summary["drive"]["gear_ratio"] == 40.0
     assert summary["drive"]["current_peak"] == 4.0 and summary["drive"]["voltage"] == 24.0
     assert summary["limits"]["torque_limit"] is None and "drive" in summary["problem_limits"]
-    assert summary["columns"] == list(HISTORY_COLUMNS) + ELECTRICAL
+    assert summary["columns"] == list(HISTORY_COLUMNS) + ELECTRICAL + ["quadrature_weight"]
     assert summary["units"]["I1"] == "A" and summary["units"]["P_battery"] == "W"
     case = summary["cases"][0]
     assert case["valid"], case["reasons"]
     names, cols = read_csv(out / case["csv"])
-    assert names == list(HISTORY_COLUMNS) + ELECTRICAL
+    assert names == list(HISTORY_COLUMNS) + ELECTRICAL + ["quadrature_weight"]
     for name, ref in electrical_reference(drive, cols).items():
         np.testing.assert_allclose(cols[name], ref, rtol=1e-9, atol=1e-9 * np.max(np.abs(ref)), err_msg=name)
     assert np.max(np.abs(np.r_[cols["I1"], cols["I2"]])) <= 4.0 * (1 + 1e-6)

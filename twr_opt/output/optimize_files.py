@@ -9,9 +9,10 @@ limit is exceeded between the nodes) is *invalid*: ``valid`` false with its
 and its figure titled ``INVALID`` with the reasons in red, never drawn as if
 it were fine.
 
-Each CSV holds ``ocp.histories.HISTORY_COLUMNS`` on the solution grid and,
-with a drive, ``drive.electrical.ELECTRICAL_COLUMNS`` (the drive's exact
-model on the same samples); ``summary.json`` gives the unit of every column
+Each CSV holds ``ocp.histories.HISTORY_COLUMNS`` on the solution grid,
+with a drive ``drive.electrical.ELECTRICAL_COLUMNS`` (the drive's exact
+model on the same samples), and ``quadrature_weight`` (s, ``case_columns``);
+``summary.json`` gives the unit of every column
 (``units``, from ``output.units``), the load model (``wheel_loads``), the
 route as read (``route``), the drive as read (``drive``) and per case its
 verdict, battery energy and the solves of its mesh.
@@ -27,6 +28,8 @@ from __future__ import annotations
 from functools import partial
 from pathlib import Path
 
+import numpy as np
+
 from .. import __version__
 from ..drive.electrical import ELECTRICAL_COLUMNS, electrical
 from ..drive.params import DRIVE_FIELDS, DriveParams
@@ -38,12 +41,13 @@ from ..path.grade_label import gamma_value, grade_label, route_grades
 from ..plots.optimal import optimal_figure, optimal_figure_name
 from ..plots.paper import case_name, gamma_label, save_figure
 from ..studies.optimization import CaseOutcome, OptimizeSettings
+from ..util.quadrature import interpolatory_weights
 from .atomic import write_files
 from .records import finite, params_record, route_figure_writers, route_record, write_columns, write_json
 from .units import OBJECTIVE_UNITS, column_units
 
 __all__ = ["check_case_names", "summary_dict", "write_outputs", "optimize_table", "csv_columns",
-           "case_columns", "drive_record", "INVALID_TITLE"]
+           "case_columns", "history_weights", "drive_record", "INVALID_TITLE"]
 
 INVALID_TITLE = "INVALID"
 
@@ -57,17 +61,36 @@ def check_case_names(gammas) -> None:
 
 
 def csv_columns(drive: DriveParams | None) -> tuple[str, ...]:
-    """The columns of a case's CSV: the histories, and the drive's electrical side with one."""
-    return HISTORY_COLUMNS + (ELECTRICAL_COLUMNS if drive is not None else ())
+    """The columns of a case's CSV: the histories, the drive's electrical side with one, and
+    each sample's quadrature weight (s)."""
+    return HISTORY_COLUMNS + (ELECTRICAL_COLUMNS if drive is not None else ()) + ("quadrature_weight",)
 
 
 def case_columns(profile: OptimalProfile) -> dict:
-    """The CSV columns of a solved profile (arrays on its solution grid)."""
+    """The CSV columns of a solved profile (arrays on its solution grid), with
+    ``quadrature_weight``: ``sum(quadrature_weight * y)`` is ``int y dt`` by the polynomial
+    through each interval's samples (its nodes and the scheme's points; the waits at rest by
+    the trapezoid), as the optimiser integrates (a trapezoid over the rows missed a radau-3
+    min-torque's effort by up to 0.65 %)."""
     h = profile.histories
+    weights = {"quadrature_weight": history_weights(profile)}
     if profile.drive is None:
-        return h
+        return h | weights
     return h | electrical(profile.drive, h["t"], h["dalpha1"], h["dalpha2"], h["ddalpha1"], h["ddalpha2"],
-                          h["M1"], h["M2"])
+                          h["M1"], h["M2"]) | weights
+
+
+def history_weights(profile: OptimalProfile) -> np.ndarray:
+    """The quadrature weight (s) of each row of ``profile.histories``: the motion's intervals
+    by the polynomial through their rows (``util.quadrature.interpolatory_weights``), a wait
+    at rest on its row at the path's end (the torques jump where the motion sets off)."""
+    t, (wait_start, wait_end) = profile.histories["t"], profile.dwell
+    moving = (t >= profile.node_times[0]) & (t <= profile.node_times[-1])
+    w = np.zeros(t.size)
+    w[moving] = interpolatory_weights(t[moving], profile.node_times)
+    w[0] += wait_start
+    w[-1] += wait_end
+    return w
 
 
 def drive_record(drive: DriveParams | None) -> dict | None:
