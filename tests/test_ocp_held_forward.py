@@ -22,6 +22,7 @@ import pytest
 
 from twr_opt import Layout, PathDynamics, PathTracking, RobotParams, VelocityProfileProblem
 from twr_opt.ocp.collocation import make_collocation
+from twr_opt.ocp.judge import SPEED_TOL, _speed_findings
 from twr_opt.ocp.refine import HeldForward, solve_refined
 from twr_opt.path.route import Route
 from twr_opt.studies.comparison import CompareSettings, run_comparison
@@ -121,3 +122,33 @@ def test_compare_on_the_s_bend_is_valid():
     assert all(run.valid for run in torque), [run.reasons for run in torque]
     on_slope = [run for run in torque if run.gamma > 0]
     assert all("refined mesh" in run.note for run in on_slope)
+
+
+def test_a_speed_running_back_while_the_position_goes_on_is_invalid_and_held(s_bend):
+    """Legendre-2's speed and position polynomials agree at its points only: over the crawl its
+    position kept going forward while its speed ran down to -0.2 m/s, and the result was marked
+    valid, its int M^2 0.4 % below every consistent scheme's. Now that is a finding, and the
+    refinement holds the interval forward (its speed too) like a position running back."""
+    plain = VelocityProfileProblem(s_bend, "min-torque", scheme="legendre-2", intervals=100).solve(
+        gamma=GAMMA, duration=T)
+    assert plain.success and np.min(np.diff(plain.dense["p"])) >= -1e-12  # the position goes on
+    speed = [f for f in plain.verdict.findings if "speed along the path runs negative" in f.message]
+    assert not plain.valid and len(speed) == 1 and speed[0].amount > 0.1 and speed[0].limit == SPEED_TOL
+    refined = solve_refined(s_bend, "min-torque", scheme="legendre-2", intervals=100, gamma=GAMMA,
+                            duration=T)
+    radau = solve_refined(s_bend, "min-torque", scheme="radau-3", intervals=100, gamma=GAMMA, duration=T)
+    assert refined.valid and radau.valid and np.min(refined.dense["dp"]) >= -1e-9
+    assert refined.objective == pytest.approx(radau.objective, rel=1e-3)
+    assert plain.objective < radau.objective * (1 - 2e-3)  # what the inconsistency had hidden
+
+
+def test_the_trapezoidal_speed_between_the_nodes_is_not_held():
+    """Its speed there is the quadratic of its accelerations (its position goes forward with its
+    node speeds): a dip below zero is no finding; a Gauss scheme's is."""
+    fine = {"p": np.linspace(0.0, 1.0, 7), "dp": np.array([0.0, -0.01, -0.02, 0.0, 0.1, 0.2, 0.0]),
+            "t": np.linspace(0.0, 2.0, 7)}
+    assert _speed_findings(fine, "trapezoidal") == []
+    found = _speed_findings(fine, "radau")
+    assert len(found) == 1 and found[0].amount == pytest.approx(0.02) and found[0].t == pytest.approx(2 / 3)
+    fine["dp"] = np.maximum(fine["dp"], -0.5 * SPEED_TOL)  # within the tolerance
+    assert _speed_findings(fine, "legendre") == []

@@ -18,7 +18,8 @@ from ..model.validity import Finding, Verdict, assumption_findings
 from .result import Overshoot
 from .transcription import DRIVE_EPS
 
-__all__ = ["judge", "BETWEEN_NODES_TOL", "MODEL_ERROR_TOL", "BATTERY_TOL", "EFFORT_TOL"]
+__all__ = ["judge", "BETWEEN_NODES_TOL", "MODEL_ERROR_TOL", "BATTERY_TOL", "EFFORT_TOL", "PATH_TOL",
+           "SPEED_TOL", "speed_held"]
 
 # A limit may be exceeded between the nodes by this much (relative to it) and the
 # result still count as holding it; the NLP's torques may miss the full model's by
@@ -41,6 +42,15 @@ EFFORT_TOL = 1e-2
 # the start, the wait's hold let go, Legendre-2's 0.64 mm (N = 60); Radau-3 crawling over a
 # joint of grades dips 0.04 mm at N = 100, half that at N = 200.
 PATH_TOL = 1e-4
+# The samples' speed along the path (dp, m/s) may be this far below zero before the motion
+# counts as running backwards between the nodes: the rolling resistance's smoothed sign flips
+# within a rim speed of 0.25 mm/s (path_dynamics.SIGN_WIDTH). Where a Gauss scheme's speed and
+# position polynomials disagree (its ODE holds at its points only), the position can keep going
+# forward while the speed runs back: Legendre-2's crawl on the S-bend's slope, dp down to
+# -0.21 m/s in a result marked valid, its int M^2 0.4 % below every consistent scheme's. The
+# trapezoidal scheme is not held to it: its speed between the nodes is the quadratic of its
+# accelerations, not the rate of its position, which its node speeds keep going forward.
+SPEED_TOL = 1e-3
 # The box limits; friction and lift-off are judged as assumptions on the dense grid.
 _OVERSHOOTS = (("torque", "torque_limit", "N m", "|M_i|"),
                ("wheel_speed", "wheel_speed_limit", "rad/s", "|dalpha_i|"))
@@ -74,7 +84,8 @@ def judge(fine: dict, per_interval: int, values: dict, overshoot: Overshoot, mod
                                     f"by {excess:.3g} {unit} between the collocation nodes (refine the grid: "
                                     "more intervals, or another scheme)", excess, values[name]))
     if path_ends is not None:
-        findings += _path_findings(fine, *path_ends)
+        # (a speed running back where the position does too is the same finding)
+        findings += _path_findings(fine, *path_ends) or _speed_findings(fine, family)
     drive = values.get("drive_params")
     if drive is not None:
         for field, rating, unit in (("current", drive.current_peak, "A"), ("voltage", drive.voltage, "V")):
@@ -121,6 +132,25 @@ def _path_findings(fine: dict, start: float, end: float) -> list[Finding]:
                                  f"between the nodes (at t = {t[k]:.4g} s, p = {p[k]:.4g} m: refine the "
                                  "grid, or another scheme)", amount, PATH_TOL, float(t[k]), float(p[k])))
     return found
+
+
+def speed_held(family: str) -> bool:
+    """Whether the samples' speed of a scheme of ``family`` is judged (``SPEED_TOL``)."""
+    return family != "trapezoidal"
+
+
+def _speed_findings(fine: dict, family: str) -> list[Finding]:
+    """The samples' speed along the path below ``-SPEED_TOL`` (a scheme ``speed_held``)."""
+    if not speed_held(family):
+        return []
+    k = int(np.argmin(fine["dp"]))
+    slowest = float(fine["dp"][k])
+    if slowest >= -SPEED_TOL:
+        return []
+    t, p = float(fine["t"][k]), float(fine["p"][k])
+    return [Finding("limit between nodes", f"the motion's speed along the path runs negative between the "
+                    f"nodes, dp = {slowest:.3g} m/s, its wheels turning backwards (at t = {t:.4g} s, "
+                    f"p = {p:.4g} m: refine the grid, or another scheme)", -slowest, SPEED_TOL, t, p)]
 
 
 def _traction_findings(fine: dict, per_interval: int, friction, lift_off: float,

@@ -44,7 +44,8 @@ from ..model.validity import FRICTION_TOL, LOAD_TOL
 from ..util.checks import check_integer, check_number
 from ..util.peaks import interval_peaks
 from ..util.progress import Progress, quiet
-from .judge import BETWEEN_NODES_TOL, PATH_TOL
+from .collocation import Scheme
+from .judge import BETWEEN_NODES_TOL, PATH_TOL, SPEED_TOL, speed_held
 from .path_dynamics import PathDynamics
 from .postprocess import dense_times, signed_series
 from .problem import MAX_INTERVALS, VelocityProfileProblem
@@ -57,6 +58,7 @@ __all__ = ["solve_refined", "RefinedProfile", "RefinementRound", "interval_exces
 DEFAULT_TOLERANCE = 1e-3  # relative to each limit
 LOAD_SCALE = LOAD_TOL / FRICTION_TOL  # N: a lift-off excess of LOAD_TOL counts as a relative FRICTION_TOL
 PATH_SCALE = PATH_TOL / BETWEEN_NODES_TOL  # m: running PATH_TOL back counts as a limit's BETWEEN_NODES_TOL
+SPEED_SCALE = SPEED_TOL / BETWEEN_NODES_TOL  # m/s: and a speed of -SPEED_TOL along it (judge.speed_held)
 _MAX_SPLIT = 4
 
 
@@ -155,6 +157,8 @@ def interval_excess(profile: OptimalProfile, values: dict,
     p_ends = np.asarray(profile.p_nodes, dtype=float)[[0, -1]]
     ratios["path"] = [(np.maximum.accumulate(h["p"]) - h["p"]) / PATH_SCALE,
                       (p_ends[0] - h["p"]) / PATH_SCALE, (h["p"] - p_ends[1]) / PATH_SCALE]
+    if speed_held(Scheme.parse(profile.scheme).family):  # running backwards, in units of SPEED_SCALE
+        ratios["path"].append(-h["dp"] / SPEED_SCALE)
     # Each series' peak in each interval, refined between the samples (util.peaks), and its sample.
     names = [name for name, series in ratios.items() for _ in series]
     peaks, index = (np.stack(v) for v in zip(*(interval_peaks(r, m) for series in ratios.values()
