@@ -68,10 +68,9 @@ def csv_columns(drive: DriveParams | None) -> tuple[str, ...]:
 
 def case_columns(profile: OptimalProfile) -> dict:
     """The CSV columns of a solved profile (arrays on its solution grid), with
-    ``quadrature_weight``: ``sum(quadrature_weight * y)`` is ``int y dt`` by the polynomial
-    through each interval's samples (its nodes and the scheme's points; the waits at rest by
-    the trapezoid), as the optimiser integrates (a trapezoid over the rows missed a radau-3
-    min-torque's effort by up to 0.65 %)."""
+    ``quadrature_weight`` (``history_weights``): ``sum(quadrature_weight * y)`` is ``int y dt``
+    as the optimiser integrates it (a trapezoid over the rows missed its int M^2 dt on the slope
+    by 0.02 % on radau-3 to 1.1 % on the trapezoidal scheme, whose wait it smeared)."""
     h = profile.histories
     weights = {"quadrature_weight": history_weights(profile)}
     if profile.drive is None:

@@ -126,8 +126,8 @@ class Collocation:
         """Rows that are >= 0 where the motion goes forward on ``intervals`` (indices) at the
         dense check's samples: ``p`` never falls, its rate is never negative. For a slow
         motion whose polynomials ran back (a crawl mid-path, ``refine.py``); not everywhere:
-        on every interval they cost 2.5x a radau-3 iteration. None where it cannot run back
-        (``state_samples``)."""
+        on every interval they cost 2.5x a radau-3 iteration. None (an empty list) where it
+        cannot run back (``state_samples``)."""
         p, dp = (self.state_samples(row) for row in (0, 1))
         if p is None or not len(intervals):
             return []
