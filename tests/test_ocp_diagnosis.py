@@ -76,3 +76,19 @@ def test_once_the_cone_program_has_found_the_least_time_a_shorter_duration_is_re
     for T in (3.0, 4.0):
         tried = radau.solve(duration=T, **limits)
         assert not tried.success and tried.iterations > 0 and "is below the least time" in tried.message
+
+
+def test_a_caster_that_lifts_mid_path_is_named_not_the_friction():
+    """A heavier robot, its centre of mass ahead (m4 = 15 kg, l2 = 0.02 m, r = 0.1 m) on the
+    paper's slope: at rest on the sine at p = 2.22 m its caster's load is -6.0 N, and no slow
+    motion keeps it loaded. Min-torque under the traction limits fails; the diagnosis named the
+    friction the last iterate used (0.65 of 0.8: not binding) and not the caster's load, held at
+    its margin there, which it did not look at."""
+    params = RobotParams.paper().replace(m4=15.0, l2=0.02, r=0.1)
+    dyn = PathDynamics(PathTracking(paper_path(), params, Layout.PROPELLING))
+    problem = VelocityProfileProblem(dyn, "min-torque", intervals=60, limits=("friction", "lift_off"))
+    result = problem.solve(gamma=math.pi / 24, duration=19.142, friction=0.8, lift_off=1.0)
+    assert not result.success
+    named = result.message.split("at the last iterate:")[1]
+    assert "normal load N3" in named and "(limit >= 1 N)" in named, result.message
+    assert "friction needed" not in named, result.message

@@ -108,8 +108,10 @@ def diagnose(tr: Transcription, dynamics: PathDynamics, x, pvec, values: dict, s
 
 def _iterate_limits(out: dict, values: dict, t, frictions=None) -> list[tuple[float, str, int]]:
     """Each limit of ``values`` at the samples of ``out``: (its worst use relative to the
-    limit, what and how much, the sample), the drive's current and voltage with a drive;
-    ``frictions`` the friction limit, one or per sample (NaN: none there)."""
+    limit, what and how much, the sample), the drive's current and voltage with a drive, the
+    least normal load with a lift-off margin (1 at the margin, more below it: a caster that
+    lifts was named as the friction it used, 0.81 of its limit); ``frictions`` the friction
+    limit, one or per sample (NaN: none there)."""
     found = []
 
     def use(what, unit, value, limit):
@@ -126,6 +128,12 @@ def _iterate_limits(out: dict, values: dict, t, frictions=None) -> list[tuple[fl
             use(what, unit, np.maximum(np.abs(out[keys[0]]), np.abs(out[keys[1]])), values[name])
     if frictions is not None and "mu1" in out:
         use("friction needed", "", np.maximum(out["mu1"], out["mu2"]), frictions)
+    margin = values.get("lift_off")
+    if margin is not None and "N3" in out:  # the least load, 1 at the margin, above it below
+        loads = np.stack([out["N1"], out["N2"], out["N3"]])
+        j, k = np.unravel_index(int(np.argmin(loads)), loads.shape)
+        found.append((1.0 + (margin - loads[j, k]) / max(margin, 1.0),
+                      f"normal load N{j + 1} {loads[j, k]:.4g} N (limit >= {margin:g} N)", int(k)))
     drive = values.get("drive_params")
     if drive is not None:
         e = electrical(drive, t, out["dalpha1"], out["dalpha2"], out["ddalpha1"], out["ddalpha2"],
