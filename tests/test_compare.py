@@ -430,3 +430,21 @@ def test_a_leg_with_moving_ends_gives_no_saving_against_the_paper(tmp_path):
     md = (out / "report.md").read_text()
     assert "between the route's end speeds" in md and "paper's), rest to rest," not in md
     assert "the route's leg starts or ends moving" in md
+
+
+def test_what_the_traction_limits_cost_is_measured_on_one_grid():
+    """A light robot on small wheels (m4 = 2 kg, r = 0.04 m, l5 = 0.15 m), --quick: min-time runs
+    into the wheel-speed limit, and the traction limits refine its grid to 268-313 intervals. The
+    run without them stayed on its first 100 and came out 0.7 % slower: the limits "cost"
+    -0.08 s. Now it starts from the grid of the run with them; the cost is that of the limits."""
+    from twr_opt.studies.comparison import run_comparison
+
+    params = RobotParams.paper().replace(m4=2.0, r=0.04, l5=0.15)
+    comparison = run_comparison(params, CompareSettings.quick(layouts=(Layout.DRAGGING,)))
+    timed = [run for run in comparison.runs if run.profile == "min-time"]
+    assert len(timed) == 2 and all(run.valid for run in timed)
+    for run in timed:
+        free = comparison.unlimited[(run.layout, run.gamma)]
+        assert free.optimal.intervals >= run.optimal.intervals  # from its grid, refined further at most
+        assert set(run.optimal.p_nodes) <= set(free.optimal.p_nodes)
+        assert comparison.traction_cost(run) > 0.0

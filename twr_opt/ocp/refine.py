@@ -194,7 +194,7 @@ def refine_nodes(p_nodes, excess, tolerance: float, max_split: int = _MAX_SPLIT)
 def solve_refined(dynamics: PathDynamics, objective: str, tolerance: float = DEFAULT_TOLERANCE,
                   max_rounds: int = 5, intervals: int | None = None, max_intervals: int = 8000,
                   scheme: str | None = None, limits=None, solver: str | None = None,
-                  progress: Progress = quiet, **solve_values) -> RefinedProfile:
+                  progress: Progress = quiet, nodes=None, **solve_values) -> RefinedProfile:
     """Solve, then refine the grid until the limits hold between the nodes.
 
     Parameters
@@ -213,6 +213,10 @@ def solve_refined(dynamics: PathDynamics, objective: str, tolerance: float = DEF
         tests/test_ocp_smoothness.py), 100 for the NLP.
     max_intervals : int
         No grid beyond this many intervals (the refinement stops there).
+    nodes : array, optional
+        The first grid itself (its ``p`` at the nodes, as ``VelocityProfileProblem`` takes
+        it) instead of ``intervals`` evenly spaced: another solve's final grid, so that two
+        solves compare on one discretisation.
     scheme : str, optional
         Collocation scheme of the NLP (default ``DEFAULT_SCHEME``, radau-3 for
         min-time); the conic min-time is trapezoidal.
@@ -257,7 +261,7 @@ def solve_refined(dynamics: PathDynamics, objective: str, tolerance: float = DEF
                                       intervals=intervals, limits=limits, nodes=nodes, forward=forward)
 
     rounds: list[RefinementRound] = []
-    nodes, solved, held = None, None, HeldForward()
+    solved, held = None, HeldForward()
     while True:
         problem = build(nodes, held.flags(nodes))
         progress(f"solve {len(rounds) + 1}, N = {problem.intervals} built in {problem.build_time:.2f} s")

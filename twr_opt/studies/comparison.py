@@ -339,7 +339,7 @@ def run_comparison(params: RobotParams | None = None, settings: CompareSettings 
             runs.append(_min_torque(problems, dynamics, case, s, label, progress))
             runs.append(_min_time(dynamics, case.gamma, s, label, progress, traction=True))
             unlimited[(layout, case.gamma)] = _min_time(dynamics, case.gamma, s, label, progress,
-                                                        traction=False)
+                                                        traction=False, beside=runs[-1])
     paper = PaperResults(params, paper_settings, path, float(cases[0].track_offset), tuple(cases))
     return Comparison(params, settings, paper, tuple(runs), build_times, time.perf_counter() - clock,
                       unlimited)
@@ -372,13 +372,15 @@ def _min_torque(problems: dict, dynamics: PathDynamics, case: CaseResult, s: Com
 
 
 def _min_time(dynamics: PathDynamics, gamma: float, s: CompareSettings, label: str, progress: Progress,
-              traction: bool) -> ProfileRun:
+              traction: bool, beside: ProfileRun | None = None) -> ProfileRun:
+    """With the traction limits, or without them from the final grid of ``beside`` (with them): the
+    durations then differ by the limits, not the grids (268 and 100 intervals: -0.08 s, -0.7 %)."""
     limits = {"friction": s.friction, "lift_off": s.lift_off} if traction else {}
+    nodes = beside.optimal.p_nodes if beside is not None and beside.success else None
     result, solves = fastest(dynamics, _solve_gamma(dynamics, gamma), s.torque_limit, s.wheel_speed_limit,
-                             intervals=s.min_time_intervals, **limits)
+                             intervals=s.min_time_intervals, nodes=nodes, **limits)
     name = "min-time" if traction else "min-time (no traction limits)"
-    note = f"{solves} solve(s), N = {result.intervals}"
-    run = _run(dynamics.layout, gamma, name, result, s, note)
+    run = _run(dynamics.layout, gamma, name, result, s, f"{solves} solve(s), N = {result.intervals}")
     _report(progress, f"{label}, {name}", run)
     return run
 

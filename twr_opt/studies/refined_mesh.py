@@ -53,7 +53,7 @@ def solve_record(intervals, success, status, excess=math.nan, limit="", iteratio
 def refine_case(dynamics: PathDynamics, objective: str, limits: tuple[str, ...], values: dict,
                 scheme: str | None = None, intervals: int | None = None,
                 tolerance: float = DEFAULT_TOLERANCE, progress: Progress = quiet,
-                label: str = "") -> tuple[OptimalProfile, list[dict]]:
+                label: str = "", nodes=None) -> tuple[OptimalProfile, list[dict]]:
     """One case on a refined mesh (module notes): the profile and one ``solve_record`` per solve.
 
     Parameters
@@ -72,14 +72,16 @@ def refine_case(dynamics: PathDynamics, objective: str, limits: tuple[str, ...],
         Largest relative excess of a limit between the nodes.
     progress : callable
         One line per build, prefixed by ``label``.
+    nodes : array, optional
+        The first grid itself (``ocp.refine.solve_refined``), instead of ``intervals``.
     """
     solver = solver_for(dynamics, objective, limits, scheme)
-    first = intervals or (200 if solver == "conic" else 100)
+    first = len(nodes) - 1 if nodes is not None else intervals or (200 if solver == "conic" else 100)
     refined = solve_refined(dynamics, objective, tolerance=tolerance, max_rounds=MAX_REFINE_ROUNDS,
                             intervals=first, max_intervals=max(MAX_REFINED_INTERVALS, first),
                             scheme=None if solver == "conic" else auto_scheme(objective, scheme),
                             limits=limits, solver=solver, progress=lambda line: progress(label + line),
-                            **values)
+                            nodes=nodes, **values)
     records = [solve_record(r.intervals, r.success, r.status, r.excess if r.success else math.nan, r.limit,
                             r.iterations, r.solve_time) for r in refined.rounds]
     if refined.success or refined.solved is None:  # solved and refined, or the first grid failed

@@ -44,7 +44,7 @@ def dense_samples(profile: OptimalProfile, per_interval: int | None = None) -> d
 
 def fastest(dynamics: PathDynamics, gamma: float, torque_limit: float, wheel_speed_limit: float,
             friction: float | None = None, lift_off: float | None = None, intervals: int = 200,
-            tolerance: float = DEFAULT_TOLERANCE) -> tuple[OptimalProfile, int]:
+            tolerance: float = DEFAULT_TOLERANCE, nodes=None) -> tuple[OptimalProfile, int]:
     """The min-time profile under the boxes and, where given, the traction limits,
     every limit held between the nodes within ``tolerance`` (relative): the refined
     mesh of ``refined_mesh.refine_case`` (the cone program where it applies).
@@ -62,6 +62,8 @@ def fastest(dynamics: PathDynamics, gamma: float, torque_limit: float, wheel_spe
         The least normal load (N) of each wheel and the caster.
     intervals : int
         ``N`` of the first grid.
+    nodes : array, optional
+        The first grid itself instead (another solve's: ``ocp.refine.solve_refined``).
 
     Returns
     -------
@@ -75,7 +77,7 @@ def fastest(dynamics: PathDynamics, gamma: float, torque_limit: float, wheel_spe
               "friction": friction, "lift_off": lift_off}
     values = {k: v for k, v in values.items() if v is not None}
     result, rounds = refine_case(dynamics, "min-time", limits, values, intervals=intervals,
-                                 tolerance=tolerance)
+                                 tolerance=tolerance, nodes=nodes)
     return result, len(rounds)
 
 
