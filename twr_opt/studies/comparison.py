@@ -45,7 +45,7 @@ from ..path.tracking import PathTracking
 from ..util.checks import check_integer, check_number
 from ..util.progress import Progress, quiet
 from .metrics import Figures, figures_of, optimal_samples, paper_samples
-from .traction import fastest, judged, refined_again, slips_or_lifts
+from .traction import TRACTION_LIMITS, fastest, judged, refined_again, slips_or_lifts
 
 __all__ = ["PROFILES", "LAYOUT_QUANTITIES", "CompareSettings", "ProfileRun", "Comparison", "run_comparison"]
 
@@ -360,8 +360,7 @@ def _min_torque(problems: dict, dynamics: PathDynamics, case: CaseResult, s: Com
     if result.success and slips_or_lifts(judged(result, s.friction, s.lift_off)):
         if "traction" not in problems:
             problems["traction"] = VelocityProfileProblem(dynamics, "min-torque", scheme=s.scheme,
-                                                          intervals=s.intervals,
-                                                          limits=("friction", "lift_off"))
+                                                          intervals=s.intervals, limits=TRACTION_LIMITS)
         values |= {"friction": s.friction, "lift_off": s.lift_off}
         result, refined = refined_again(dynamics, problems["traction"].solve(**values), values, s.scheme,
                                         s.intervals)
