@@ -135,7 +135,9 @@ def _path_findings(fine: dict, start: float, end: float) -> list[Finding]:
 
 
 def speed_held(family: str) -> bool:
-    """Whether the samples' speed of a scheme of ``family`` is judged (``SPEED_TOL``)."""
+    """Whether the samples' speed of a scheme of ``family`` is judged (``SPEED_TOL``): its motion
+    can run back between the nodes, and the refinement can hold it forward there
+    (``Collocation.forward_rows``); not the trapezoidal scheme's (module notes)."""
     return family != "trapezoidal"
 
 

@@ -277,7 +277,7 @@ def solve_refined(dynamics: PathDynamics, objective: str, tolerance: float = DEF
         over = excess > tolerance
         # Where the motion ran back, hold it forward from now on (and split it, as any excess).
         held.add(result.p_nodes, over & np.array([w[0] == "path" for w in where]),
-                 solver != "conic" and problem.nlp.collocation.state_samples(0) is not None)
+                 solver != "conic" and speed_held(problem.scheme.family))
         nodes = refine_nodes(result.p_nodes, excess, tolerance)
         budget = len(rounds) >= max_rounds or nodes.size - 1 > max_intervals
         rounds.append(_round(result, float(excess[k]), where[k], int(over.sum()) if not budget else 0))
